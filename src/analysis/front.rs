@@ -1,0 +1,44 @@
+//! Dam-break front against Martin & Moyce (1952) style data (SPEC §9).
+//!
+//! Reference files use T = t sqrt(g H0)/L0 (= n t sqrt(g/a) with a = L0, n² = H0/L0) and
+//! Z = x/L0. The error is measured at each reference time inside the simulated range.
+
+use super::reference::interpolate;
+
+/// Front errors against one reference curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrontError {
+    /// Largest |Z_sph − Z_ref| / Z_ref over the compared points.
+    pub max_rel: f64,
+    /// RMS of the relative errors.
+    pub rms_rel: f64,
+    /// Points compared.
+    pub points: usize,
+}
+
+/// Converts simulated (t, x_front) samples to (T, Z).
+pub fn to_martin_moyce(samples: &[(f64, f64)], l0: f64, h0: f64, g: f64) -> Vec<(f64, f64)> {
+    let s = (g * h0).sqrt() / l0;
+    samples.iter().map(|&(t, x)| (t * s, x / l0)).collect()
+}
+
+/// Compares the simulated curve (T, Z) with reference points; `None` if no reference point
+/// lies inside the simulated time range.
+pub fn front_error(sim: &[(f64, f64)], reference: &[(f64, f64)]) -> Option<FrontError> {
+    let ts: Vec<f64> = sim.iter().map(|p| p.0).collect();
+    let zs: Vec<f64> = sim.iter().map(|p| p.1).collect();
+    let errs: Vec<f64> = reference
+        .iter()
+        .filter_map(|&(t, z)| interpolate(&ts, &zs, t).map(|zs| (zs - z).abs() / z))
+        .collect();
+    if errs.is_empty() {
+        return None;
+    }
+    let max_rel = errs.iter().copied().fold(0.0, f64::max);
+    let rms_rel = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
+    Some(FrontError {
+        max_rel,
+        rms_rel,
+        points: errs.len(),
+    })
+}

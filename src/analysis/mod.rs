@@ -1,0 +1,4 @@
+//! Analysis outside the time loop: reference data and error metrics.
+
+pub mod front;
+pub mod reference;

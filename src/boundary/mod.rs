@@ -1,0 +1,7 @@
+//! Boundary conditions (SPEC §4): mirror (image) walls and repulsive boundary particles.
+
+pub mod mirror;
+pub mod repulsive;
+
+pub use mirror::{Images, MirrorWalls, Slip, Wall};
+pub use repulsive::{RepulsiveParams, RepulsiveWall};

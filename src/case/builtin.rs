@@ -1,0 +1,28 @@
+//! Built-in cases, embedded in the binary from `cases/*.toml`.
+
+/// (name, one-line summary, TOML text) of each built-in case.
+pub const CASES: &[(&str, &str, &str)] = &[
+    (
+        "dambreak",
+        "Martin & Moyce (1952) water column collapse, n² = 2 (the default case)",
+        include_str!("../../cases/dambreak.toml"),
+    ),
+    (
+        "hydrostatic",
+        "water at rest in a tank, from the SPEC §5 hydrostatic state",
+        include_str!("../../cases/hydrostatic.toml"),
+    ),
+];
+
+/// The case `rheosph run` runs without a CASE argument.
+pub const DEFAULT_CASE: &str = "dambreak";
+
+/// The TOML text of a built-in case.
+pub fn get(name: &str) -> Option<&'static str> {
+    CASES.iter().find(|c| c.0 == name).map(|c| c.2)
+}
+
+/// Names of the built-in cases.
+pub fn names() -> Vec<&'static str> {
+    CASES.iter().map(|c| c.0).collect()
+}

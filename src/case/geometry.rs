@@ -1,0 +1,84 @@
+//! Geometry builders: fluid blocks on a lattice, the tank's walls.
+
+use super::schema::{Case, WallModel};
+use crate::boundary::{MirrorWalls, RepulsiveParams, RepulsiveWall};
+use crate::dim::{Vector, vector_from_slice};
+use crate::eos::Tait;
+use crate::particles::Fluid;
+
+/// Fills the fluid blocks on a square lattice of spacing dx, the first row and column dx/2
+/// inside each block's edges. With `fluid.hydrostatic` the pressure and density follow
+/// SPEC §5 with the depth measured from the top of the particle's block; each particle's
+/// mass is ρ dx² (its lattice cell), so the SPH density sum starts at ρ.
+pub fn fill_fluid(case: &Case, eos: &Tait) -> Fluid {
+    let dx = case.numerics.dx;
+    let g = case.gravity_magnitude();
+    let mut fluid = Fluid::default();
+    for (b, blk) in case.fluid.blocks.iter().enumerate() {
+        let nx = ((blk.x[1] - blk.x[0]) / dx).round().max(1.0) as usize;
+        let nz = ((blk.z[1] - blk.z[0]) / dx).round().max(1.0) as usize;
+        for iz in 0..nz {
+            let z = blk.z[0] + (iz as f64 + 0.5) * dx;
+            let (p, rho) = if case.fluid.hydrostatic {
+                eos.hydrostatic(blk.z[1] - z, g)
+            } else {
+                (eos.p0, eos.rho0)
+            };
+            for ix in 0..nx {
+                let x = blk.x[0] + (ix as f64 + 0.5) * dx;
+                fluid.push(b as u16, Vector::new(x, z), rho, p, rho * dx * dx);
+            }
+        }
+    }
+    fluid
+}
+
+/// Mirror walls of the tank, if it uses them.
+pub fn mirror_walls(case: &Case) -> Option<MirrorWalls> {
+    (case.tank.walls == WallModel::Mirror).then(|| {
+        MirrorWalls::rectangular_tank(
+            Vector::ZERO,
+            Vector::new(case.tank.length, case.tank.height),
+            case.tank.closed_top,
+            case.tank.slip,
+        )
+    })
+}
+
+/// Repulsive particles: the tank's walls (when `tank.walls = "repulsive"`, placed dx/2
+/// outside its inner faces so the first fluid row sits r0 = dx away) and any polylines.
+pub fn repulsive_walls(case: &Case) -> Option<RepulsiveWall> {
+    let dx = case.numerics.dx;
+    let mut lines: Vec<(Vec<Vector>, bool)> = Vec::new();
+    if case.tank.walls == WallModel::Repulsive {
+        let (l, h, o) = (case.tank.length, case.tank.height, 0.5 * dx);
+        lines.push((
+            vec![
+                Vector::new(-o, h),
+                Vector::new(-o, -o),
+                Vector::new(l + o, -o),
+                Vector::new(l + o, h),
+            ],
+            false,
+        ));
+    }
+    for pl in &case.boundary.polylines {
+        let pts = pl
+            .points
+            .iter()
+            .map(|p| vector_from_slice(p).expect("points are pairs"))
+            .collect();
+        lines.push((pts, pl.closed));
+    }
+    if lines.is_empty() {
+        return None;
+    }
+    let b = &case.boundary;
+    let params = RepulsiveParams {
+        d0: b.d0.expect("resolved"),
+        r0: b.r0_over_dx * dx,
+        p1: b.p1,
+        p2: b.p2,
+    };
+    Some(RepulsiveWall::from_polylines(&lines, b.spacing_over_dx * dx, params))
+}

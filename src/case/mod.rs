@@ -1,0 +1,183 @@
+//! Case files: schema, loading, overrides, validation, built-in cases and geometry.
+
+pub mod builtin;
+pub mod geometry;
+pub mod overrides;
+pub mod schema;
+pub mod validate;
+
+pub use schema::*;
+pub use validate::{Problem, Validation};
+
+use std::path::{Path, PathBuf};
+
+/// Why a case could not be loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    /// Neither a built-in case nor a readable file.
+    #[error(
+        "`{0}` is neither a built-in case nor a file; built-in cases are: {1} (see `rheosph cases`)"
+    )]
+    UnknownCase(String, String),
+    /// The file could not be read.
+    #[error("cannot read case file `{path}`: {source}")]
+    Unreadable {
+        /// The path.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// TOML syntax error.
+    #[error("{origin}: not valid TOML: {message}")]
+    Syntax {
+        /// File or case name.
+        origin: String,
+        /// Parser message (with line and column).
+        message: String,
+    },
+    /// A key with a wrong type, unknown key or missing key.
+    #[error("{origin}: {message}")]
+    Schema {
+        /// File or case name.
+        origin: String,
+        /// Message naming the key path.
+        message: String,
+    },
+    /// A `--set` that could not be applied.
+    #[error("--set {0}")]
+    Override(String),
+    /// One or more values out of range.
+    #[error("{origin}: the case is not valid:\n{problems}")]
+    Invalid {
+        /// File or case name.
+        origin: String,
+        /// One line per problem.
+        problems: String,
+    },
+}
+
+/// Where a case came from, and its raw TOML table (before typing).
+#[derive(Debug, Clone)]
+pub struct RawCase {
+    /// "built-in case `x`" or the file path.
+    pub origin: String,
+    /// The TOML table.
+    pub table: toml::Table,
+}
+
+/// Loads a built-in case by name or a TOML file by path.
+pub fn load_raw(name_or_path: &str) -> Result<RawCase, CaseError> {
+    let (origin, text) = if let Some(text) = builtin::get(name_or_path) {
+        (format!("built-in case `{name_or_path}`"), text.to_string())
+    } else {
+        let path = Path::new(name_or_path);
+        if !path.exists() {
+            return Err(CaseError::UnknownCase(
+                name_or_path.to_string(),
+                builtin::names().join(", "),
+            ));
+        }
+        let text = std::fs::read_to_string(path).map_err(|source| CaseError::Unreadable {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        (path.display().to_string(), text)
+    };
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| CaseError::Syntax {
+        origin: origin.clone(),
+        message: e.to_string().trim_end().to_string(),
+    })?;
+    Ok(RawCase { origin, table })
+}
+
+impl RawCase {
+    /// Applies one `KEY=VALUE` override (dotted TOML path).
+    pub fn set(&mut self, assignment: &str) -> Result<(), CaseError> {
+        overrides::apply(&mut self.table, assignment).map_err(CaseError::Override)
+    }
+
+    /// Types the table into a [`Case`]; errors name the key path.
+    pub fn parse(&self) -> Result<Case, CaseError> {
+        let value = toml::Value::Table(self.table.clone());
+        serde_path_to_error::deserialize::<_, Case>(value).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner().to_string();
+            let inner = inner.trim_end();
+            let message = if path == "." || path.is_empty() {
+                inner.to_string()
+            } else {
+                format!("key `{path}`: {inner}")
+            };
+            CaseError::Schema {
+                origin: self.origin.clone(),
+                message,
+            }
+        })
+    }
+}
+
+impl Case {
+    /// Fills the defaults that depend on other keys (written out in the resolved case).
+    pub fn resolve(&mut self) {
+        if self.boundary.d0.is_none() {
+            let g = self.gravity_magnitude();
+            self.boundary.d0 = Some(5.0 * g * self.fluid_height());
+        }
+    }
+
+    /// |g| (m/s²).
+    pub fn gravity_magnitude(&self) -> f64 {
+        let [gx, gz] = self.fluid.gravity;
+        (gx * gx + gz * gz).sqrt()
+    }
+
+    /// Height of the tallest fluid block above the tank floor (m).
+    pub fn fluid_height(&self) -> f64 {
+        self.fluid.blocks.iter().map(|b| b.z[1]).fold(0.0, f64::max)
+    }
+
+    /// Smoothing length h = h_over_dx · dx (m).
+    pub fn h(&self) -> f64 {
+        self.numerics.h_over_dx * self.numerics.dx
+    }
+
+    /// The resolved case as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("a typed case always serialises")
+    }
+}
+
+/// Loads, overrides, types, resolves and validates a case in one go. `dx` and `t_end` are
+/// the `--dx` and `--t-end` shortcuts.
+pub fn load(
+    name_or_path: &str,
+    sets: &[String],
+    dx: Option<f64>,
+    t_end: Option<f64>,
+) -> Result<(Case, Validation), CaseError> {
+    let mut raw = load_raw(name_or_path)?;
+    for s in sets {
+        raw.set(s)?;
+    }
+    if let Some(dx) = dx {
+        raw.set(&format!("numerics.dx={dx:e}"))?;
+    }
+    if let Some(t) = t_end {
+        raw.set(&format!("time.t_end={t:e}"))?;
+    }
+    let mut case = raw.parse()?;
+    case.resolve();
+    let v = validate::validate(&case);
+    if !v.errors.is_empty() {
+        return Err(CaseError::Invalid {
+            origin: raw.origin,
+            problems: v
+                .errors
+                .iter()
+                .map(|p| format!("  - {p}"))
+                .collect::<Vec<_>>()
+                .join("\n"),
+        });
+    }
+    Ok((case, v))
+}

@@ -1,0 +1,334 @@
+//! The case-file schema. Every key has a unit and a default; `docs/case-reference.md`
+//! documents them and the built-in cases in `cases/` show them in use.
+
+use crate::boundary::Slip;
+use crate::density::DensityReinit;
+use crate::kernel::KernelKind;
+use crate::physics::artificial_viscosity::ArtificialViscosity;
+use serde::{Deserialize, Serialize};
+
+/// A complete case: geometry, fluid, numerics, output.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Short name, used for the default output folder `out/<name>`.
+    pub name: String,
+    /// One line saying what the case is.
+    #[serde(default)]
+    pub description: String,
+    /// The rectangular tank.
+    pub tank: Tank,
+    /// Fluid properties and the fluid blocks.
+    pub fluid: FluidSpec,
+    /// Discretisation.
+    pub numerics: Numerics,
+    /// Artificial viscosity (SPEC §2).
+    #[serde(default)]
+    pub viscosity: ArtificialViscosity,
+    /// Repulsive boundary particles (SPEC §4).
+    #[serde(default)]
+    pub boundary: BoundarySpec,
+    /// Time span and output intervals.
+    pub time: TimeSpec,
+    /// Runtime guards.
+    #[serde(default)]
+    pub guards: Guards,
+    /// Dam-break front analysis (SPEC §9); absent for other cases.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dambreak: Option<DamBreak>,
+}
+
+/// How the tank walls are modelled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallModel {
+    /// SPEC §4 image particles mirrored across the walls.
+    Mirror,
+    /// SPEC §4 repulsive boundary particles along the walls.
+    Repulsive,
+}
+
+/// A rectangular tank with its lower-left inner corner at the origin.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Tank {
+    /// Inner length along x (m).
+    pub length: f64,
+    /// Inner height along z (m); the domain ends there (open top unless `closed_top`).
+    pub height: f64,
+    /// Wall model.
+    #[serde(default = "default_walls")]
+    pub walls: WallModel,
+    /// Velocity condition for mirror walls.
+    #[serde(default)]
+    pub slip: Slip,
+    /// Close the tank with a lid at z = height.
+    #[serde(default)]
+    pub closed_top: bool,
+    /// Pressure given to mirror images: `"hydrostatic"` adds the hydrostatic difference
+    /// ρ_i g·(x_image − x_i) to the source's pressure (as SPEC §6 corrects sensor
+    /// pressures); `"same"` copies it unchanged (SPEC §4, literally). With `"same"` the
+    /// wall layer lacks the weight of the fluid mirrored below it, and a tank at rest does
+    /// not stay at rest when the Balsara switch is on (measured: max speed 0.05 m/s after
+    /// 0.25 s instead of 5e-4 m/s).
+    #[serde(default)]
+    pub image_pressure: ImagePressure,
+    /// Mirror walls: reflect a particle that a step carried across a wall back into the
+    /// fluid (counted in `series.csv` as `wall_reflections`); otherwise the run stops.
+    #[serde(default = "yes")]
+    pub reflect_crossings: bool,
+}
+
+/// Pressure of mirror images (`tank.image_pressure`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ImagePressure {
+    /// The source's pressure plus the hydrostatic difference across the wall.
+    #[default]
+    Hydrostatic,
+    /// The source's pressure unchanged.
+    Same,
+}
+
+fn default_walls() -> WallModel {
+    WallModel::Mirror
+}
+
+/// Fluid properties (SPEC §2 equation of state) and where the fluid starts.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSpec {
+    /// Reference density ρ0 (kg/m³).
+    #[serde(default = "default_rho0")]
+    pub rho0: f64,
+    /// Reference sound speed c0 (m/s); SPEC §2: ten times the largest expected speed.
+    pub c0: f64,
+    /// Largest expected flow speed U_max (m/s), used only to check c0 ≥ 10 U_max (SPEC §2).
+    /// Default: 2 sqrt(g H), the front speed of a dam break of the tallest block's height.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u_max: Option<f64>,
+    /// Tait exponent γ (–).
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+    /// Background pressure P0 (Pa).
+    #[serde(default)]
+    pub p0: f64,
+    /// Tait density offset D1 (–).
+    #[serde(default)]
+    pub d1: f64,
+    /// Gravity vector (m/s²).
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 2],
+    /// Start from the SPEC §5 hydrostatic state (else uniform ρ0, p = P0).
+    #[serde(default = "yes")]
+    pub hydrostatic: bool,
+    /// Rectangular blocks of fluid on a square lattice of spacing dx.
+    pub blocks: Vec<Block>,
+}
+
+fn default_rho0() -> f64 {
+    1000.0
+}
+fn default_gamma() -> f64 {
+    7.0
+}
+fn default_gravity() -> [f64; 2] {
+    [0.0, -9.81]
+}
+fn yes() -> bool {
+    true
+}
+
+/// A rectangle `x[0] ≤ x ≤ x[1]`, `z[0] ≤ z ≤ z[1]` filled with particles at spacing dx, the
+/// first row and column dx/2 inside its edges. Its top is the free surface of the SPEC §5
+/// hydrostatic start.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Block {
+    /// x-range (m).
+    pub x: [f64; 2],
+    /// z-range (m).
+    pub z: [f64; 2],
+}
+
+/// Discretisation parameters.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Numerics {
+    /// Initial particle spacing dx (m). Everything given per dx scales with it.
+    pub dx: f64,
+    /// Smoothing length h over dx (–).
+    #[serde(default = "default_h_over_dx")]
+    pub h_over_dx: f64,
+    /// Smoothing kernel.
+    #[serde(default)]
+    pub kernel: KernelKind,
+    /// CFL number of the SPEC §2 time step, in [0.1, 0.25).
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// XSPH ε (–), SPEC §2.
+    #[serde(default = "default_xsph")]
+    pub xsph_eps: f64,
+    /// Density re-initialisation method (SPEC §3).
+    #[serde(default)]
+    pub density_reinit: DensityReinit,
+    /// Steps between re-initialisations (SPEC §3: 35).
+    #[serde(default = "default_reinit_every")]
+    pub reinit_every: u64,
+    /// MLS falls back to Shepard above this 1-norm condition number of the moment matrix.
+    #[serde(default = "default_mls_cond")]
+    pub mls_max_condition: f64,
+    /// Steps between reorderings of the particles by neighbour cell (memory locality only;
+    /// the physics does not depend on it).
+    #[serde(default = "default_reorder")]
+    pub reorder_every: u64,
+    /// Use the artificial viscosity Π_ij (SPEC §2; the paper's only viscosity for water).
+    #[serde(default = "yes")]
+    pub artificial_viscosity: bool,
+}
+
+fn default_h_over_dx() -> f64 {
+    1.3
+}
+fn default_cfl() -> f64 {
+    0.2
+}
+fn default_xsph() -> f64 {
+    0.5
+}
+fn default_reinit_every() -> u64 {
+    35
+}
+fn default_mls_cond() -> f64 {
+    1.0e3
+}
+fn default_reorder() -> u64 {
+    10
+}
+
+/// Repulsive boundary particles (SPEC §4).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoundarySpec {
+    /// Strength D0 (m²/s²). Default: 5 g H with H the height of the tallest fluid block
+    /// (Monaghan 1994's choice; see SPEC §4 Note).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d0: Option<f64>,
+    /// Cut-off r0 over dx (–); the paper's r0 is the initial spacing.
+    #[serde(default = "one")]
+    pub r0_over_dx: f64,
+    /// Spacing of boundary particles over dx (–).
+    #[serde(default = "one")]
+    pub spacing_over_dx: f64,
+    /// Repulsive exponent p1.
+    #[serde(default = "default_p1")]
+    pub p1: i32,
+    /// Attractive exponent p2.
+    #[serde(default = "default_p2")]
+    pub p2: i32,
+    /// Extra lines of repulsive particles (fluid on the left of the direction of travel).
+    #[serde(default)]
+    pub polylines: Vec<Polyline>,
+}
+
+impl Default for BoundarySpec {
+    fn default() -> Self {
+        Self {
+            d0: None,
+            r0_over_dx: 1.0,
+            spacing_over_dx: 1.0,
+            p1: 12,
+            p2: 6,
+            polylines: Vec::new(),
+        }
+    }
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn default_p1() -> i32 {
+    12
+}
+fn default_p2() -> i32 {
+    6
+}
+
+/// A polyline of repulsive boundary particles.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Polyline {
+    /// Vertices (m).
+    pub points: Vec<[f64; 2]>,
+    /// Join the last vertex to the first.
+    #[serde(default)]
+    pub closed: bool,
+}
+
+/// Time span and outputs.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// End time (s).
+    pub t_end: f64,
+    /// Interval of `series.csv` rows and front samples (s).
+    #[serde(default = "default_output_every")]
+    pub output_every: f64,
+    /// Interval of VTU snapshots (s); 0 = none.
+    #[serde(default)]
+    pub vtk_every: f64,
+}
+
+fn default_output_every() -> f64 {
+    1.0e-3
+}
+
+/// Runtime guards: a run stops with a diagnosis when one trips.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Guards {
+    /// Smallest allowed ρ/ρ0 (–).
+    #[serde(default = "default_rho_min")]
+    pub rho_ratio_min: f64,
+    /// Largest allowed ρ/ρ0 (–).
+    #[serde(default = "default_rho_max")]
+    pub rho_ratio_max: f64,
+    /// Smallest allowed time step (s).
+    #[serde(default = "default_dt_min")]
+    pub dt_min: f64,
+}
+
+impl Default for Guards {
+    fn default() -> Self {
+        Self {
+            rho_ratio_min: default_rho_min(),
+            rho_ratio_max: default_rho_max(),
+            dt_min: default_dt_min(),
+        }
+    }
+}
+
+fn default_rho_min() -> f64 {
+    0.5
+}
+fn default_rho_max() -> f64 {
+    1.5
+}
+fn default_dt_min() -> f64 {
+    1.0e-10
+}
+
+/// Dam-break front tracking (SPEC §9): X* = (x − L0)/H0, T* = t sqrt(g/H0).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DamBreak {
+    /// Initial column length L0 (m), from the back wall at x = 0.
+    pub l0: f64,
+    /// Initial column height H0 (m).
+    pub h0: f64,
+    /// Reference front data in the validation folder, columns T = t sqrt(g H0)/L0 and
+    /// Z = x/L0 (Martin & Moyce notation). The first file is the one errors are computed
+    /// against; the others are drawn in the plot.
+    #[serde(default)]
+    pub reference: Vec<String>,
+}

@@ -1,0 +1,224 @@
+//! Range and consistency checks of a typed case. All problems are collected and reported
+//! together; each names the key, the value and what is allowed.
+
+use super::schema::{Case, WallModel};
+use std::fmt;
+
+/// One problem with a case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Problem {
+    /// Dotted key path.
+    pub key: String,
+    /// The offending value, as written.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: String,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "`{}` = {}: {}", self.key, self.value, self.allowed)
+    }
+}
+
+/// Errors stop the run; warnings are printed.
+#[derive(Debug, Clone, Default)]
+pub struct Validation {
+    /// Values that make the case unusable.
+    pub errors: Vec<Problem>,
+    /// Physically doubtful choices.
+    pub warnings: Vec<Problem>,
+}
+
+struct Checker<'a> {
+    v: &'a mut Validation,
+}
+
+impl Checker<'_> {
+    fn err(&mut self, key: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) {
+        self.v.errors.push(Problem {
+            key: key.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        });
+    }
+    fn warn(&mut self, key: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) {
+        self.v.warnings.push(Problem {
+            key: key.into(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        });
+    }
+    fn positive(&mut self, key: &str, x: f64, unit: &str) -> bool {
+        if !(x.is_finite() && x > 0.0) {
+            self.err(key, x, format!("must be a positive, finite number ({unit})"));
+            return false;
+        }
+        true
+    }
+    fn non_negative(&mut self, key: &str, x: f64, unit: &str) {
+        if !(x.is_finite() && x >= 0.0) {
+            self.err(key, x, format!("must be zero or a positive, finite number ({unit})"));
+        }
+    }
+    fn finite(&mut self, key: &str, x: f64, unit: &str) {
+        if !x.is_finite() {
+            self.err(key, x, format!("must be a finite number ({unit})"));
+        }
+    }
+}
+
+/// Checks every value of `case` (after [`Case::resolve`]).
+pub fn validate(case: &Case) -> Validation {
+    let mut v = Validation::default();
+    let mut c = Checker { v: &mut v };
+
+    if case.name.trim().is_empty() {
+        c.err("name", "\"\"", "must be a non-empty name");
+    }
+    let tank_ok = c.positive("tank.length", case.tank.length, "m") & c.positive("tank.height", case.tank.height, "m");
+
+    let f = &case.fluid;
+    c.positive("fluid.rho0", f.rho0, "kg/m³");
+    c.positive("fluid.c0", f.c0, "m/s");
+    if !(f.gamma.is_finite() && f.gamma >= 1.0) {
+        c.err("fluid.gamma", f.gamma, "must be a number ≥ 1 (the SPEC uses 7)");
+    }
+    c.finite("fluid.p0", f.p0, "Pa");
+    if !(f.d1.is_finite() && f.d1 < 1.0) {
+        c.err("fluid.d1", f.d1, "must be a finite number below 1");
+    }
+    c.finite("fluid.gravity[0]", f.gravity[0], "m/s²");
+    c.finite("fluid.gravity[1]", f.gravity[1], "m/s²");
+
+    let n = &case.numerics;
+    let dx_ok = c.positive("numerics.dx", n.dx, "m");
+    let (lo, hi) = n.kernel.sensible_h_over_dx();
+    if c.positive("numerics.h_over_dx", n.h_over_dx, "–") && !(lo..=hi).contains(&n.h_over_dx) {
+        c.warn(
+            "numerics.h_over_dx",
+            n.h_over_dx,
+            format!("outside the sensible range {lo}–{hi} for the {:?} kernel", n.kernel),
+        );
+    }
+    if !(n.cfl >= 0.1 && n.cfl < 0.25) {
+        c.err("numerics.cfl", n.cfl, "must lie in [0.1, 0.25) (SPEC §2)");
+    }
+    if !(n.xsph_eps.is_finite() && (0.0..=1.0).contains(&n.xsph_eps)) {
+        c.err("numerics.xsph_eps", n.xsph_eps, "must lie in [0, 1]");
+    }
+    if n.reinit_every == 0 {
+        c.err("numerics.reinit_every", 0, "must be a whole number of steps ≥ 1");
+    }
+    if n.reorder_every == 0 {
+        c.err("numerics.reorder_every", 0, "must be a whole number of steps ≥ 1");
+    }
+    if !(n.mls_max_condition.is_finite() && n.mls_max_condition > 1.0) {
+        c.err("numerics.mls_max_condition", n.mls_max_condition, "must be a finite number > 1");
+    }
+
+    let av = &case.viscosity;
+    c.non_negative("viscosity.alpha", av.alpha, "–");
+    c.non_negative("viscosity.beta", av.beta, "–");
+    c.positive("viscosity.eta_over_h", av.eta_over_h, "–");
+    c.non_negative("viscosity.balsara_eps", av.balsara_eps, "–");
+
+    let b = &case.boundary;
+    if let Some(d0) = b.d0 {
+        c.positive("boundary.d0", d0, "m²/s²");
+    }
+    c.positive("boundary.r0_over_dx", b.r0_over_dx, "–");
+    c.positive("boundary.spacing_over_dx", b.spacing_over_dx, "–");
+    if b.p1 <= b.p2 || b.p2 < 1 {
+        c.err(
+            "boundary.p1",
+            format!("{} (p2 = {})", b.p1, b.p2),
+            "needs p1 > p2 ≥ 1 so the force repels (SPEC §4: 12 and 6)",
+        );
+    }
+    for (i, pl) in b.polylines.iter().enumerate() {
+        if pl.points.len() < 2 {
+            c.err(
+                format!("boundary.polylines[{i}].points"),
+                pl.points.len(),
+                "needs at least two points",
+            );
+        }
+    }
+
+    let t = &case.time;
+    c.positive("time.t_end", t.t_end, "s");
+    c.positive("time.output_every", t.output_every, "s");
+    c.non_negative("time.vtk_every", t.vtk_every, "s");
+
+    let g = &case.guards;
+    if !(g.rho_ratio_min > 0.0 && g.rho_ratio_min < 1.0) {
+        c.err("guards.rho_ratio_min", g.rho_ratio_min, "must lie in (0, 1)");
+    }
+    if !(g.rho_ratio_max > 1.0 && g.rho_ratio_max.is_finite()) {
+        c.err("guards.rho_ratio_max", g.rho_ratio_max, "must be a finite number > 1");
+    }
+    c.positive("guards.dt_min", g.dt_min, "s");
+
+    if f.blocks.is_empty() {
+        c.err("fluid.blocks", "[]", "needs at least one block of fluid");
+    }
+    for (i, blk) in f.blocks.iter().enumerate() {
+        let key = format!("fluid.blocks[{i}]");
+        let shown = format!("x = {:?}, z = {:?}", blk.x, blk.z);
+        if !blk.x.iter().chain(&blk.z).all(|v| v.is_finite()) || blk.x[1] <= blk.x[0] || blk.z[1] <= blk.z[0] {
+            c.err(&key, &shown, "needs finite ranges with x[0] < x[1] and z[0] < z[1] (m)");
+            continue;
+        }
+        if tank_ok {
+            let inside = blk.x[0] >= 0.0
+                && blk.x[1] <= case.tank.length
+                && blk.z[0] >= 0.0
+                && blk.z[1] <= case.tank.height;
+            if !inside {
+                c.err(
+                    &key,
+                    &shown,
+                    format!(
+                        "lies outside the tank: blocks must fit in x ∈ [0, {}] and z ∈ [0, {}] (m)",
+                        case.tank.length, case.tank.height
+                    ),
+                );
+            }
+        }
+        if dx_ok && (blk.x[1] - blk.x[0] < n.dx || blk.z[1] - blk.z[0] < n.dx) {
+            c.err(&key, &shown, format!("is thinner than one particle spacing dx = {} m", n.dx));
+        }
+    }
+    if dx_ok && tank_ok {
+        let cells = (case.tank.length / n.dx) * (case.fluid_height().max(n.dx) / n.dx);
+        if cells > 5.0e8 {
+            c.err("numerics.dx", n.dx, "gives more than 5e8 particles; use a larger spacing");
+        }
+    }
+    if case.tank.walls == WallModel::Repulsive && case.tank.closed_top {
+        c.err("tank.closed_top", true, "is only available with tank.walls = \"mirror\"");
+    }
+    // SPEC §2: c0 ≈ 10 U_max. The largest speed of a collapsing column is about 2 sqrt(g H).
+    let (u_est, what) = match f.u_max {
+        Some(u) => {
+            c.positive("fluid.u_max", u, "m/s");
+            (u, "fluid.u_max")
+        }
+        None => (2.0 * (case.gravity_magnitude() * case.fluid_height()).sqrt(), "2 sqrt(g H)"),
+    };
+    if f.c0.is_finite() && u_est.is_finite() && f.c0 < 10.0 * u_est {
+        c.warn(
+            "fluid.c0",
+            f.c0,
+            format!(
+                "is below 10 × the largest expected speed ({what} = {u_est:.3} m/s): density errors above 1 % are likely"
+            ),
+        );
+    }
+    if let Some(db) = &case.dambreak {
+        c.positive("dambreak.l0", db.l0, "m");
+        c.positive("dambreak.h0", db.h0, "m");
+    }
+    v
+}

@@ -1,0 +1,23 @@
+//! rheosph: a weakly-compressible SPH (WCSPH) solver for slamming and non-Newtonian
+//! free-surface flows, after the method of `SPEC.md` (Gerdabi & Nikseresht 2018).
+//!
+//! Build a case ([`case::load`]), make a [`sim::Simulation`] from it and step it, or run it
+//! end to end with outputs ([`run::run_case`]).
+
+#![warn(missing_docs)]
+
+pub mod analysis;
+pub mod bench;
+pub mod boundary;
+pub mod case;
+pub mod density;
+pub mod dim;
+pub mod eos;
+pub mod integrate;
+pub mod kernel;
+pub mod neighbors;
+pub mod output;
+pub mod particles;
+pub mod physics;
+pub mod run;
+pub mod sim;

@@ -1,0 +1,195 @@
+//! The `rheosph` command line: parse, call the library, report.
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use rheosph::bench::{self, BenchRow};
+use rheosph::case::{self, builtin};
+use rheosph::run::{Progress, RunOptions, run_case};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// rheosph — weakly-compressible SPH for slamming and non-Newtonian free-surface flows.
+///
+/// Without a command, runs the default built-in case (`rheosph run`).
+#[derive(Parser, Debug)]
+#[command(version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run a case (a built-in name or a TOML file) and write its results.
+    Run(RunArgs),
+    /// List the built-in cases.
+    Cases,
+    /// Print a built-in case's TOML, to copy and edit.
+    Case {
+        /// Built-in case name (see `rheosph cases`).
+        name: String,
+    },
+    /// Measure throughput (particle-steps and pair interactions per second).
+    Bench(BenchArgs),
+}
+
+#[derive(clap::Args, Debug, Default)]
+struct RunArgs {
+    /// Built-in case name or path to a case TOML file [default: the default case].
+    case: Option<String>,
+    /// Output folder [default: out/<case name>].
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Particle spacing dx (m); everything given per dx follows.
+    #[arg(long)]
+    dx: Option<f64>,
+    /// End time (s).
+    #[arg(long = "t-end")]
+    t_end: Option<f64>,
+    /// Override any case key by its dotted path, e.g. --set fluid.rho0=1200 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Worker threads [default: all cores].
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// No progress output.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(clap::Args, Debug)]
+struct BenchArgs {
+    /// Small sizes and few steps (under a minute).
+    #[arg(long)]
+    quick: bool,
+    /// Thread counts to measure.
+    #[arg(long, value_delimiter = ',', default_values_t = vec![1, 2])]
+    threads: Vec<usize>,
+    /// Timed steps per configuration [default: 20, quick: 5].
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Where to write bench.json.
+    #[arg(short, long, default_value = "out/bench")]
+    output: PathBuf,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => run(RunArgs::default()),
+        Some(Command::Run(a)) => run(a),
+        Some(Command::Cases) => {
+            for (name, summary, _) in builtin::CASES {
+                let mark = if *name == builtin::DEFAULT_CASE { " (default)" } else { "" };
+                println!("{name:<14} {summary}{mark}");
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Some(Command::Case { name }) => match builtin::get(&name) {
+            Some(text) => {
+                print!("{text}");
+                Ok(ExitCode::SUCCESS)
+            }
+            None => Err(anyhow::anyhow!(
+                "no built-in case `{name}`; built-in cases are: {}",
+                builtin::names().join(", ")
+            )),
+        },
+        Some(Command::Bench(a)) => bench_cmd(a),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn run(a: RunArgs) -> Result<ExitCode> {
+    let name = a.case.as_deref().unwrap_or(builtin::DEFAULT_CASE);
+    // Everything is validated before the output folder is touched.
+    let (case, validation) = case::load(name, &a.set, a.dx, a.t_end)?;
+    for w in &validation.warnings {
+        eprintln!("warning: {w}");
+    }
+    let out_dir = a.output.unwrap_or_else(|| PathBuf::from("out").join(&case.name));
+    if !a.quiet {
+        eprintln!(
+            "rheosph {}: case `{}` (dx = {} m, t_end = {} s) -> {}",
+            env!("CARGO_PKG_VERSION"),
+            case.name,
+            case.numerics.dx,
+            case.time.t_end,
+            out_dir.display()
+        );
+    }
+    let opts = RunOptions {
+        out_dir: out_dir.clone(),
+        threads: a.threads,
+        progress: if a.quiet { Progress::Quiet } else { Progress::Auto },
+    };
+    let r = run_case(&case, &opts)?;
+    let s = &r.summary;
+    if !a.quiet || !r.ok() {
+        eprintln!(
+            "{}: {} particles, {} steps to t = {:.4e} s in {:.1} s ({:.2} M particle-steps/s, {} threads)",
+            s.status, s.particles, s.steps, s.t_end, s.wall_s, s.particle_steps_per_s / 1e6, s.threads
+        );
+        for (file, e) in &r.front_errors {
+            match e {
+                Some(e) => eprintln!(
+                    "front vs {file}: max relative error {:.2} %, RMS {:.2} % over {} points",
+                    100.0 * e.max_rel,
+                    100.0 * e.rms_rel,
+                    e.points
+                ),
+                None => eprintln!("front vs {file}: no reference point inside the simulated time"),
+            }
+        }
+        eprintln!("results in {}", out_dir.display());
+    }
+    if r.ok() {
+        Ok(ExitCode::SUCCESS)
+    } else {
+        eprintln!("see {}", out_dir.join("diagnosis.txt").display());
+        Ok(ExitCode::from(1))
+    }
+}
+
+fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
+    // Column resolutions a/n: 3.2 k, 51 k and 205 k particles (quick: 3.2 k and 51 k).
+    let sizes: &[(&str, f64)] = if a.quick {
+        &[("dambreak-3k", 40.0), ("dambreak-51k", 160.0)]
+    } else {
+        &[("dambreak-51k", 160.0), ("dambreak-205k", 320.0)]
+    };
+    let steps = a.steps.unwrap_or(if a.quick { 5 } else { 20 });
+    let mut rows: Vec<BenchRow> = Vec::new();
+    println!(
+        "{:<16} {:>9} {:>7} {:>10} {:>14} {:>16} {:>12}",
+        "case", "particles", "threads", "neighbours", "M p-steps/s", "M pair-inter/s", "ns/p-step"
+    );
+    for &(label, n) in sizes {
+        let case = bench::dambreak_case(n)?;
+        for &t in &a.threads {
+            let r = bench::measure(label, &case, t, 2, steps)?;
+            println!(
+                "{:<16} {:>9} {:>7} {:>10.1} {:>14.3} {:>16.1} {:>12.1}",
+                r.label,
+                r.particles,
+                r.threads,
+                r.mean_neighbours,
+                r.particle_steps_per_s / 1e6,
+                r.pair_interactions_per_s / 1e6,
+                r.ns_per_particle_step
+            );
+            rows.push(r);
+        }
+    }
+    std::fs::create_dir_all(&a.output).with_context(|| format!("creating {}", a.output.display()))?;
+    let path = a.output.join("bench.json");
+    rheosph::output::write_atomic(&path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+    println!("(each step is two force evaluations of the SPEC §8 predictor–corrector)\nwritten {}", path.display());
+    Ok(ExitCode::SUCCESS)
+}

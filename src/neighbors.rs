@@ -1,0 +1,133 @@
+//! Cell-linked list neighbour search (SPEC §2 sums run over neighbours within the support).
+//!
+//! Points are binned in square cells whose side is at least the kernel support, then
+//! counting-sorted by cell (x fastest), so the nine cells around a point form three
+//! contiguous runs of the sorted order. Binning and key computation run in parallel; the
+//! counting sort is a linear pass. Queries only read, so any number of threads may query at
+//! once, each particle gathering its own sums (no writes to shared data, no locks).
+
+use crate::dim::{DIM, Vector};
+use rayon::prelude::*;
+
+/// A cell grid over a set of points, rebuilt whenever the points move.
+#[derive(Debug, Default, Clone)]
+pub struct CellGrid {
+    cell_size: f64,
+    inv_cell: f64,
+    origin: Vector,
+    dims: [usize; DIM],
+    /// `cell_start[c]..cell_start[c + 1]` are the sorted slots of cell `c`.
+    cell_start: Vec<u32>,
+    /// `order[slot]` is the index, in the input slice, of the point in that sorted slot.
+    order: Vec<u32>,
+    keys: Vec<u32>,
+}
+
+impl CellGrid {
+    /// Bins `points` in cells of side `cell_size` (m). Reuses the buffers of earlier builds.
+    pub fn build(&mut self, points: &[Vector], cell_size: f64) {
+        assert!(cell_size > 0.0 && cell_size.is_finite());
+        self.cell_size = cell_size;
+        self.inv_cell = 1.0 / cell_size;
+        let (lo, hi) = bounding_box(points);
+        // One empty cell of margin on each side keeps queries near the edges in range.
+        self.origin = lo - Vector::splat(cell_size);
+        let extent = hi - self.origin;
+        for d in 0..DIM {
+            self.dims[d] = ((extent[d] * self.inv_cell).floor() as usize + 2).max(3);
+        }
+        let ncell: usize = self.dims.iter().product();
+        assert!(
+            ncell < u32::MAX as usize,
+            "neighbour grid would need {ncell} cells: the particles spread over too large a region"
+        );
+        let (origin, inv, dims) = (self.origin, self.inv_cell, self.dims);
+        self.keys.resize(points.len(), 0);
+        points
+            .par_iter()
+            .zip(self.keys.par_iter_mut())
+            .with_min_len(4096)
+            .for_each(|(p, k)| *k = cell_key(*p, origin, inv, dims));
+
+        self.cell_start.clear();
+        self.cell_start.resize(ncell + 1, 0);
+        for &k in &self.keys {
+            self.cell_start[k as usize + 1] += 1;
+        }
+        for c in 0..ncell {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.order.resize(points.len(), 0);
+        // Stable fill: within a cell, points keep their input order (determinism).
+        let mut next: Vec<u32> = self.cell_start[..ncell].to_vec();
+        for (i, &k) in self.keys.iter().enumerate() {
+            let slot = &mut next[k as usize];
+            self.order[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+    }
+
+    /// Sorted order: `order()[slot]` is the input index of the point in `slot`.
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// Side of a cell (m).
+    pub fn cell_size(&self) -> f64 {
+        self.cell_size
+    }
+
+    /// Cell key of each input point, as computed by the last build.
+    pub fn keys(&self) -> &[u32] {
+        &self.keys
+    }
+
+    /// Calls `f(slot)` for every sorted slot in the 3×3 cells around `x`. Candidates only:
+    /// the caller tests the distance. `x` need not be one of the binned points.
+    #[inline(always)]
+    pub fn for_each_candidate(&self, x: Vector, mut f: impl FnMut(usize)) {
+        let rel = (x - self.origin) * self.inv_cell;
+        let nx = self.dims[0] as isize;
+        let nz = self.dims[1] as isize;
+        let ix = (rel.x.floor() as isize).clamp(0, nx - 1);
+        let iz = (rel.y.floor() as isize).clamp(0, nz - 1);
+        let x0 = (ix - 1).max(0) as usize;
+        let x1 = (ix + 1).min(nx - 1) as usize;
+        let z0 = (iz - 1).max(0);
+        let z1 = (iz + 1).min(nz - 1);
+        for cz in z0..=z1 {
+            let row = cz as usize * self.dims[0];
+            let start = self.cell_start[row + x0] as usize;
+            let end = self.cell_start[row + x1 + 1] as usize;
+            for slot in start..end {
+                f(slot);
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn cell_key(p: Vector, origin: Vector, inv: f64, dims: [usize; DIM]) -> u32 {
+    let rel = (p - origin) * inv;
+    let ix = (rel.x.floor() as isize).clamp(0, dims[0] as isize - 1) as usize;
+    let iz = (rel.y.floor() as isize).clamp(0, dims[1] as isize - 1) as usize;
+    (ix + dims[0] * iz) as u32
+}
+
+/// Axis-aligned bounding box of a point set (a unit box at the origin for an empty set).
+pub fn bounding_box(points: &[Vector]) -> (Vector, Vector) {
+    if points.is_empty() {
+        return (Vector::ZERO, Vector::ONE);
+    }
+    points
+        .par_iter()
+        .with_min_len(8192)
+        .fold(
+            || (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
+            |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+        )
+        .reduce(
+            || (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
+            |(a, b), (c, d)| (a.min(c), b.max(d)),
+        )
+}

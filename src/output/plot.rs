@@ -1,0 +1,135 @@
+//! PNG line plots (plotters, with a bundled DejaVu Sans font so no system font is needed).
+
+use anyhow::{Result, anyhow};
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn register_font() {
+    REGISTER.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Style {
+    /// A line through the points.
+    Line,
+    /// Circles at the points (measurements, reference data).
+    Markers,
+    /// Crosses at the points.
+    Crosses,
+}
+
+/// One data series of a plot.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend entry.
+    pub label: String,
+    /// (x, y) points.
+    pub points: Vec<(f64, f64)>,
+    /// Drawing style.
+    pub style: Style,
+}
+
+/// A plot with axis labels (units included by the caller).
+#[derive(Debug, Clone)]
+pub struct Plot {
+    /// Title above the plot.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// The series.
+    pub series: Vec<Series>,
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
+
+impl Plot {
+    /// Renders the plot to a PNG of 900×600 pixels.
+    pub fn write_png(&self, path: &Path) -> Result<()> {
+        register_font();
+        let pts = self.series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite());
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        for &(x, y) in pts {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        if !(x0.is_finite() && y0.is_finite()) {
+            return Err(anyhow!("plot `{}` has no finite data", self.title));
+        }
+        let pad = |a: f64, b: f64| {
+            let d = if b > a { 0.05 * (b - a) } else { 0.5 * a.abs().max(1.0) };
+            (a - d, b + d)
+        };
+        let (x0, x1) = pad(x0, x1);
+        let (y0, y1) = pad(y0, y1);
+        // The bitmap encoder picks the format from the extension, so the temporary name ends in .png.
+        let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("plot");
+        let tmp = path.with_file_name(format!("{stem}.tmp.png"));
+        {
+            let root = BitMapBackend::new(&tmp, (900, 600)).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+            let mut chart = ChartBuilder::on(&root)
+                .caption(&self.title, ("sans-serif", 22))
+                .margin(15)
+                .x_label_area_size(45)
+                .y_label_area_size(70)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|e| anyhow!("{e}"))?;
+            chart
+                .configure_mesh()
+                .x_desc(&self.x_label)
+                .y_desc(&self.y_label)
+                .label_style(("sans-serif", 15))
+                .axis_desc_style(("sans-serif", 17))
+                .draw()
+                .map_err(|e| anyhow!("{e}"))?;
+            for (k, s) in self.series.iter().enumerate() {
+                let color = COLORS[k % COLORS.len()];
+                let data = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite());
+                let ann = match s.style {
+                    Style::Line => chart
+                        .draw_series(LineSeries::new(data, color.stroke_width(2)))
+                        .map_err(|e| anyhow!("{e}"))?,
+                    Style::Markers => chart
+                        .draw_series(data.map(|p| Circle::new(p, 4, color.stroke_width(2))))
+                        .map_err(|e| anyhow!("{e}"))?,
+                    Style::Crosses => chart
+                        .draw_series(data.map(|p| Cross::new(p, 5, color.stroke_width(2))))
+                        .map_err(|e| anyhow!("{e}"))?,
+                };
+                ann.label(s.label.clone()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+                });
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperLeft)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 15))
+                .draw()
+                .map_err(|e| anyhow!("{e}"))?;
+            root.present().map_err(|e| anyhow!("{e}"))?;
+        }
+        std::fs::rename(&tmp, path)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,93 @@
+//! ParaView snapshots: one zlib-compressed VTU file per snapshot and a `.pvd` collection.
+
+use crate::sim::Simulation;
+use anyhow::{Context, Result};
+use std::path::Path;
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, UnstructuredGridPiece, Version,
+    VertexNumbers, Vtk,
+};
+
+/// Particle kind field in snapshots.
+pub const KIND_FLUID: u8 = 0;
+/// Particle kind field in snapshots: repulsive boundary particle.
+pub const KIND_BOUNDARY: u8 = 2;
+
+/// Writes the fluid and boundary particles to `path` (a `.vtu`).
+pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
+    let f = &sim.fluid;
+    let wall = sim.repulsive.as_ref();
+    let nb = wall.map_or(0, |w| w.pos.len());
+    let n = f.len() + nb;
+    let mut points = Vec::with_capacity(3 * n);
+    let mut vel = Vec::with_capacity(3 * n);
+    let mut p = Vec::with_capacity(n);
+    let mut rho = Vec::with_capacity(n);
+    let mut kind = Vec::with_capacity(n);
+    let mut id = Vec::with_capacity(n);
+    for i in 0..f.len() {
+        points.extend([f.pos[i].x, 0.0, f.pos[i].y]);
+        vel.extend([f.vel[i].x, 0.0, f.vel[i].y]);
+        p.push(f.p[i]);
+        rho.push(f.rho[i]);
+        kind.push(KIND_FLUID);
+        id.push(f.id[i]);
+    }
+    if let Some(w) = wall {
+        for (k, x) in w.pos.iter().enumerate() {
+            points.extend([x.x, 0.0, x.y]);
+            vel.extend([0.0, 0.0, 0.0]);
+            p.push(0.0);
+            rho.push(sim.eos.rho0);
+            kind.push(KIND_BOUNDARY);
+            id.push(k as u32);
+        }
+    }
+    let piece = UnstructuredGridPiece {
+        points: points.into(),
+        cells: Cells {
+            cell_verts: VertexNumbers::XML {
+                connectivity: (0..n as u64).collect(),
+                offsets: (1..=n as u64).collect(),
+            },
+            types: vec![CellType::Vertex; n],
+        },
+        data: Attributes {
+            point: vec![
+                Attribute::vectors("velocity").with_data(vel),
+                Attribute::scalars("pressure", 1).with_data(p),
+                Attribute::scalars("density", 1).with_data(rho),
+                Attribute::scalars("kind", 1).with_data(kind),
+                Attribute::scalars("id", 1).with_data(id),
+            ],
+            cell: vec![],
+        },
+    };
+    let vtk = Vtk {
+        version: Version::new_xml(1, 0),
+        byte_order: ByteOrder::LittleEndian,
+        title: format!("rheosph {} t={}", sim.case.name, sim.t),
+        file_path: None,
+        data: DataSet::inline(piece),
+    };
+    let xml = vtk
+        .try_into_xml_format(vtkio::xml::Compressor::ZLib, 1)
+        .context("converting the snapshot to VTU")?;
+    let mut buf = Vec::new();
+    xml.write(&mut buf).context("encoding the VTU snapshot")?;
+    super::write_atomic(path, &buf)
+}
+
+/// Writes the `.pvd` collection listing `(time, file name)` snapshots.
+pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> Result<()> {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for (t, file) in entries {
+        s.push_str(&format!(
+            "    <DataSet timestep=\"{t:.9e}\" group=\"\" part=\"0\" file=\"{file}\"/>\n"
+        ));
+    }
+    s.push_str("  </Collection>\n</VTKFile>\n");
+    super::write_atomic(path, s.as_bytes())
+}

@@ -1,0 +1,130 @@
+//! Structure-of-arrays particle storage.
+
+use crate::dim::{Tensor, Vector};
+
+/// The fluid particles: state, the state at the start of the step, and the time
+/// derivatives of the last force evaluation. Every array has one entry per particle.
+#[derive(Debug, Default, Clone)]
+pub struct Fluid {
+    /// Stable particle id (its index at creation); survives reordering.
+    pub id: Vec<u32>,
+    /// Index of the fluid block the particle was created in.
+    pub block: Vec<u16>,
+    /// Position r (m).
+    pub pos: Vec<Vector>,
+    /// Velocity u (m/s).
+    pub vel: Vec<Vector>,
+    /// Density ρ (kg/m³).
+    pub rho: Vec<f64>,
+    /// Pressure p (Pa), from the equation of state.
+    pub p: Vec<f64>,
+    /// Mass m (kg per metre of span in 2D). Constant in time.
+    pub mass: Vec<f64>,
+
+    /// Position at the start of the step.
+    pub pos_n: Vec<Vector>,
+    /// Velocity at the start of the step.
+    pub vel_n: Vec<Vector>,
+    /// Density at the start of the step.
+    pub rho_n: Vec<f64>,
+
+    /// Du/Dt of the last evaluation (m/s²).
+    pub acc: Vec<Vector>,
+    /// Dρ/Dt of the last evaluation (kg/m³/s).
+    pub drho: Vec<f64>,
+    /// dr/dt of the last evaluation, XSPH included (m/s).
+    pub drdt: Vec<Vector>,
+    /// Velocity gradient ∂u_a/∂x_b of the last evaluation (1/s).
+    pub vel_grad: Vec<Tensor>,
+    /// Balsara-type switch k_i of the last evaluation (–).
+    pub switch: Vec<f64>,
+}
+
+impl Fluid {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True when there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Appends one particle at rest.
+    pub fn push(&mut self, block: u16, pos: Vector, rho: f64, p: f64, mass: f64) {
+        self.id.push(self.pos.len() as u32);
+        self.block.push(block);
+        self.pos.push(pos);
+        self.vel.push(Vector::ZERO);
+        self.rho.push(rho);
+        self.p.push(p);
+        self.mass.push(mass);
+        self.pos_n.push(pos);
+        self.vel_n.push(Vector::ZERO);
+        self.rho_n.push(rho);
+        self.acc.push(Vector::ZERO);
+        self.drho.push(0.0);
+        self.drdt.push(Vector::ZERO);
+        self.vel_grad.push(Tensor::ZERO);
+        self.switch.push(0.0);
+    }
+
+    /// Saves the current state as the start-of-step state.
+    pub fn save_step_start(&mut self) {
+        self.pos_n.copy_from_slice(&self.pos);
+        self.vel_n.copy_from_slice(&self.vel);
+        self.rho_n.copy_from_slice(&self.rho);
+    }
+
+    /// Reorders every per-particle array so that new index `k` holds old index `order[k]`.
+    /// Used to keep particles sorted by neighbour cell, so a particle's neighbours sit close
+    /// to it in memory.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
+        assert_eq!(order.len(), self.len());
+        permute_vec(&mut self.id, order, &mut scratch.u32s);
+        permute_vec(&mut self.block, order, &mut scratch.u16s);
+        permute_vec(&mut self.pos, order, &mut scratch.vectors);
+        permute_vec(&mut self.vel, order, &mut scratch.vectors);
+        permute_vec(&mut self.rho, order, &mut scratch.scalars);
+        permute_vec(&mut self.p, order, &mut scratch.scalars);
+        permute_vec(&mut self.mass, order, &mut scratch.scalars);
+        permute_vec(&mut self.acc, order, &mut scratch.vectors);
+        permute_vec(&mut self.drho, order, &mut scratch.scalars);
+        permute_vec(&mut self.drdt, order, &mut scratch.vectors);
+        permute_vec(&mut self.vel_grad, order, &mut scratch.tensors);
+        permute_vec(&mut self.switch, order, &mut scratch.scalars);
+        // The start-of-step copies are rewritten at the start of every step.
+        self.save_step_start();
+    }
+
+    /// Total mass (kg per metre in 2D), summed in index order.
+    pub fn total_mass(&self) -> f64 {
+        self.mass.iter().sum()
+    }
+
+    /// Kinetic energy ½ Σ m u² (J per metre in 2D), summed in index order.
+    pub fn kinetic_energy(&self) -> f64 {
+        self.mass
+            .iter()
+            .zip(&self.vel)
+            .map(|(m, v)| 0.5 * m * v.length_squared())
+            .sum()
+    }
+}
+
+/// Reusable buffers for [`Fluid::permute`].
+#[derive(Debug, Default, Clone)]
+pub struct PermuteScratch {
+    u32s: Vec<u32>,
+    u16s: Vec<u16>,
+    scalars: Vec<f64>,
+    vectors: Vec<Vector>,
+    tensors: Vec<Tensor>,
+}
+
+fn permute_vec<T: Copy>(v: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
+    scratch.clear();
+    scratch.extend(order.iter().map(|&i| v[i as usize]));
+    std::mem::swap(v, scratch);
+}

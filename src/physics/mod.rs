@@ -1,0 +1,15 @@
+//! The SPH terms of SPEC §2, one unit each, and the fused neighbour passes that assemble them.
+//!
+//! Each term is a small `#[inline(always)]` function of one pair (or one particle), carrying
+//! its SPEC equation; [`passes`] loops over the neighbours once per stage and sums them.
+
+pub mod artificial_viscosity;
+pub mod continuity;
+pub mod momentum;
+pub mod passes;
+pub mod sources;
+pub mod velocity_gradient;
+pub mod xsph;
+
+pub use passes::{MomentumParams, RatesParams};
+pub use sources::{Source, SourceSet};

@@ -1,0 +1,146 @@
+//! The neighbour set of a force evaluation: fluid particles and their mirror images, binned
+//! in a [`CellGrid`] and copied in cell order into one packed array.
+//!
+//! The copy is array-of-structures on purpose: a pair loop reads every field of a
+//! neighbour, so packing them keeps one neighbour in two cache lines and the cells of a row
+//! contiguous, instead of seven separate streams.
+
+use crate::boundary::Images;
+use crate::dim::Vector;
+use crate::eos::Tait;
+use crate::neighbors::CellGrid;
+use crate::particles::Fluid;
+use rayon::prelude::*;
+
+/// One neighbour as the pair loops see it.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Source {
+    /// Position (m).
+    pub pos: Vector,
+    /// Velocity (m/s).
+    pub vel: Vector,
+    /// Density (kg/m³).
+    pub rho: f64,
+    /// Pressure (Pa).
+    pub p: f64,
+    /// Mass (kg/m).
+    pub m: f64,
+    /// Sound speed (m/s).
+    pub c: f64,
+    /// Balsara switch (–).
+    pub k: f64,
+}
+
+/// Fluid and images, in cell order.
+#[derive(Debug, Default, Clone)]
+pub struct SourceSet {
+    /// The grid over all sources.
+    pub grid: CellGrid,
+    /// Sources in sorted (cell) order.
+    pub pts: Vec<Source>,
+    /// Fluid particle each sorted source stands for (itself, or the image's source).
+    pub fluid_of: Vec<u32>,
+    positions: Vec<Vector>,
+    n_fluid: usize,
+}
+
+impl SourceSet {
+    /// Bins fluid and images in cells of side `cell` (m) and gathers them in cell order.
+    /// An image's pressure is its source's plus ρ_i `image_gravity`·(x_image − x_i): pass
+    /// gravity for the hydrostatic correction, zero for a plain copy.
+    pub fn build(&mut self, fluid: &Fluid, images: &Images, eos: &Tait, cell: f64, image_gravity: Vector) {
+        let nf = fluid.len();
+        self.n_fluid = nf;
+        self.positions.clear();
+        self.positions.extend_from_slice(&fluid.pos);
+        self.positions.extend_from_slice(&images.pos);
+        self.grid.build(&self.positions, cell);
+        let n = self.positions.len();
+        self.pts.resize(n, Source::default());
+        self.fluid_of.resize(n, 0);
+        let order = self.grid.order();
+        self.pts
+            .par_iter_mut()
+            .zip(self.fluid_of.par_iter_mut())
+            .zip(order.par_iter())
+            .with_min_len(2048)
+            .for_each(|((s, f), &idx)| {
+                let idx = idx as usize;
+                let (src, pos, vel, dp) = if idx < nf {
+                    (idx, fluid.pos[idx], fluid.vel[idx], 0.0)
+                } else {
+                    let k = idx - nf;
+                    let src = images.source[k] as usize;
+                    let dp = fluid.rho[src] * image_gravity.dot(images.pos[k] - fluid.pos[src]);
+                    (src, images.pos[k], images.vel[k], dp)
+                };
+                *f = src as u32;
+                let rho = fluid.rho[src];
+                *s = Source {
+                    pos,
+                    vel,
+                    rho,
+                    p: fluid.p[src] + dp,
+                    m: fluid.mass[src],
+                    c: eos.sound_speed(rho),
+                    k: fluid.switch[src],
+                };
+            });
+    }
+
+    /// Copies density, pressure and sound speed from the fluid again (after a density
+    /// re-initialisation changed them).
+    pub fn refresh_density(&mut self, fluid: &Fluid, eos: &Tait) {
+        self.pts
+            .par_iter_mut()
+            .zip(self.fluid_of.par_iter())
+            .with_min_len(2048)
+            .for_each(|(s, &i)| {
+                let i = i as usize;
+                s.rho = fluid.rho[i];
+                s.p = fluid.p[i];
+                s.c = eos.sound_speed(s.rho);
+            });
+    }
+
+    /// Copies the switch k from the fluid (after the first pass computed it).
+    pub fn refresh_switch(&mut self, fluid: &Fluid) {
+        self.pts
+            .par_iter_mut()
+            .zip(self.fluid_of.par_iter())
+            .with_min_len(2048)
+            .for_each(|(s, &i)| s.k = fluid.switch[i as usize]);
+    }
+
+    /// Number of sources (fluid and images).
+    pub fn len(&self) -> usize {
+        self.pts.len()
+    }
+
+    /// True when empty.
+    pub fn is_empty(&self) -> bool {
+        self.pts.is_empty()
+    }
+
+    /// Number of images among the sources.
+    pub fn n_images(&self) -> usize {
+        self.pts.len() - self.n_fluid
+    }
+
+    /// Calls `f(source, r_ij, r²)` for every source within `radius` of `x`
+    /// (r_ij = x − x_j). Includes the particle itself if it is a source (r = 0).
+    #[inline(always)]
+    pub fn for_each_neighbor(&self, x: Vector, radius: f64, mut f: impl FnMut(&Source, Vector, f64)) {
+        let r2max = radius * radius;
+        let pts = &self.pts;
+        self.grid.for_each_candidate(x, |slot| {
+            // SAFETY-free indexing: slots come from the grid built over exactly `pts`.
+            let s = &pts[slot];
+            let rij = x - s.pos;
+            let r2 = rij.length_squared();
+            if r2 < r2max {
+                f(s, rij, r2);
+            }
+        });
+    }
+}

@@ -1,0 +1,324 @@
+//! Running a case end to end: the time loop with its probes, progress and output files.
+
+use crate::analysis::front::{FrontError, front_error, to_martin_moyce};
+use crate::analysis::reference::{Table, validation_dir};
+use crate::case::Case;
+use crate::output::plot::{Plot, Series, Style};
+use crate::output::{self, FrontRow, SeriesRow, Summary, csv_text, write_atomic};
+use crate::sim::{Instability, Simulation};
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// How progress is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress {
+    /// Pick a bar on a terminal, plain lines otherwise.
+    Auto,
+    /// Nothing.
+    Quiet,
+}
+
+/// Options of a run that are not part of the case.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// Worker threads (0 = all cores).
+    pub threads: usize,
+    /// Progress display.
+    pub progress: Progress,
+}
+
+/// What a run produced.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// The summary written to `summary.json`.
+    pub summary: Summary,
+    /// `series.csv` rows.
+    pub series: Vec<SeriesRow>,
+    /// `front.csv` rows (dam breaks).
+    pub front: Vec<FrontRow>,
+    /// Front errors against each reference file (dam breaks).
+    pub front_errors: Vec<(String, Option<FrontError>)>,
+}
+
+impl RunResult {
+    /// True if the run reached its end time.
+    pub fn ok(&self) -> bool {
+        self.summary.status == "ok"
+    }
+}
+
+/// Runs a validated case, writing every output file into `opts.out_dir`.
+pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunResult> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads)
+        .build()
+        .context("starting the worker threads")?;
+    let threads = pool.current_num_threads();
+    pool.install(|| run_in_pool(case, opts, threads))
+}
+
+fn series_row(sim: &Simulation, wall_reflections: usize) -> SeriesRow {
+    let f = &sim.fluid;
+    let rho0 = sim.eos.rho0;
+    let (mut rmin, mut rmax, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
+    for i in 0..f.len() {
+        rmin = rmin.min(f.rho[i]);
+        rmax = rmax.max(f.rho[i]);
+        vmax = vmax.max(f.vel[i].length());
+    }
+    SeriesRow {
+        t: sim.t,
+        dt: sim.last.dt,
+        step: sim.step,
+        kinetic_energy: f.kinetic_energy(),
+        max_speed: vmax,
+        rho_min_ratio: rmin / rho0,
+        rho_max_ratio: rmax / rho0,
+        images: sim.last.images,
+        shepard_fallbacks: sim.last.shepard_fallbacks,
+        wall_reflections,
+    }
+}
+
+fn front_row(sim: &Simulation) -> Option<FrontRow> {
+    let db = sim.case.dambreak.as_ref()?;
+    let x = sim.front_x();
+    let g = sim.case.gravity_magnitude();
+    Some(FrontRow {
+        t: sim.t,
+        x_front: x,
+        t_star: sim.t * (g / db.h0).sqrt(),
+        x_star: (x - db.l0) / db.h0,
+    })
+}
+
+struct Reporter {
+    bar: Option<ProgressBar>,
+    last_line: Instant,
+    every: Duration,
+    quiet: bool,
+}
+
+impl Reporter {
+    fn new(p: Progress) -> Self {
+        let quiet = p == Progress::Quiet;
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let b = ProgressBar::new(1000);
+            b.set_style(
+                ProgressStyle::with_template("{bar:30.cyan/blue} {percent:>3}% {msg} ETA {eta}")
+                    .expect("valid template"),
+            );
+            b
+        });
+        Self {
+            bar,
+            last_line: Instant::now(),
+            every: Duration::from_secs(5),
+            quiet,
+        }
+    }
+    fn update(&mut self, sim: &Simulation, t_end: f64, psps: f64) {
+        if self.quiet {
+            return;
+        }
+        let msg = format!(
+            "t = {:.4e}/{:.3e} s  step {}  dt {:.2e} s  {:.2} M particle-steps/s",
+            sim.t,
+            t_end,
+            sim.step,
+            sim.last.dt,
+            psps / 1e6
+        );
+        if let Some(b) = &self.bar {
+            b.set_position(((sim.t / t_end) * 1000.0).min(1000.0) as u64);
+            b.set_message(msg);
+        } else if self.last_line.elapsed() >= self.every {
+            eprintln!("{} {:5.1}% {msg}", sim.case.name, 100.0 * sim.t / t_end);
+            self.last_line = Instant::now();
+        }
+    }
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResult> {
+    let dir = &opts.out_dir;
+    std::fs::create_dir_all(dir).with_context(|| format!("creating the output folder {}", dir.display()))?;
+    write_atomic(&dir.join("case.toml"), case.to_toml().as_bytes())?;
+
+    let mut sim = Simulation::new(case);
+    let t_end = case.time.t_end;
+    let mut series = vec![series_row(&sim, 0)];
+    let mut reflections = 0usize;
+    let mut front: Vec<FrontRow> = front_row(&sim).into_iter().collect();
+    let mut pvd: Vec<(f64, String)> = Vec::new();
+    let vtk_every = case.time.vtk_every;
+    let mut next_out = case.time.output_every;
+    let mut next_vtk = 0.0;
+    if vtk_every > 0.0 {
+        write_snapshot(&sim, dir, &mut pvd)?;
+        next_vtk = vtk_every;
+    }
+    let mut reporter = Reporter::new(opts.progress);
+    let start = Instant::now();
+    let mut failure: Option<Instability> = None;
+    // Times are compared with a small relative slack so that steps landing a rounding
+    // error short of an output time do not shift the row by a whole step.
+    let slack = 1e-12 * t_end;
+    while sim.t < t_end - slack {
+        if let Err(e) = sim.step(t_end) {
+            failure = Some(e);
+            break;
+        }
+        reflections += sim.last.wall_reflections;
+        if sim.t >= next_out - slack || sim.t >= t_end - slack {
+            series.push(series_row(&sim, reflections));
+            reflections = 0;
+            front.extend(front_row(&sim));
+            while next_out <= sim.t + slack {
+                next_out += case.time.output_every;
+            }
+        }
+        if vtk_every > 0.0 && sim.t >= next_vtk - slack {
+            write_snapshot(&sim, dir, &mut pvd)?;
+            while next_vtk <= sim.t + slack {
+                next_vtk += vtk_every;
+            }
+        }
+        let wall = start.elapsed().as_secs_f64();
+        reporter.update(&sim, t_end, sim.fluid.len() as f64 * sim.step as f64 / wall.max(1e-9));
+    }
+    reporter.finish();
+    let wall_s = start.elapsed().as_secs_f64();
+
+    let status = match &failure {
+        None => "ok".to_string(),
+        Some(e) => format!("unstable: {}", e.reason),
+    };
+    if let Some(e) = &failure {
+        series.push(series_row(&sim, reflections));
+        write_snapshot(&sim, dir, &mut pvd)?;
+        write_diagnosis(&sim, e, &dir.join("diagnosis.txt"))?;
+    }
+    if !pvd.is_empty() {
+        output::vtk::write_pvd(&dir.join("particles.pvd"), &pvd)?;
+    }
+    write_atomic(&dir.join("series.csv"), &csv_text(&series)?)?;
+
+    let mut front_errors = Vec::new();
+    if let Some(db) = &case.dambreak {
+        write_atomic(&dir.join("front.csv"), &csv_text(&front)?)?;
+        front_errors = front_analysis(case, db, &front, dir)?;
+    }
+    let first = front_errors.first().and_then(|e| e.1);
+    let summary = Summary {
+        case: case.name.clone(),
+        particles: sim.fluid.len(),
+        boundary_particles: sim.repulsive.as_ref().map_or(0, |w| w.pos.len()),
+        steps: sim.step,
+        t_end: sim.t,
+        t_end_requested: t_end,
+        wall_s,
+        particle_steps_per_s: sim.fluid.len() as f64 * sim.step as f64 / wall_s.max(1e-9),
+        threads,
+        status,
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        dx: case.numerics.dx,
+        mass_change: (sim.fluid.total_mass() - sim.initial_mass()) / sim.initial_mass(),
+        front_max_rel_error: first.map(|e| e.max_rel),
+        front_rms_rel_error: first.map(|e| e.rms_rel),
+    };
+    write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?.as_bytes(),
+    )?;
+    Ok(RunResult {
+        summary,
+        series,
+        front,
+        front_errors,
+    })
+}
+
+fn write_snapshot(sim: &Simulation, dir: &Path, pvd: &mut Vec<(f64, String)>) -> Result<()> {
+    let name = format!("particles_{:05}.vtu", pvd.len());
+    output::vtk::write_vtu(sim, &dir.join(&name))?;
+    pvd.push((sim.t, name));
+    Ok(())
+}
+
+fn write_diagnosis(sim: &Simulation, e: &Instability, path: &Path) -> Result<()> {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let f = &sim.fluid;
+    writeln!(s, "rheosph stopped the run of `{}`.", sim.case.name)?;
+    writeln!(s, "reason: {}", e.reason)?;
+    writeln!(s, "step {}, t = {:.9e} s, last dt = {:.3e} s", sim.step, sim.t, sim.last.dt)?;
+    writeln!(s, "first offending particles (index: id, position, velocity, density, pressure, neighbours):")?;
+    for &i in &e.particles {
+        writeln!(
+            s,
+            "  {i}: id {}, x = ({:.6e}, {:.6e}) m, u = ({:.4e}, {:.4e}) m/s, rho = {:.6e} kg/m3, p = {:.4e} Pa, {} neighbours",
+            f.id[i],
+            f.pos[i].x,
+            f.pos[i].y,
+            f.vel[i].x,
+            f.vel[i].y,
+            f.rho[i],
+            f.p[i],
+            sim.neighbours_of(f.pos[i])
+        )?;
+    }
+    writeln!(
+        s,
+        "\nWhat to try: a smaller numerics.cfl, a larger fluid.c0, or a finer numerics.dx; the last snapshot shows the state."
+    )?;
+    write_atomic(path, s.as_bytes())
+}
+
+fn front_analysis(
+    case: &Case,
+    db: &crate::case::DamBreak,
+    front: &[FrontRow],
+    dir: &Path,
+) -> Result<Vec<(String, Option<FrontError>)>> {
+    let g = case.gravity_magnitude();
+    let samples: Vec<(f64, f64)> = front.iter().map(|r| (r.t, r.x_front)).collect();
+    let mm = to_martin_moyce(&samples, db.l0, db.h0, g);
+    let mut plot = Plot {
+        title: format!("{}: surge front (dx = {} m)", case.name, case.numerics.dx),
+        x_label: "T = t sqrt(g H0) / L0  (–)".into(),
+        y_label: "Z = x_front / L0  (–)".into(),
+        series: vec![Series {
+            label: "rheosph".into(),
+            points: mm.clone(),
+            style: Style::Line,
+        }],
+    };
+    let mut errors = Vec::new();
+    let vdir = validation_dir();
+    for (k, file) in db.reference.iter().enumerate() {
+        let Some(vd) = &vdir else {
+            eprintln!("warning: no validation folder found (set RHEOSPH_VALIDATION_DIR); `{file}` not compared");
+            break;
+        };
+        let table = Table::read(&vd.join(file))?;
+        let pts: Vec<(f64, f64)> = table.column("T")?.into_iter().zip(table.column("Z")?).collect();
+        errors.push((file.clone(), front_error(&mm, &pts)));
+        plot.series.push(Series {
+            label: file.trim_end_matches(".csv").to_string(),
+            points: pts,
+            style: if k == 0 { Style::Markers } else { Style::Crosses },
+        });
+    }
+    plot.write_png(&dir.join("front.png"))?;
+    Ok(errors)
+}

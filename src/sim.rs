@@ -1,0 +1,320 @@
+//! A running simulation: the state, the boundaries, and one SPEC §8 step at a time.
+
+use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
+use crate::case::{Case, ImagePressure, geometry};
+use crate::density::{DensityReinit, reinit_density};
+use crate::dim::Vector;
+use crate::eos::Tait;
+use crate::integrate::{advance, extremes, time_step};
+use crate::neighbors::CellGrid;
+use crate::particles::{Fluid, PermuteScratch};
+use crate::physics::passes::{count_pairs, momentum, rates};
+use crate::physics::{MomentumParams, RatesParams, SourceSet};
+use crate::with_kernel;
+use rayon::prelude::*;
+
+/// Why a run stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Instability {
+    /// Short reason, also written as the run's status.
+    pub reason: String,
+    /// Fluid indices of the first offending particles.
+    pub particles: Vec<usize>,
+}
+
+/// Figures of the last step.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StepInfo {
+    /// Time step used (s).
+    pub dt: f64,
+    /// Particles that fell back to Shepard at the last re-initialisation.
+    pub shepard_fallbacks: usize,
+    /// Mirror images of the last evaluation.
+    pub images: usize,
+    /// Particles put back across a mirror wall in this step.
+    pub wall_reflections: usize,
+}
+
+/// The simulation state.
+pub struct Simulation {
+    /// The resolved case.
+    pub case: Case,
+    /// Fluid particles.
+    pub fluid: Fluid,
+    /// Equation of state.
+    pub eos: Tait,
+    /// Mirror walls, if any.
+    pub mirror: Option<MirrorWalls>,
+    /// Repulsive boundary particles, if any.
+    pub repulsive: Option<RepulsiveWall>,
+    /// Simulated time (s).
+    pub t: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Figures of the last step.
+    pub last: StepInfo,
+    gravity: Vector,
+    images: Images,
+    sources: SourceSet,
+    sort_grid: CellGrid,
+    scratch: PermuteScratch,
+    rho_buf: Vec<f64>,
+    initial_mass: f64,
+}
+
+impl Simulation {
+    /// Builds the particles and boundaries of a validated case.
+    pub fn new(case: &Case) -> Self {
+        let f = &case.fluid;
+        let eos = Tait {
+            rho0: f.rho0,
+            c0: f.c0,
+            gamma: f.gamma,
+            p0: f.p0,
+            d1: f.d1,
+        };
+        let fluid = geometry::fill_fluid(case, &eos);
+        let initial_mass = fluid.total_mass();
+        let mut sim = Self {
+            case: case.clone(),
+            eos,
+            mirror: geometry::mirror_walls(case),
+            repulsive: geometry::repulsive_walls(case),
+            t: 0.0,
+            step: 0,
+            last: StepInfo::default(),
+            gravity: Vector::new(f.gravity[0], f.gravity[1]),
+            images: Images::default(),
+            sources: SourceSet::default(),
+            sort_grid: CellGrid::default(),
+            scratch: PermuteScratch::default(),
+            rho_buf: vec![0.0; fluid.len()],
+            fluid,
+            initial_mass,
+        };
+        sim.reorder();
+        sim
+    }
+
+    /// Smoothing length (m).
+    pub fn h(&self) -> f64 {
+        self.case.h()
+    }
+
+    /// Kernel support radius (m).
+    pub fn radius(&self) -> f64 {
+        self.case.numerics.kernel.support() * self.h()
+    }
+
+    /// Total fluid mass at the start (kg/m).
+    pub fn initial_mass(&self) -> f64 {
+        self.initial_mass
+    }
+
+    /// Sorts the fluid particles by neighbour cell.
+    pub fn reorder(&mut self) {
+        self.sort_grid.build(&self.fluid.pos, self.radius());
+        let order = self.sort_grid.order().to_vec();
+        self.fluid.permute(&order, &mut self.scratch);
+    }
+
+    /// Mirror images and the neighbour set for the current positions.
+    fn prepare(&mut self) {
+        let radius = self.radius();
+        if let Some(m) = &self.mirror {
+            m.generate(&self.fluid.pos, &self.fluid.vel, radius, &mut self.images);
+        }
+        let g = match self.case.tank.image_pressure {
+            ImagePressure::Hydrostatic => self.gravity,
+            ImagePressure::Same => Vector::ZERO,
+        };
+        self.sources.build(&self.fluid, &self.images, &self.eos, radius, g);
+    }
+
+    /// SPEC §3 re-initialisation of the density (and pressure) on the current neighbour set.
+    fn reinit_density(&mut self) -> usize {
+        let n = &self.case.numerics;
+        if n.density_reinit == DensityReinit::None {
+            return 0;
+        }
+        let (method, cond) = (n.density_reinit, n.mls_max_condition);
+        let h = self.h();
+        let stats = with_kernel!(self.case.numerics.kernel, h, k => {
+            reinit_density(&k, method, cond, &self.sources, &self.fluid, &mut self.rho_buf)
+        });
+        let eos = self.eos;
+        self.fluid
+            .rho
+            .par_iter_mut()
+            .zip(self.fluid.p.par_iter_mut())
+            .zip(self.rho_buf.par_iter())
+            .for_each(|((r, p), &new)| {
+                *r = new;
+                *p = eos.pressure(new);
+            });
+        self.sources.refresh_density(&self.fluid, &self.eos);
+        stats.shepard_fallbacks
+    }
+
+    /// One force evaluation on the prepared neighbour set: fills acc, drho and drdt.
+    fn derivatives(&mut self) {
+        let h = self.h();
+        let n = &self.case.numerics;
+        let rp = RatesParams {
+            xsph_eps: n.xsph_eps,
+            av: self.case.viscosity,
+        };
+        let mp = MomentumParams {
+            av: self.case.viscosity,
+            use_av: n.artificial_viscosity,
+            gravity: self.gravity,
+        };
+        let kind = n.kernel;
+        with_kernel!(kind, h, k => {
+            rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);
+            self.sources.refresh_switch(&self.fluid);
+            momentum(&k, &self.sources, &self.eos, &mp, self.repulsive.as_ref(), &mut self.fluid);
+        });
+    }
+
+    /// The SPEC §2 time step for the current derivatives.
+    pub fn stable_dt(&self) -> f64 {
+        let (c_max, u_max, f_max) = extremes(&self.fluid, &self.eos);
+        time_step(self.case.numerics.cfl, self.h(), c_max, u_max, f_max, 0.0)
+    }
+
+    /// Advances one SPEC §8 predictor–corrector step, not past `t_stop`.
+    pub fn step(&mut self, t_stop: f64) -> Result<StepInfo, Instability> {
+        let (reorder_every, reinit_every) = (self.case.numerics.reorder_every, self.case.numerics.reinit_every);
+        if self.step > 0 && self.step.is_multiple_of(reorder_every) {
+            self.reorder();
+        }
+        let reinit = self.step > 0 && self.step.is_multiple_of(reinit_every);
+        self.fluid.save_step_start();
+        self.prepare();
+        let shepard = if reinit {
+            let s = self.reinit_density();
+            // The re-initialised density is the new start-of-step density.
+            self.fluid.rho_n.copy_from_slice(&self.fluid.rho);
+            s
+        } else {
+            0
+        };
+        self.derivatives();
+        let mut dt = self.stable_dt();
+        if !dt.is_finite() || dt < self.case.guards.dt_min {
+            return Err(Instability {
+                reason: format!(
+                    "time step collapsed to {dt:.3e} s (floor guards.dt_min = {:.3e} s)",
+                    self.case.guards.dt_min
+                ),
+                particles: self.fastest(),
+            });
+        }
+        let remaining = t_stop - self.t;
+        if remaining > 0.0 && remaining < dt {
+            dt = remaining;
+        }
+        // Predictor: state at n + ½.
+        advance(&mut self.fluid, &self.eos, 0.5 * dt);
+        let mut reflections = self.enforce_walls();
+        self.prepare();
+        self.derivatives();
+        // Corrector and advance: r^{n+1} = r^n + Δt V^{½}.
+        advance(&mut self.fluid, &self.eos, dt);
+        reflections += self.enforce_walls();
+        self.t += dt;
+        self.step += 1;
+        self.last = StepInfo {
+            dt,
+            shepard_fallbacks: shepard,
+            images: self.sources.n_images(),
+            wall_reflections: reflections,
+        };
+        self.check()?;
+        Ok(self.last)
+    }
+
+    /// Reflects particles that crossed a mirror wall, when the case asks for it.
+    fn enforce_walls(&mut self) -> usize {
+        match &self.mirror {
+            Some(m) if self.case.tank.reflect_crossings => {
+                m.reflect_crossings(&mut self.fluid.pos, &mut self.fluid.vel)
+            }
+            _ => 0,
+        }
+    }
+
+    /// Indices of the particles with the largest acceleration (diagnosis).
+    fn fastest(&self) -> Vec<usize> {
+        let mut idx: Vec<usize> = (0..self.fluid.len()).collect();
+        idx.sort_by(|&a, &b| self.fluid.acc[b].length().total_cmp(&self.fluid.acc[a].length()));
+        idx.truncate(5);
+        idx
+    }
+
+    /// Runtime guards: finite state, density band, particles inside the domain.
+    pub fn check(&self) -> Result<(), Instability> {
+        let g = &self.case.guards;
+        let (lo_r, hi_r) = (g.rho_ratio_min * self.eos.rho0, g.rho_ratio_max * self.eos.rho0);
+        let (len, hgt) = (self.case.tank.length, self.case.tank.height);
+        let bad = |i: usize| -> Option<&'static str> {
+            let (x, u, r) = (self.fluid.pos[i], self.fluid.vel[i], self.fluid.rho[i]);
+            if !(x.is_finite() && u.is_finite() && r.is_finite()) {
+                Some("non-finite position, velocity or density")
+            } else if r < lo_r || r > hi_r {
+                Some("density left the band [guards.rho_ratio_min, guards.rho_ratio_max] × rho0")
+            } else if x.x < 0.0 || x.x > len || x.y < 0.0 {
+                Some("a particle crossed a tank wall")
+            } else if x.y > hgt {
+                Some("a particle left the domain through the top of the tank")
+            } else {
+                None
+            }
+        };
+        let offenders: Vec<usize> = (0..self.fluid.len())
+            .into_par_iter()
+            .filter(|&i| bad(i).is_some())
+            .collect();
+        if offenders.is_empty() {
+            return Ok(());
+        }
+        let reason = bad(offenders[0]).unwrap_or("unknown");
+        Err(Instability {
+            reason: format!(
+                "{reason} (particle {}, {} particles in all) at step {}, t = {:.6e} s",
+                offenders[0],
+                offenders.len(),
+                self.step,
+                self.t
+            ),
+            particles: offenders.into_iter().take(10).collect(),
+        })
+    }
+
+    /// Mean number of neighbours within the support per fluid particle (self excluded), on
+    /// the neighbour set of the last evaluation.
+    pub fn mean_neighbours(&mut self) -> f64 {
+        self.prepare();
+        let pairs = count_pairs(&self.sources, &self.fluid, self.radius());
+        pairs as f64 / self.fluid.len().max(1) as f64
+    }
+
+    /// Front position: the largest x of the fluid plus dx/2 (the edge of the particle's
+    /// lattice cell), measured from the back wall at x = 0 (m).
+    pub fn front_x(&self) -> f64 {
+        self.fluid
+            .pos
+            .iter()
+            .map(|p| p.x)
+            .fold(f64::NEG_INFINITY, f64::max)
+            + 0.5 * self.case.numerics.dx
+    }
+
+    /// Neighbour-set figures for diagnosis: the sources near `x` within the support.
+    pub fn neighbours_of(&self, x: Vector) -> usize {
+        let mut n = 0;
+        self.sources.for_each_neighbor(x, self.radius(), |_, _, _| n += 1);
+        n
+    }
+}

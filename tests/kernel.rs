@@ -1,0 +1,71 @@
+//! SPEC §2 kernels: normalisation, symmetry of the gradient, gradient against finite
+//! differences.
+
+use rheosph::dim::Vector;
+use rheosph::kernel::{CubicSpline, Gaussian, Kernel, WendlandC2};
+
+/// ∫ W dA on a fine lattice (midpoint rule, spacing h/200): must be 1.
+fn integral<K: Kernel>(h: f64) -> f64 {
+    let k = K::new(h);
+    let d = h / 200.0;
+    let n = (K::SUPPORT * h / d).ceil() as i64 + 1;
+    let mut s = 0.0;
+    for i in -n..=n {
+        for j in -n..=n {
+            let r = Vector::new((i as f64 + 0.5) * d, (j as f64 + 0.5) * d).length();
+            s += k.w(r) * d * d;
+        }
+    }
+    s
+}
+
+fn check_integral<K: Kernel>() {
+    for h in [1e-3, 0.37] {
+        let s = integral::<K>(h);
+        // Midpoint rule on h/200: quadrature error well below 1e-5 for these smooth kernels.
+        assert!((s - 1.0).abs() < 1e-5, "{}: ∫W = {s} for h = {h}", K::NAME);
+    }
+}
+
+#[test]
+fn kernels_integrate_to_one() {
+    check_integral::<Gaussian>();
+    check_integral::<WendlandC2>();
+    check_integral::<CubicSpline>();
+}
+
+fn check_gradient<K: Kernel>() {
+    let h = 2e-3;
+    let k = K::new(h);
+    let eps = 1e-9;
+    for &(qx, qz) in &[(0.3, 0.1), (-0.7, 0.4), (1.1, -0.9), (0.05, 1.6), (-1.3, -0.2)] {
+        let r = Vector::new(qx * h, qz * h);
+        let g = k.grad(r, r.length());
+        // Odd: ∇W(−r) = −∇W(r).
+        let gm = k.grad(-r, r.length());
+        assert!((g + gm).length() <= 1e-12 * g.length(), "{}: gradient not odd at {r}", K::NAME);
+        // Central differences of W(|r|) in x and z.
+        let fd = Vector::new(
+            (k.w((r + Vector::X * eps).length()) - k.w((r - Vector::X * eps).length())) / (2.0 * eps),
+            (k.w((r + Vector::Y * eps).length()) - k.w((r - Vector::Y * eps).length())) / (2.0 * eps),
+        );
+        let scale = g.length().max(1e-3 * k.w(0.0) / h);
+        assert!(
+            (g - fd).length() < 1e-5 * scale,
+            "{}: gradient {g} vs finite difference {fd} at q = ({qx}, {qz})",
+            K::NAME
+        );
+        let (w, dw) = k.w_and_dw(r.length());
+        assert!((w - k.w(r.length())).abs() <= 1e-14 * w.abs(), "w_and_dw differs from w beyond round-off");
+        assert!((dw - k.dw_dr(r.length())).abs() <= 1e-12 * dw.abs());
+    }
+    assert_eq!(k.w(K::SUPPORT * h * 1.0001), 0.0);
+    assert_eq!(k.dw_dr(K::SUPPORT * h * 1.0001), 0.0);
+}
+
+#[test]
+fn kernel_gradients_are_odd_and_match_finite_differences() {
+    check_gradient::<Gaussian>();
+    check_gradient::<WendlandC2>();
+    check_gradient::<CubicSpline>();
+}
