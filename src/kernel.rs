@@ -33,6 +33,15 @@ pub trait Kernel: Copy + Send + Sync {
     fn w_and_dw(&self, r: f64) -> (f64, f64) {
         (self.w(r), self.dw_dr(r))
     }
+    /// W and F = (dW/dr)/r from the squared distance, so that ∇_i W_ij = F r_ij. Kernels
+    /// override it to avoid the square root and the division where they can. F(0) is the
+    /// limit r → 0 (finite for these kernels); r_ij = 0 makes the gradient zero anyway.
+    #[inline(always)]
+    fn w_and_f(&self, r2: f64) -> (f64, f64) {
+        let r = r2.sqrt();
+        let (w, dw) = self.w_and_dw(r);
+        (w, if r > 0.0 { dw / r } else { 0.0 })
+    }
     /// ∇_i W_ij = dW/dr · r_ij/|r_ij| (zero at r = 0).
     #[inline(always)]
     fn grad(&self, rij: Vector, r: f64) -> Vector {
@@ -154,6 +163,16 @@ impl Kernel for Gaussian {
             (e - self.norm * self.ca, -2.0 * q * self.inv_h * e)
         }
     }
+    #[inline(always)]
+    fn w_and_f(&self, r2: f64) -> (f64, f64) {
+        let q2 = r2 * self.inv_h * self.inv_h;
+        if q2 > 9.0 {
+            (0.0, 0.0)
+        } else {
+            let e = self.norm * (-q2).exp();
+            (e - self.norm * self.ca, -2.0 * self.inv_h * self.inv_h * e)
+        }
+    }
 }
 
 /// Wendland C2: W = α_d (1 − q/2)⁴ (2q + 1) for q ≤ 2, α_d = 7/(4π h²) in 2D.
@@ -201,6 +220,20 @@ impl Kernel for WendlandC2 {
         } else {
             let t = 1.0 - 0.5 * q;
             -5.0 * q * t * t * t * self.norm * self.inv_h
+        }
+    }
+    #[inline(always)]
+    fn w_and_f(&self, r2: f64) -> (f64, f64) {
+        let q = r2.sqrt() * self.inv_h;
+        if q >= 2.0 {
+            (0.0, 0.0)
+        } else {
+            let t = 1.0 - 0.5 * q;
+            let t3 = t * t * t;
+            (
+                self.norm * t3 * t * (2.0 * q + 1.0),
+                -5.0 * t3 * self.norm * self.inv_h * self.inv_h,
+            )
         }
     }
 }

@@ -41,10 +41,10 @@ struct RunArgs {
     #[arg(short, long)]
     output: Option<PathBuf>,
     /// Particle spacing dx (m); everything given per dx follows.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     dx: Option<f64>,
     /// End time (s).
-    #[arg(long = "t-end")]
+    #[arg(long = "t-end", allow_negative_numbers = true)]
     t_end: Option<f64>,
     /// Override any case key by its dotted path, e.g. --set fluid.rho0=1200 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]

@@ -1,8 +1,8 @@
 //! Cell-linked list neighbour search (SPEC §2 sums run over neighbours within the support).
 //!
-//! Points are binned in square cells whose side is at least the kernel support, then
-//! counting-sorted by cell (x fastest), so the nine cells around a point form three
-//! contiguous runs of the sorted order. Binning and key computation run in parallel; the
+//! Points are binned in square cells of side radius/s (s = `numerics.cells_per_support`),
+//! then counting-sorted by cell (x fastest), so the (2s+1)² cells around a point form 2s+1
+//! contiguous runs of the sorted order. s = 2 tests about 30 % fewer candidates than s = 1. Binning and key computation run in parallel; the
 //! counting sort is a linear pass. Queries only read, so any number of threads may query at
 //! once, each particle gathering its own sums (no writes to shared data, no locks).
 
@@ -14,6 +14,7 @@ use rayon::prelude::*;
 pub struct CellGrid {
     cell_size: f64,
     inv_cell: f64,
+    reach: isize,
     origin: Vector,
     dims: [usize; DIM],
     /// `cell_start[c]..cell_start[c + 1]` are the sorted slots of cell `c`.
@@ -24,17 +25,20 @@ pub struct CellGrid {
 }
 
 impl CellGrid {
-    /// Bins `points` in cells of side `cell_size` (m). Reuses the buffers of earlier builds.
-    pub fn build(&mut self, points: &[Vector], cell_size: f64) {
-        assert!(cell_size > 0.0 && cell_size.is_finite());
+    /// Bins `points` for queries of radius `radius` (m), in cells of side `radius/per_radius`.
+    /// Reuses the buffers of earlier builds.
+    pub fn build(&mut self, points: &[Vector], radius: f64, per_radius: usize) {
+        assert!(radius > 0.0 && radius.is_finite() && per_radius >= 1);
+        let cell_size = radius / per_radius as f64;
+        self.reach = per_radius as isize;
         self.cell_size = cell_size;
         self.inv_cell = 1.0 / cell_size;
         let (lo, hi) = bounding_box(points);
-        // One empty cell of margin on each side keeps queries near the edges in range.
-        self.origin = lo - Vector::splat(cell_size);
+        // A margin of empty cells on each side keeps queries near the edges in range.
+        self.origin = lo - Vector::splat(cell_size * per_radius as f64);
         let extent = hi - self.origin;
         for d in 0..DIM {
-            self.dims[d] = ((extent[d] * self.inv_cell).floor() as usize + 2).max(3);
+            self.dims[d] = (extent[d] * self.inv_cell).floor() as usize + 1 + per_radius;
         }
         let ncell: usize = self.dims.iter().product();
         assert!(
@@ -82,7 +86,8 @@ impl CellGrid {
         &self.keys
     }
 
-    /// Calls `f(slot)` for every sorted slot in the 3×3 cells around `x`. Candidates only:
+    /// Calls `f(slot)` for every sorted slot in the cells within the query radius of `x`'s
+    /// cell. Candidates only:
     /// the caller tests the distance. `x` need not be one of the binned points.
     #[inline(always)]
     pub fn for_each_candidate(&self, x: Vector, mut f: impl FnMut(usize)) {
@@ -91,10 +96,11 @@ impl CellGrid {
         let nz = self.dims[1] as isize;
         let ix = (rel.x.floor() as isize).clamp(0, nx - 1);
         let iz = (rel.y.floor() as isize).clamp(0, nz - 1);
-        let x0 = (ix - 1).max(0) as usize;
-        let x1 = (ix + 1).min(nx - 1) as usize;
-        let z0 = (iz - 1).max(0);
-        let z1 = (iz + 1).min(nz - 1);
+        let r = self.reach;
+        let x0 = (ix - r).max(0) as usize;
+        let x1 = (ix + r).min(nx - 1) as usize;
+        let z0 = (iz - r).max(0);
+        let z1 = (iz + r).min(nz - 1);
         for cz in z0..=z1 {
             let row = cz as usize * self.dims[0];
             let start = self.cell_start[row + x0] as usize;

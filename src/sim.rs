@@ -113,9 +113,17 @@ impl Simulation {
 
     /// Sorts the fluid particles by neighbour cell.
     pub fn reorder(&mut self) {
-        self.sort_grid.build(&self.fluid.pos, self.radius());
+        self.sort_grid.build(&self.fluid.pos, self.radius(), self.case.numerics.cells_per_support);
         let order = self.sort_grid.order().to_vec();
         self.fluid.permute(&order, &mut self.scratch);
+    }
+
+    /// The gravity used for the hydrostatic image pressure (zero for plain copies).
+    fn image_gravity(&self) -> Vector {
+        match self.case.tank.image_pressure {
+            ImagePressure::Hydrostatic => self.gravity,
+            ImagePressure::Same => Vector::ZERO,
+        }
     }
 
     /// Mirror images and the neighbour set for the current positions.
@@ -124,11 +132,14 @@ impl Simulation {
         if let Some(m) = &self.mirror {
             m.generate(&self.fluid.pos, &self.fluid.vel, radius, &mut self.images);
         }
-        let g = match self.case.tank.image_pressure {
-            ImagePressure::Hydrostatic => self.gravity,
-            ImagePressure::Same => Vector::ZERO,
-        };
-        self.sources.build(&self.fluid, &self.images, &self.eos, radius, g);
+        self.sources.build(
+            &self.fluid,
+            &self.images,
+            &self.eos,
+            radius,
+            self.case.numerics.cells_per_support,
+            self.image_gravity(),
+        );
     }
 
     /// SPEC §3 re-initialisation of the density (and pressure) on the current neighbour set.
@@ -152,7 +163,7 @@ impl Simulation {
                 *r = new;
                 *p = eos.pressure(new);
             });
-        self.sources.refresh_density(&self.fluid, &self.eos);
+        self.sources.refresh_density(&self.fluid, &self.eos, self.image_gravity());
         stats.shepard_fallbacks
     }
 

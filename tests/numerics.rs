@@ -63,7 +63,7 @@ fn mls_reproduces_linear_field() {
     let (fluid, exact) = linear_field(24, dx);
     let k = Gaussian::new(1.3 * dx);
     let mut src = SourceSet::default();
-    src.build(&fluid, &Images::default(), &water(), k.radius(), Vector::ZERO);
+    src.build(&fluid, &Images::default(), &water(), k.radius(), 2, Vector::ZERO);
     let mut out = vec![0.0; fluid.len()];
     let stats = reinit_density(&k, DensityReinit::Mls, 1e12, &src, &fluid, &mut out);
     assert_eq!(stats.shepard_fallbacks, 0);
@@ -88,7 +88,7 @@ fn mls_falls_back_to_shepard_for_isolated_particles() {
     }
     let k = Gaussian::new(1.3 * dx);
     let mut src = SourceSet::default();
-    src.build(&fluid, &Images::default(), &water(), k.radius(), Vector::ZERO);
+    src.build(&fluid, &Images::default(), &water(), k.radius(), 2, Vector::ZERO);
     let mut out = vec![0.0; 3];
     let stats = reinit_density(&k, DensityReinit::Mls, 1e3, &src, &fluid, &mut out);
     assert_eq!(stats.shepard_fallbacks, 3);
@@ -111,10 +111,11 @@ proptest! {
     fn neighbour_search_matches_brute_force(
         pts in prop::collection::vec((-1.0f64..1.0, -0.5f64..2.0), 1..400),
         radius in 0.01f64..0.6,
+        per_radius in 1usize..4,
     ) {
         let points: Vec<Vector> = pts.iter().map(|&(x, z)| Vector::new(x, z)).collect();
         let mut grid = CellGrid::default();
-        grid.build(&points, radius);
+        grid.build(&points, radius, per_radius);
         for (i, &x) in points.iter().enumerate().step_by(7) {
             let mut found = Vec::new();
             grid.for_each_candidate(x, |slot| {

@@ -97,7 +97,7 @@ impl RepulsiveWall {
         if self.pos.is_empty() {
             return;
         }
-        self.grid.build(&self.pos, self.params.r0);
+        self.grid.build(&self.pos, self.params.r0, 1);
         self.sorted.clear();
         self.sorted.extend(self.grid.order().iter().map(|&i| self.pos[i as usize]));
     }

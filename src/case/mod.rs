@@ -102,6 +102,9 @@ impl RawCase {
         serde_path_to_error::deserialize::<_, Case>(value).map_err(|e| {
             let path = e.path().to_string();
             let inner = e.into_inner().to_string();
+            // The TOML error repeats the path on a line "in `a.b`"; the message already has it.
+            let inner: Vec<&str> = inner.lines().filter(|l| !l.starts_with("in `")).collect();
+            let inner = inner.join("\n");
             let inner = inner.trim_end();
             let message = if path == "." || path.is_empty() {
                 inner.to_string()

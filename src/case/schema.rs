@@ -178,6 +178,10 @@ pub struct Numerics {
     /// MLS falls back to Shepard above this 1-norm condition number of the moment matrix.
     #[serde(default = "default_mls_cond")]
     pub mls_max_condition: f64,
+    /// Neighbour cells per kernel support radius (performance only: 2 tests fewer
+    /// candidate pairs than 1; results differ only in summation order).
+    #[serde(default = "default_cells_per_support")]
+    pub cells_per_support: usize,
     /// Steps between reorderings of the particles by neighbour cell (memory locality only;
     /// the physics does not depend on it).
     #[serde(default = "default_reorder")]
@@ -201,6 +205,9 @@ fn default_reinit_every() -> u64 {
 }
 fn default_mls_cond() -> f64 {
     1.0e3
+}
+fn default_cells_per_support() -> usize {
+    2
 }
 fn default_reorder() -> u64 {
     10

@@ -110,6 +110,9 @@ pub fn validate(case: &Case) -> Validation {
     if n.reinit_every == 0 {
         c.err("numerics.reinit_every", 0, "must be a whole number of steps ≥ 1");
     }
+    if !(1..=8).contains(&n.cells_per_support) {
+        c.err("numerics.cells_per_support", n.cells_per_support, "must be a whole number from 1 to 8");
+    }
     if n.reorder_every == 0 {
         c.err("numerics.reorder_every", 0, "must be a whole number of steps ≥ 1");
     }

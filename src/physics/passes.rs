@@ -61,13 +61,12 @@ pub fn rates<K: Kernel>(kernel: &K, src: &SourceSet, eos: &Tait, prm: &RatesPara
             let mut xs = Vector::ZERO;
             let mut g = Tensor::ZERO;
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
-                let r = r2.sqrt();
-                let (w, dw) = kernel.w_and_dw(r);
-                let grad = if r > 0.0 { rij * (dw / r) } else { Vector::ZERO };
+                let (w, f) = kernel.w_and_f(r2);
+                let grad = rij * f;
                 let uij = ui - s.vel;
                 d += continuity_term(s.m, uij, grad);
                 xs += xsph_term(s.m, uij, 0.5 * (rhoi + s.rho), w);
-                g += velocity_gradient_term(s.m / s.rho, -uij, grad);
+                g += velocity_gradient_term(s.vol, -uij, grad);
             });
             *drho = d;
             *drdt = ui - xs * prm.xsph_eps;
@@ -107,8 +106,7 @@ pub fn momentum<K: Kernel>(
                 if r2 == 0.0 {
                     return;
                 }
-                let r = r2.sqrt();
-                let grad = rij * (kernel.dw_dr(r) / r);
+                let grad = rij * kernel.w_and_f(r2).1;
                 let pi_ij = if prm.use_av {
                     artificial_viscosity_pi(
                         &prm.av,
@@ -123,7 +121,7 @@ pub fn momentum<K: Kernel>(
                 } else {
                     0.0
                 };
-                a += pressure_term(s.m, pr_i, s.p, s.rho, pi_ij, grad);
+                a += pressure_term(s.m, pr_i, s.p_rho2, pi_ij, grad);
             });
             if let Some(w) = walls {
                 a += w.acceleration(xi);

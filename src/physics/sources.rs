@@ -29,6 +29,21 @@ pub struct Source {
     pub c: f64,
     /// Balsara switch (–).
     pub k: f64,
+    /// p/ρ² (m⁵/(kg s²)), precomputed for the momentum pass.
+    pub p_rho2: f64,
+    /// Volume m/ρ (m² in 2D), precomputed for gradients.
+    pub vol: f64,
+}
+
+impl Source {
+    #[inline(always)]
+    fn set_density(&mut self, rho: f64, p: f64, eos: &Tait) {
+        self.rho = rho;
+        self.p = p;
+        self.c = eos.sound_speed(rho);
+        self.p_rho2 = p / (rho * rho);
+        self.vol = self.m / rho;
+    }
 }
 
 /// Fluid and images, in cell order.
@@ -45,16 +60,24 @@ pub struct SourceSet {
 }
 
 impl SourceSet {
-    /// Bins fluid and images in cells of side `cell` (m) and gathers them in cell order.
+    /// Bins fluid and images for neighbour queries of radius `radius` (m) and gathers them in cell order.
     /// An image's pressure is its source's plus ρ_i `image_gravity`·(x_image − x_i): pass
     /// gravity for the hydrostatic correction, zero for a plain copy.
-    pub fn build(&mut self, fluid: &Fluid, images: &Images, eos: &Tait, cell: f64, image_gravity: Vector) {
+    pub fn build(
+        &mut self,
+        fluid: &Fluid,
+        images: &Images,
+        eos: &Tait,
+        radius: f64,
+        cells_per_radius: usize,
+        image_gravity: Vector,
+    ) {
         let nf = fluid.len();
         self.n_fluid = nf;
         self.positions.clear();
         self.positions.extend_from_slice(&fluid.pos);
         self.positions.extend_from_slice(&images.pos);
-        self.grid.build(&self.positions, cell);
+        self.grid.build(&self.positions, radius, cells_per_radius);
         let n = self.positions.len();
         self.pts.resize(n, Source::default());
         self.fluid_of.resize(n, 0);
@@ -75,31 +98,28 @@ impl SourceSet {
                     (src, images.pos[k], images.vel[k], dp)
                 };
                 *f = src as u32;
-                let rho = fluid.rho[src];
                 *s = Source {
                     pos,
                     vel,
-                    rho,
-                    p: fluid.p[src] + dp,
                     m: fluid.mass[src],
-                    c: eos.sound_speed(rho),
                     k: fluid.switch[src],
+                    ..Source::default()
                 };
+                s.set_density(fluid.rho[src], fluid.p[src] + dp, eos);
             });
     }
 
-    /// Copies density, pressure and sound speed from the fluid again (after a density
-    /// re-initialisation changed them).
-    pub fn refresh_density(&mut self, fluid: &Fluid, eos: &Tait) {
+    /// Copies density and pressure from the fluid again (after a density
+    /// re-initialisation changed them), with the same image pressure correction as `build`.
+    pub fn refresh_density(&mut self, fluid: &Fluid, eos: &Tait, image_gravity: Vector) {
         self.pts
             .par_iter_mut()
             .zip(self.fluid_of.par_iter())
             .with_min_len(2048)
             .for_each(|(s, &i)| {
                 let i = i as usize;
-                s.rho = fluid.rho[i];
-                s.p = fluid.p[i];
-                s.c = eos.sound_speed(s.rho);
+                let dp = fluid.rho[i] * image_gravity.dot(s.pos - fluid.pos[i]);
+                s.set_density(fluid.rho[i], fluid.p[i] + dp, eos);
             });
     }
 

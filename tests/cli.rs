@@ -1,0 +1,165 @@
+//! The command line as a user meets it: listing cases, printing one, and bad input. Every
+//! bad input must exit non-zero with a message naming the key or path, the value and what
+//! is allowed, and leave an existing output folder untouched.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn rheosph(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rheosph"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rheosph-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn cases_lists_every_builtin_case() {
+    let o = rheosph(&["cases"]);
+    assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    for name in rheosph::case::builtin::names() {
+        assert!(out.contains(name), "`rheosph cases` misses {name}: {out}");
+    }
+}
+
+#[test]
+fn printed_case_is_a_loadable_case_file() {
+    let dir = temp_dir("print");
+    let o = rheosph(&["case", "dambreak"]);
+    assert!(o.status.success());
+    let path = dir.join("my.toml");
+    std::fs::write(&path, &o.stdout).unwrap();
+    let (c, _) = rheosph::case::load(path.to_str().unwrap(), &[], None, None).unwrap();
+    assert_eq!(c.name, "dambreak");
+}
+
+/// Runs a bad command in a folder that already holds results and checks the message and
+/// that the folder is untouched.
+fn rejects(args: &[&str], expect_in_message: &[&str]) {
+    let dir = temp_dir(&args.join("_").replace(['/', '=', '.', ' '], "-"));
+    let out = dir.join("results");
+    std::fs::create_dir_all(&out).unwrap();
+    let marker = out.join("summary.json");
+    std::fs::write(&marker, "earlier results").unwrap();
+    let mut full: Vec<&str> = args.to_vec();
+    let out_s = out.to_str().unwrap().to_string();
+    full.extend(["-o", &out_s, "--quiet"]);
+    let o = rheosph(&full);
+    let msg = stderr(&o);
+    assert!(!o.status.success(), "{args:?} should fail");
+    assert_eq!(o.status.code(), Some(2), "{args:?}: exit code; message: {msg}");
+    for e in expect_in_message {
+        assert!(msg.contains(e), "{args:?}: message lacks `{e}`:\n{msg}");
+    }
+    assert_eq!(std::fs::read_to_string(&marker).unwrap(), "earlier results");
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1, "{args:?} wrote into the output folder");
+}
+
+#[test]
+fn unknown_key_is_named() {
+    rejects(&["run", "dambreak", "--set", "fluid.rho=1200"], &["fluid", "unknown field `rho`", "rho0"]);
+}
+
+#[test]
+fn wrong_type_is_named() {
+    rejects(&["run", "dambreak", "--set", "numerics.cfl=fast"], &["numerics.cfl", "invalid type", "fast"]);
+}
+
+#[test]
+fn negative_or_zero_spacing_is_rejected() {
+    rejects(&["run", "dambreak", "--dx", "-0.001"], &["numerics.dx", "-0.001", "positive"]);
+    rejects(&["run", "dambreak", "--dx", "0"], &["numerics.dx", "positive"]);
+}
+
+#[test]
+fn fluid_outside_the_tank_is_rejected() {
+    rejects(
+        &["run", "dambreak", "--set", "fluid.blocks.0.x=[0.0, 0.5]"],
+        &["fluid.blocks[0]", "0.5", "outside the tank", "x ∈ [0, 0.35]"],
+    );
+}
+
+#[test]
+fn cfl_out_of_range_is_rejected() {
+    rejects(&["run", "hydrostatic", "--set", "numerics.cfl=0.3"], &["numerics.cfl", "0.3", "[0.1, 0.25)"]);
+}
+
+#[test]
+fn all_problems_are_reported_together() {
+    rejects(
+        &["run", "hydrostatic", "--set", "numerics.cfl=0.3", "--set", "fluid.rho0=-1", "--t-end", "0"],
+        &["numerics.cfl", "fluid.rho0", "time.t_end"],
+    );
+}
+
+#[test]
+fn unknown_case_name_lists_the_builtin_cases() {
+    rejects(&["run", "dambrake"], &["`dambrake`", "neither a built-in case nor a file", "dambreak", "hydrostatic"]);
+}
+
+#[test]
+fn unreadable_file_is_reported() {
+    let dir = temp_dir("unreadable");
+    // A directory exists but cannot be read as a file.
+    let p = dir.join("case.toml");
+    std::fs::create_dir_all(&p).unwrap();
+    rejects(&["run", p.to_str().unwrap()], &["cannot read case file", "case.toml"]);
+}
+
+#[test]
+fn toml_syntax_error_gives_the_line() {
+    let dir = temp_dir("syntax");
+    let p = dir.join("bad.toml");
+    std::fs::write(&p, "name = \"x\"\n[tank\nlength = 1\n").unwrap();
+    rejects(&["run", p.to_str().unwrap()], &["bad.toml", "not valid TOML", "line 2"]);
+}
+
+#[test]
+fn a_short_run_writes_every_output() {
+    let dir = temp_dir("outputs");
+    let out = dir.join("db");
+    let o = rheosph(&[
+        "run",
+        "dambreak",
+        "--dx",
+        "4e-3",
+        "--t-end",
+        "0.02",
+        "--set",
+        "time.vtk_every=0.01",
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in ["case.toml", "summary.json", "series.csv", "front.csv", "front.png", "particles.pvd", "particles_00000.vtu"] {
+        assert!(Path::new(&out.join(f)).is_file(), "missing {f}");
+    }
+    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in ["particles", "steps", "t_end", "wall_s", "particle_steps_per_s", "threads", "status", "version"] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["status"], "ok");
+    // The resolved case carries the override and the defaults.
+    let resolved = std::fs::read_to_string(out.join("case.toml")).unwrap();
+    assert!(resolved.contains("dx = 0.004"), "{resolved}");
+    assert!(resolved.contains("d0 = "), "resolved D0 default missing");
+    let header = std::fs::read_to_string(out.join("series.csv")).unwrap();
+    let header = header.lines().next().unwrap();
+    for col in ["t", "dt", "step", "kinetic_energy", "max_speed", "rho_min_ratio", "rho_max_ratio"] {
+        assert!(header.split(',').any(|c| c == col), "series.csv lacks {col}");
+    }
+    let front = std::fs::read_to_string(out.join("front.csv")).unwrap();
+    assert!(front.starts_with("t,x_front,T_star,X_star"), "{front}");
+}
