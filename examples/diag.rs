@@ -13,6 +13,14 @@ fn main() {
     let mut idx: Vec<usize> = (0..f.len()).collect();
     idx.sort_by(|&a, &b| f.pos[b].x.total_cmp(&f.pos[a].x));
     for &i in idx.iter().take(12) {
-        println!("{:.4} {:.5}  u=({:.4},{:.4}) rho={:.2} nb={}", f.pos[i].x, f.pos[i].y, f.vel[i].x, f.vel[i].y, f.rho[i], sim.neighbours_of(f.pos[i]));
+        println!(
+            "{:.4} {:.5}  u=({:.4},{:.4}) rho={:.2} nb={}",
+            f.pos[i].x,
+            f.pos[i].y,
+            f.vel[i].x,
+            f.vel[i].y,
+            f.rho[i],
+            sim.neighbours_of(f.pos[i])
+        );
     }
 }

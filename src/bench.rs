@@ -38,14 +38,23 @@ pub struct BenchRow {
 
 /// The dam-break case at column resolution `a/cells_per_width`.
 pub fn dambreak_case(cells_per_width: f64) -> Result<Case> {
-    let (mut c, _) = case::load("dambreak", &[], None, None).context("loading the built-in dam break")?;
+    let (mut c, _) =
+        case::load("dambreak", &[], None, None).context("loading the built-in dam break")?;
     c.numerics.dx = c.dambreak.as_ref().map_or(0.05715, |d| d.l0) / cells_per_width;
     Ok(c)
 }
 
 /// Times `steps` steps (after `warmup` untimed ones) of `case` on `threads` threads.
-pub fn measure(label: &str, case: &Case, threads: usize, warmup: u64, steps: u64) -> Result<BenchRow> {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+pub fn measure(
+    label: &str,
+    case: &Case,
+    threads: usize,
+    warmup: u64,
+    steps: u64,
+) -> Result<BenchRow> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
     pool.install(|| {
         let mut sim = Simulation::new(case);
         let t_stop = f64::INFINITY;

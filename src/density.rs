@@ -102,7 +102,7 @@ pub fn mls_first_row(a: &[f64; 6], max_condition: f64) -> Option<[f64; 3]> {
     let c12 = a01 * a02 - a00 * a12;
     let c22 = a00 * a11 - a01 * a01;
     let det = a00 * c00 + a01 * c01 + a02 * c02;
-    if !(det > 0.0) || !det.is_finite() {
+    if det.is_nan() || det <= 0.0 || det.is_infinite() {
         return None;
     }
     let inv = 1.0 / det;

@@ -61,7 +61,8 @@ impl Tait {
     pub fn hydrostatic(&self, depth: f64, g: f64) -> (f64, f64) {
         let p = self.p0 + self.rho0 * g * depth;
         let rho = self.rho0
-            * ((1.0 - self.d1) + self.gamma * g * depth / (self.c0 * self.c0)).powf(1.0 / self.gamma);
+            * ((1.0 - self.d1) + self.gamma * g * depth / (self.c0 * self.c0))
+                .powf(1.0 / self.gamma);
         (p, rho)
     }
 }

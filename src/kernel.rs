@@ -121,7 +121,7 @@ impl Kernel for Gaussian {
     const NAME: &'static str = "gaussian";
     const SUPPORT: f64 = 3.0;
     fn new(h: f64) -> Self {
-        assert!(DIM == 2, "the SPEC §2 Gaussian normalisation is the 2D one");
+        const { assert!(DIM == 2, "the SPEC §2 Gaussian normalisation is the 2D one") };
         let ca = (-9.0f64).exp();
         let cb = 10.0 * ca;
         Self {

@@ -80,7 +80,11 @@ fn main() -> ExitCode {
         Some(Command::Run(a)) => run(a),
         Some(Command::Cases) => {
             for (name, summary, _) in builtin::CASES {
-                let mark = if *name == builtin::DEFAULT_CASE { " (default)" } else { "" };
+                let mark = if *name == builtin::DEFAULT_CASE {
+                    " (default)"
+                } else {
+                    ""
+                };
                 println!("{name:<14} {summary}{mark}");
             }
             Ok(ExitCode::SUCCESS)
@@ -113,7 +117,9 @@ fn run(a: RunArgs) -> Result<ExitCode> {
     for w in &validation.warnings {
         eprintln!("warning: {w}");
     }
-    let out_dir = a.output.unwrap_or_else(|| PathBuf::from("out").join(&case.name));
+    let out_dir = a
+        .output
+        .unwrap_or_else(|| PathBuf::from("out").join(&case.name));
     if !a.quiet {
         eprintln!(
             "rheosph {}: case `{}` (dx = {} m, t_end = {} s) -> {}",
@@ -127,14 +133,24 @@ fn run(a: RunArgs) -> Result<ExitCode> {
     let opts = RunOptions {
         out_dir: out_dir.clone(),
         threads: a.threads,
-        progress: if a.quiet { Progress::Quiet } else { Progress::Auto },
+        progress: if a.quiet {
+            Progress::Quiet
+        } else {
+            Progress::Auto
+        },
     };
     let r = run_case(&case, &opts)?;
     let s = &r.summary;
     if !a.quiet || !r.ok() {
         eprintln!(
             "{}: {} particles, {} steps to t = {:.4e} s in {:.1} s ({:.2} M particle-steps/s, {} threads)",
-            s.status, s.particles, s.steps, s.t_end, s.wall_s, s.particle_steps_per_s / 1e6, s.threads
+            s.status,
+            s.particles,
+            s.steps,
+            s.t_end,
+            s.wall_s,
+            s.particle_steps_per_s / 1e6,
+            s.threads
         );
         for (file, e) in &r.front_errors {
             match e {
@@ -187,9 +203,13 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
             rows.push(r);
         }
     }
-    std::fs::create_dir_all(&a.output).with_context(|| format!("creating {}", a.output.display()))?;
+    std::fs::create_dir_all(&a.output)
+        .with_context(|| format!("creating {}", a.output.display()))?;
     let path = a.output.join("bench.json");
     rheosph::output::write_atomic(&path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
-    println!("(each step is two force evaluations of the SPEC §8 predictor–corrector)\nwritten {}", path.display());
+    println!(
+        "(each step is two force evaluations of the SPEC §8 predictor–corrector)\nwritten {}",
+        path.display()
+    );
     Ok(ExitCode::SUCCESS)
 }

@@ -129,11 +129,21 @@ pub fn bounding_box(points: &[Vector]) -> (Vector, Vector) {
         .par_iter()
         .with_min_len(8192)
         .fold(
-            || (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
+            || {
+                (
+                    Vector::splat(f64::INFINITY),
+                    Vector::splat(f64::NEG_INFINITY),
+                )
+            },
             |(lo, hi), p| (lo.min(*p), hi.max(*p)),
         )
         .reduce(
-            || (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
+            || {
+                (
+                    Vector::splat(f64::INFINITY),
+                    Vector::splat(f64::NEG_INFINITY),
+                )
+            },
             |(a, b), (c, d)| (a.min(c), b.max(d)),
         )
 }

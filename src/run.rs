@@ -151,7 +151,8 @@ impl Reporter {
 
 fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResult> {
     let dir = &opts.out_dir;
-    std::fs::create_dir_all(dir).with_context(|| format!("creating the output folder {}", dir.display()))?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("creating the output folder {}", dir.display()))?;
     write_atomic(&dir.join("case.toml"), case.to_toml().as_bytes())?;
 
     let mut sim = Simulation::new(case);
@@ -194,7 +195,11 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
             }
         }
         let wall = start.elapsed().as_secs_f64();
-        reporter.update(&sim, t_end, sim.fluid.len() as f64 * sim.step as f64 / wall.max(1e-9));
+        reporter.update(
+            &sim,
+            t_end,
+            sim.fluid.len() as f64 * sim.step as f64 / wall.max(1e-9),
+        );
     }
     reporter.finish();
     let wall_s = start.elapsed().as_secs_f64();
@@ -261,8 +266,15 @@ fn write_diagnosis(sim: &Simulation, e: &Instability, path: &Path) -> Result<()>
     let f = &sim.fluid;
     writeln!(s, "rheosph stopped the run of `{}`.", sim.case.name)?;
     writeln!(s, "reason: {}", e.reason)?;
-    writeln!(s, "step {}, t = {:.9e} s, last dt = {:.3e} s", sim.step, sim.t, sim.last.dt)?;
-    writeln!(s, "first offending particles (index: id, position, velocity, density, pressure, neighbours):")?;
+    writeln!(
+        s,
+        "step {}, t = {:.9e} s, last dt = {:.3e} s",
+        sim.step, sim.t, sim.last.dt
+    )?;
+    writeln!(
+        s,
+        "first offending particles (index: id, position, velocity, density, pressure, neighbours):"
+    )?;
     for &i in &e.particles {
         writeln!(
             s,
@@ -307,16 +319,26 @@ fn front_analysis(
     let vdir = validation_dir();
     for (k, file) in db.reference.iter().enumerate() {
         let Some(vd) = &vdir else {
-            eprintln!("warning: no validation folder found (set RHEOSPH_VALIDATION_DIR); `{file}` not compared");
+            eprintln!(
+                "warning: no validation folder found (set RHEOSPH_VALIDATION_DIR); `{file}` not compared"
+            );
             break;
         };
         let table = Table::read(&vd.join(file))?;
-        let pts: Vec<(f64, f64)> = table.column("T")?.into_iter().zip(table.column("Z")?).collect();
+        let pts: Vec<(f64, f64)> = table
+            .column("T")?
+            .into_iter()
+            .zip(table.column("Z")?)
+            .collect();
         errors.push((file.clone(), front_error(&mm, &pts)));
         plot.series.push(Series {
             label: file.trim_end_matches(".csv").to_string(),
             points: pts,
-            style: if k == 0 { Style::Markers } else { Style::Crosses },
+            style: if k == 0 {
+                Style::Markers
+            } else {
+                Style::Crosses
+            },
         });
     }
     plot.write_png(&dir.join("front.png"))?;

@@ -113,7 +113,11 @@ impl Simulation {
 
     /// Sorts the fluid particles by neighbour cell.
     pub fn reorder(&mut self) {
-        self.sort_grid.build(&self.fluid.pos, self.radius(), self.case.numerics.cells_per_support);
+        self.sort_grid.build(
+            &self.fluid.pos,
+            self.radius(),
+            self.case.numerics.cells_per_support,
+        );
         let order = self.sort_grid.order().to_vec();
         self.fluid.permute(&order, &mut self.scratch);
     }
@@ -163,7 +167,8 @@ impl Simulation {
                 *r = new;
                 *p = eos.pressure(new);
             });
-        self.sources.refresh_density(&self.fluid, &self.eos, self.image_gravity());
+        self.sources
+            .refresh_density(&self.fluid, &self.eos, self.image_gravity());
         stats.shepard_fallbacks
     }
 
@@ -196,7 +201,10 @@ impl Simulation {
 
     /// Advances one SPEC §8 predictor–corrector step, not past `t_stop`.
     pub fn step(&mut self, t_stop: f64) -> Result<StepInfo, Instability> {
-        let (reorder_every, reinit_every) = (self.case.numerics.reorder_every, self.case.numerics.reinit_every);
+        let (reorder_every, reinit_every) = (
+            self.case.numerics.reorder_every,
+            self.case.numerics.reinit_every,
+        );
         if self.step > 0 && self.step.is_multiple_of(reorder_every) {
             self.reorder();
         }
@@ -259,7 +267,11 @@ impl Simulation {
     /// Indices of the particles with the largest acceleration (diagnosis).
     fn fastest(&self) -> Vec<usize> {
         let mut idx: Vec<usize> = (0..self.fluid.len()).collect();
-        idx.sort_by(|&a, &b| self.fluid.acc[b].length().total_cmp(&self.fluid.acc[a].length()));
+        idx.sort_by(|&a, &b| {
+            self.fluid.acc[b]
+                .length()
+                .total_cmp(&self.fluid.acc[a].length())
+        });
         idx.truncate(5);
         idx
     }
@@ -267,7 +279,10 @@ impl Simulation {
     /// Runtime guards: finite state, density band, particles inside the domain.
     pub fn check(&self) -> Result<(), Instability> {
         let g = &self.case.guards;
-        let (lo_r, hi_r) = (g.rho_ratio_min * self.eos.rho0, g.rho_ratio_max * self.eos.rho0);
+        let (lo_r, hi_r) = (
+            g.rho_ratio_min * self.eos.rho0,
+            g.rho_ratio_max * self.eos.rho0,
+        );
         let (len, hgt) = (self.case.tank.length, self.case.tank.height);
         let bad = |i: usize| -> Option<&'static str> {
             let (x, u, r) = (self.fluid.pos[i], self.fluid.vel[i], self.fluid.rho[i]);
@@ -325,7 +340,8 @@ impl Simulation {
     /// Neighbour-set figures for diagnosis: the sources near `x` within the support.
     pub fn neighbours_of(&self, x: Vector) -> usize {
         let mut n = 0;
-        self.sources.for_each_neighbor(x, self.radius(), |_, _, _| n += 1);
+        self.sources
+            .for_each_neighbor(x, self.radius(), |_, _, _| n += 1);
         n
     }
 }

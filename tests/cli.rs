@@ -58,54 +58,99 @@ fn rejects(args: &[&str], expect_in_message: &[&str]) {
     let o = rheosph(&full);
     let msg = stderr(&o);
     assert!(!o.status.success(), "{args:?} should fail");
-    assert_eq!(o.status.code(), Some(2), "{args:?}: exit code; message: {msg}");
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{args:?}: exit code; message: {msg}"
+    );
     for e in expect_in_message {
         assert!(msg.contains(e), "{args:?}: message lacks `{e}`:\n{msg}");
     }
     assert_eq!(std::fs::read_to_string(&marker).unwrap(), "earlier results");
-    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 1, "{args:?} wrote into the output folder");
+    assert_eq!(
+        std::fs::read_dir(&out).unwrap().count(),
+        1,
+        "{args:?} wrote into the output folder"
+    );
 }
 
 #[test]
 fn unknown_key_is_named() {
-    rejects(&["run", "dambreak", "--set", "fluid.rho=1200"], &["fluid", "unknown field `rho`", "rho0"]);
+    rejects(
+        &["run", "dambreak", "--set", "fluid.rho=1200"],
+        &["fluid", "unknown field `rho`", "rho0"],
+    );
 }
 
 #[test]
 fn wrong_type_is_named() {
-    rejects(&["run", "dambreak", "--set", "numerics.cfl=fast"], &["numerics.cfl", "invalid type", "fast"]);
+    rejects(
+        &["run", "dambreak", "--set", "numerics.cfl=fast"],
+        &["numerics.cfl", "invalid type", "fast"],
+    );
 }
 
 #[test]
 fn negative_or_zero_spacing_is_rejected() {
-    rejects(&["run", "dambreak", "--dx", "-0.001"], &["numerics.dx", "-0.001", "positive"]);
-    rejects(&["run", "dambreak", "--dx", "0"], &["numerics.dx", "positive"]);
+    rejects(
+        &["run", "dambreak", "--dx", "-0.001"],
+        &["numerics.dx", "-0.001", "positive"],
+    );
+    rejects(
+        &["run", "dambreak", "--dx", "0"],
+        &["numerics.dx", "positive"],
+    );
 }
 
 #[test]
 fn fluid_outside_the_tank_is_rejected() {
     rejects(
         &["run", "dambreak", "--set", "fluid.blocks.0.x=[0.0, 0.5]"],
-        &["fluid.blocks[0]", "0.5", "outside the tank", "x ∈ [0, 0.35]"],
+        &[
+            "fluid.blocks[0]",
+            "0.5",
+            "outside the tank",
+            "x ∈ [0, 0.35]",
+        ],
     );
 }
 
 #[test]
 fn cfl_out_of_range_is_rejected() {
-    rejects(&["run", "hydrostatic", "--set", "numerics.cfl=0.3"], &["numerics.cfl", "0.3", "[0.1, 0.25)"]);
+    rejects(
+        &["run", "hydrostatic", "--set", "numerics.cfl=0.3"],
+        &["numerics.cfl", "0.3", "[0.1, 0.25)"],
+    );
 }
 
 #[test]
 fn all_problems_are_reported_together() {
     rejects(
-        &["run", "hydrostatic", "--set", "numerics.cfl=0.3", "--set", "fluid.rho0=-1", "--t-end", "0"],
+        &[
+            "run",
+            "hydrostatic",
+            "--set",
+            "numerics.cfl=0.3",
+            "--set",
+            "fluid.rho0=-1",
+            "--t-end",
+            "0",
+        ],
         &["numerics.cfl", "fluid.rho0", "time.t_end"],
     );
 }
 
 #[test]
 fn unknown_case_name_lists_the_builtin_cases() {
-    rejects(&["run", "dambrake"], &["`dambrake`", "neither a built-in case nor a file", "dambreak", "hydrostatic"]);
+    rejects(
+        &["run", "dambrake"],
+        &[
+            "`dambrake`",
+            "neither a built-in case nor a file",
+            "dambreak",
+            "hydrostatic",
+        ],
+    );
 }
 
 #[test]
@@ -114,7 +159,10 @@ fn unreadable_file_is_reported() {
     // A directory exists but cannot be read as a file.
     let p = dir.join("case.toml");
     std::fs::create_dir_all(&p).unwrap();
-    rejects(&["run", p.to_str().unwrap()], &["cannot read case file", "case.toml"]);
+    rejects(
+        &["run", p.to_str().unwrap()],
+        &["cannot read case file", "case.toml"],
+    );
 }
 
 #[test]
@@ -122,7 +170,10 @@ fn toml_syntax_error_gives_the_line() {
     let dir = temp_dir("syntax");
     let p = dir.join("bad.toml");
     std::fs::write(&p, "name = \"x\"\n[tank\nlength = 1\n").unwrap();
-    rejects(&["run", p.to_str().unwrap()], &["bad.toml", "not valid TOML", "line 2"]);
+    rejects(
+        &["run", p.to_str().unwrap()],
+        &["bad.toml", "not valid TOML", "line 2"],
+    );
 }
 
 #[test]
@@ -143,11 +194,29 @@ fn a_short_run_writes_every_output() {
         "--quiet",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    for f in ["case.toml", "summary.json", "series.csv", "front.csv", "front.png", "particles.pvd", "particles_00000.vtu"] {
+    for f in [
+        "case.toml",
+        "summary.json",
+        "series.csv",
+        "front.csv",
+        "front.png",
+        "particles.pvd",
+        "particles_00000.vtu",
+    ] {
         assert!(Path::new(&out.join(f)).is_file(), "missing {f}");
     }
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    for key in ["particles", "steps", "t_end", "wall_s", "particle_steps_per_s", "threads", "status", "version"] {
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "particles",
+        "steps",
+        "t_end",
+        "wall_s",
+        "particle_steps_per_s",
+        "threads",
+        "status",
+        "version",
+    ] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
     assert_eq!(summary["status"], "ok");
@@ -157,8 +226,19 @@ fn a_short_run_writes_every_output() {
     assert!(resolved.contains("d0 = "), "resolved D0 default missing");
     let header = std::fs::read_to_string(out.join("series.csv")).unwrap();
     let header = header.lines().next().unwrap();
-    for col in ["t", "dt", "step", "kinetic_energy", "max_speed", "rho_min_ratio", "rho_max_ratio"] {
-        assert!(header.split(',').any(|c| c == col), "series.csv lacks {col}");
+    for col in [
+        "t",
+        "dt",
+        "step",
+        "kinetic_energy",
+        "max_speed",
+        "rho_min_ratio",
+        "rho_max_ratio",
+    ] {
+        assert!(
+            header.split(',').any(|c| c == col),
+            "series.csv lacks {col}"
+        );
     }
     let front = std::fs::read_to_string(out.join("front.csv")).unwrap();
     assert!(front.starts_with("t,x_front,T_star,X_star"), "{front}");

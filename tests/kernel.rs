@@ -38,16 +38,28 @@ fn check_gradient<K: Kernel>() {
     let h = 2e-3;
     let k = K::new(h);
     let eps = 1e-9;
-    for &(qx, qz) in &[(0.3, 0.1), (-0.7, 0.4), (1.1, -0.9), (0.05, 1.6), (-1.3, -0.2)] {
+    for &(qx, qz) in &[
+        (0.3, 0.1),
+        (-0.7, 0.4),
+        (1.1, -0.9),
+        (0.05, 1.6),
+        (-1.3, -0.2),
+    ] {
         let r = Vector::new(qx * h, qz * h);
         let g = k.grad(r, r.length());
         // Odd: ∇W(−r) = −∇W(r).
         let gm = k.grad(-r, r.length());
-        assert!((g + gm).length() <= 1e-12 * g.length(), "{}: gradient not odd at {r}", K::NAME);
+        assert!(
+            (g + gm).length() <= 1e-12 * g.length(),
+            "{}: gradient not odd at {r}",
+            K::NAME
+        );
         // Central differences of W(|r|) in x and z.
         let fd = Vector::new(
-            (k.w((r + Vector::X * eps).length()) - k.w((r - Vector::X * eps).length())) / (2.0 * eps),
-            (k.w((r + Vector::Y * eps).length()) - k.w((r - Vector::Y * eps).length())) / (2.0 * eps),
+            (k.w((r + Vector::X * eps).length()) - k.w((r - Vector::X * eps).length()))
+                / (2.0 * eps),
+            (k.w((r + Vector::Y * eps).length()) - k.w((r - Vector::Y * eps).length()))
+                / (2.0 * eps),
         );
         let scale = g.length().max(1e-3 * k.w(0.0) / h);
         assert!(
@@ -56,7 +68,10 @@ fn check_gradient<K: Kernel>() {
             K::NAME
         );
         let (w, dw) = k.w_and_dw(r.length());
-        assert!((w - k.w(r.length())).abs() <= 1e-14 * w.abs(), "w_and_dw differs from w beyond round-off");
+        assert!(
+            (w - k.w(r.length())).abs() <= 1e-14 * w.abs(),
+            "w_and_dw differs from w beyond round-off"
+        );
         assert!((dw - k.dw_dr(r.length())).abs() <= 1e-12 * dw.abs());
     }
     assert_eq!(k.w(K::SUPPORT * h * 1.0001), 0.0);

@@ -28,7 +28,10 @@ fn eos_and_hydrostatic_density_invert_each_other() {
     for depth in [0.0, 0.01, 0.3, 1.2, 5.0] {
         let (p, rho) = eos.hydrostatic(depth, 9.81);
         // SPEC §5 density put through the SPEC §2 Tait EOS gives back ρ0 g depth.
-        assert!((eos.pressure(rho) - p).abs() <= 1e-9 * p.abs().max(1.0), "depth {depth}");
+        assert!(
+            (eos.pressure(rho) - p).abs() <= 1e-9 * p.abs().max(1.0),
+            "depth {depth}"
+        );
         assert!((eos.density(p) - rho).abs() <= 1e-12 * rho);
     }
     for rho in [990.0, 1000.0, 1010.0, 1100.0] {
@@ -43,7 +46,9 @@ fn linear_field(n: usize, dx: f64) -> (Fluid, Vec<f64>) {
     let mut exact = Vec::new();
     let mut seed = 12345u64;
     let mut rnd = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
     };
     for i in 0..n {
@@ -63,18 +68,32 @@ fn mls_reproduces_linear_field() {
     let (fluid, exact) = linear_field(24, dx);
     let k = Gaussian::new(1.3 * dx);
     let mut src = SourceSet::default();
-    src.build(&fluid, &Images::default(), &water(), k.radius(), 2, Vector::ZERO);
+    src.build(
+        &fluid,
+        &Images::default(),
+        &water(),
+        k.radius(),
+        2,
+        Vector::ZERO,
+    );
     let mut out = vec![0.0; fluid.len()];
     let stats = reinit_density(&k, DensityReinit::Mls, 1e12, &src, &fluid, &mut out);
     assert_eq!(stats.shepard_fallbacks, 0);
     // First-order MLS is exact for linear fields, also at the edges of the cloud: round-off only.
     for (i, (&got, &want)) in out.iter().zip(&exact).enumerate() {
-        assert!((got - want).abs() < 1e-10 * want, "particle {i}: {got} vs {want}");
+        assert!(
+            (got - want).abs() < 1e-10 * want,
+            "particle {i}: {got} vs {want}"
+        );
     }
     // Shepard is not (it has a first-order error at the edges): the test can tell them apart.
     let mut shep = vec![0.0; fluid.len()];
     reinit_density(&k, DensityReinit::Shepard, 1e12, &src, &fluid, &mut shep);
-    let worst = shep.iter().zip(&exact).map(|(a, b)| (a - b).abs() / b).fold(0.0, f64::max);
+    let worst = shep
+        .iter()
+        .zip(&exact)
+        .map(|(a, b)| (a - b).abs() / b)
+        .fold(0.0, f64::max);
     assert!(worst > 1e-4, "Shepard unexpectedly exact ({worst})");
 }
 
@@ -84,16 +103,32 @@ fn mls_falls_back_to_shepard_for_isolated_particles() {
     let mut fluid = Fluid::default();
     // Three collinear particles: the MLS matrix is singular.
     for i in 0..3 {
-        fluid.push(0, Vector::new(i as f64 * dx, 0.0), 1000.0, 0.0, 1000.0 * dx * dx);
+        fluid.push(
+            0,
+            Vector::new(i as f64 * dx, 0.0),
+            1000.0,
+            0.0,
+            1000.0 * dx * dx,
+        );
     }
     let k = Gaussian::new(1.3 * dx);
     let mut src = SourceSet::default();
-    src.build(&fluid, &Images::default(), &water(), k.radius(), 2, Vector::ZERO);
+    src.build(
+        &fluid,
+        &Images::default(),
+        &water(),
+        k.radius(),
+        2,
+        Vector::ZERO,
+    );
     let mut out = vec![0.0; 3];
     let stats = reinit_density(&k, DensityReinit::Mls, 1e3, &src, &fluid, &mut out);
     assert_eq!(stats.shepard_fallbacks, 3);
     for r in out {
-        assert!((r - 1000.0).abs() < 1e-9, "Shepard of a uniform field is exact: {r}");
+        assert!(
+            (r - 1000.0).abs() < 1e-9,
+            "Shepard of a uniform field is exact: {r}"
+        );
     }
 }
 

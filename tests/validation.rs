@@ -7,7 +7,10 @@ use rheosph::case;
 use rheosph::sim::Simulation;
 
 fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap()
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
 }
 
 /// Tank at rest (built-in `hydrostatic`, default spacing), 1 s of physical time:
@@ -70,7 +73,11 @@ fn dambreak_front(dx: Option<f64>) -> Vec<(f64, f64)> {
 fn martin_moyce_table() -> Vec<(f64, f64)> {
     let dir = validation_dir().expect("../shared/validation is present");
     let t = Table::read(&dir.join("martin_moyce1952_front_table_n2_2_ocellaris.csv")).unwrap();
-    t.column("T").unwrap().into_iter().zip(t.column("Z").unwrap()).collect()
+    t.column("T")
+        .unwrap()
+        .into_iter()
+        .zip(t.column("Z").unwrap())
+        .collect()
 }
 
 /// Slope dZ/dT of a curve between T0 and T1 by linear interpolation.
@@ -91,7 +98,11 @@ fn slope(curve: &[(f64, f64)], t0: f64, t1: f64) -> f64 {
 fn dambreak_front_within_5_percent_of_martin_moyce() {
     let sim = dambreak_front(None);
     let e = front_error(&sim, &martin_moyce_table()).unwrap();
-    assert!(e.max_rel < 0.05, "max relative error {:.2} %", 100.0 * e.max_rel);
+    assert!(
+        e.max_rel < 0.05,
+        "max relative error {:.2} %",
+        100.0 * e.max_rel
+    );
 }
 
 /// Martin & Moyce (1952) Table 2, n² = 2: once the surge is established (2 ≤ T ≤ 3.3, the
@@ -109,7 +120,10 @@ fn dambreak_front_speed_matches_martin_moyce() {
         100.0 * e.max_rel,
         100.0 * e.rms_rel
     );
-    assert!((s_sim - s_ref).abs() / s_ref < 0.10, "front speed {s_sim:.3} vs {s_ref:.3}");
+    assert!(
+        (s_sim - s_ref).abs() / s_ref < 0.10,
+        "front speed {s_sim:.3} vs {s_ref:.3}"
+    );
 }
 
 /// Each particle gathers its own sums in the fixed cell order of the neighbour set, every
@@ -125,7 +139,12 @@ fn one_and_two_threads_give_identical_results() {
             for _ in 0..120 {
                 sim.step(f64::INFINITY).unwrap();
             }
-            (sim.t, sim.fluid.pos.clone(), sim.fluid.vel.clone(), sim.fluid.rho.clone())
+            (
+                sim.t,
+                sim.fluid.pos.clone(),
+                sim.fluid.vel.clone(),
+                sim.fluid.rho.clone(),
+            )
         })
     };
     let (a, b) = (run(1), run(2));

@@ -34,7 +34,8 @@ pub struct Table {
 impl Table {
     /// Reads a reference CSV.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).with_context(|| format!("reading reference data {}", path.display()))?;
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("reading reference data {}", path.display()))?;
         let mut source = String::new();
         let mut columns = None;
         let mut rows = Vec::new();
@@ -50,7 +51,11 @@ impl Table {
                 continue;
             }
             if columns.is_none() {
-                columns = Some(line.split(',').map(|s| s.trim().to_string()).collect::<Vec<_>>());
+                columns = Some(
+                    line.split(',')
+                        .map(|s| s.trim().to_string())
+                        .collect::<Vec<_>>(),
+                );
                 continue;
             }
             let row = line
@@ -61,16 +66,19 @@ impl Table {
             rows.push(row);
         }
         let columns = columns.ok_or_else(|| anyhow!("{}: no header line", path.display()))?;
-        Ok(Self { columns, rows, source })
+        Ok(Self {
+            columns,
+            rows,
+            source,
+        })
     }
 
     /// The values of the named column.
     pub fn column(&self, name: &str) -> Result<Vec<f64>> {
-        let k = self
-            .columns
-            .iter()
-            .position(|c| c == name)
-            .ok_or_else(|| anyhow!("no column `{name}` (columns: {})", self.columns.join(", ")))?;
+        let k =
+            self.columns.iter().position(|c| c == name).ok_or_else(|| {
+                anyhow!("no column `{name}` (columns: {})", self.columns.join(", "))
+            })?;
         Ok(self.rows.iter().map(|r| r[k]).collect())
     }
 }

@@ -54,7 +54,11 @@ impl RepulsiveWall {
     /// divided into a whole number of intervals, vertices included once. Normals are the
     /// segment normals rotated +90° from the direction of travel (left-hand side): list
     /// the points so the fluid is on the left.
-    pub fn from_polylines(polylines: &[(Vec<Vector>, bool)], spacing: f64, params: RepulsiveParams) -> Self {
+    pub fn from_polylines(
+        polylines: &[(Vec<Vector>, bool)],
+        spacing: f64,
+        params: RepulsiveParams,
+    ) -> Self {
         let mut pos = Vec::new();
         let mut normal = Vec::new();
         for (pts, closed) in polylines {
@@ -99,7 +103,8 @@ impl RepulsiveWall {
         }
         self.grid.build(&self.pos, self.params.r0, 1);
         self.sorted.clear();
-        self.sorted.extend(self.grid.order().iter().map(|&i| self.pos[i as usize]));
+        self.sorted
+            .extend(self.grid.order().iter().map(|&i| self.pos[i as usize]));
     }
 
     /// Total repulsive acceleration on a fluid particle at `x` (m/s²).

@@ -80,5 +80,9 @@ pub fn repulsive_walls(case: &Case) -> Option<RepulsiveWall> {
         p1: b.p1,
         p2: b.p2,
     };
-    Some(RepulsiveWall::from_polylines(&lines, b.spacing_over_dx * dx, params))
+    Some(RepulsiveWall::from_polylines(
+        &lines,
+        b.spacing_over_dx * dx,
+        params,
+    ))
 }

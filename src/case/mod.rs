@@ -83,10 +83,12 @@ pub fn load_raw(name_or_path: &str) -> Result<RawCase, CaseError> {
         })?;
         (path.display().to_string(), text)
     };
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| CaseError::Syntax {
-        origin: origin.clone(),
-        message: e.to_string().trim_end().to_string(),
-    })?;
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| CaseError::Syntax {
+            origin: origin.clone(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
     Ok(RawCase { origin, table })
 }
 

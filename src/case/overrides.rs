@@ -10,7 +10,9 @@ pub fn apply(table: &mut toml::Table, assignment: &str) -> Result<(), String> {
     let path = path.trim();
     let keys: Vec<&str> = path.split('.').collect();
     if keys.iter().any(|k| k.trim().is_empty()) {
-        return Err(format!("`{assignment}`: the key `{path}` has an empty part"));
+        return Err(format!(
+            "`{assignment}`: the key `{path}` has an empty part"
+        ));
     }
     let mut root = toml::Value::Table(std::mem::take(table));
     let result = set_path(&mut root, &keys, parse_value(value.trim()), assignment);
@@ -20,7 +22,12 @@ pub fn apply(table: &mut toml::Table, assignment: &str) -> Result<(), String> {
     result
 }
 
-fn set_path(root: &mut toml::Value, keys: &[&str], new: toml::Value, assignment: &str) -> Result<(), String> {
+fn set_path(
+    root: &mut toml::Value,
+    keys: &[&str],
+    new: toml::Value,
+    assignment: &str,
+) -> Result<(), String> {
     let mut cur = root;
     for (n, key) in keys.iter().enumerate() {
         let last = n + 1 == keys.len();
@@ -34,12 +41,14 @@ fn set_path(root: &mut toml::Value, keys: &[&str], new: toml::Value, assignment:
                     .or_insert_with(|| toml::Value::Table(toml::Table::new()))
             }
             toml::Value::Array(a) => {
-                let idx: usize = key
-                    .parse()
-                    .map_err(|_| format!("`{assignment}`: `{key}` must be an array index (0, 1, ...)"))?;
+                let idx: usize = key.parse().map_err(|_| {
+                    format!("`{assignment}`: `{key}` must be an array index (0, 1, ...)")
+                })?;
                 let len = a.len();
                 let slot = a.get_mut(idx).ok_or_else(|| {
-                    format!("`{assignment}`: index {idx} is past the end (the array has {len} elements)")
+                    format!(
+                        "`{assignment}`: index {idx} is past the end (the array has {len} elements)"
+                    )
                 })?;
                 if last {
                     *slot = new;
@@ -60,7 +69,9 @@ fn set_path(root: &mut toml::Value, keys: &[&str], new: toml::Value, assignment:
 
 fn parse_value(value: &str) -> toml::Value {
     match format!("v = {value}").parse::<toml::Table>() {
-        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(value.to_string())),
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or(toml::Value::String(value.to_string())),
         Err(_) => toml::Value::String(value.to_string()),
     }
 }

@@ -35,14 +35,24 @@ struct Checker<'a> {
 }
 
 impl Checker<'_> {
-    fn err(&mut self, key: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) {
+    fn err(
+        &mut self,
+        key: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) {
         self.v.errors.push(Problem {
             key: key.into(),
             value: value.to_string(),
             allowed: allowed.into(),
         });
     }
-    fn warn(&mut self, key: impl Into<String>, value: impl fmt::Display, allowed: impl Into<String>) {
+    fn warn(
+        &mut self,
+        key: impl Into<String>,
+        value: impl fmt::Display,
+        allowed: impl Into<String>,
+    ) {
         self.v.warnings.push(Problem {
             key: key.into(),
             value: value.to_string(),
@@ -51,14 +61,22 @@ impl Checker<'_> {
     }
     fn positive(&mut self, key: &str, x: f64, unit: &str) -> bool {
         if !(x.is_finite() && x > 0.0) {
-            self.err(key, x, format!("must be a positive, finite number ({unit})"));
+            self.err(
+                key,
+                x,
+                format!("must be a positive, finite number ({unit})"),
+            );
             return false;
         }
         true
     }
     fn non_negative(&mut self, key: &str, x: f64, unit: &str) {
         if !(x.is_finite() && x >= 0.0) {
-            self.err(key, x, format!("must be zero or a positive, finite number ({unit})"));
+            self.err(
+                key,
+                x,
+                format!("must be zero or a positive, finite number ({unit})"),
+            );
         }
     }
     fn finite(&mut self, key: &str, x: f64, unit: &str) {
@@ -76,13 +94,18 @@ pub fn validate(case: &Case) -> Validation {
     if case.name.trim().is_empty() {
         c.err("name", "\"\"", "must be a non-empty name");
     }
-    let tank_ok = c.positive("tank.length", case.tank.length, "m") & c.positive("tank.height", case.tank.height, "m");
+    let tank_ok = c.positive("tank.length", case.tank.length, "m")
+        & c.positive("tank.height", case.tank.height, "m");
 
     let f = &case.fluid;
     c.positive("fluid.rho0", f.rho0, "kg/m³");
     c.positive("fluid.c0", f.c0, "m/s");
     if !(f.gamma.is_finite() && f.gamma >= 1.0) {
-        c.err("fluid.gamma", f.gamma, "must be a number ≥ 1 (the SPEC uses 7)");
+        c.err(
+            "fluid.gamma",
+            f.gamma,
+            "must be a number ≥ 1 (the SPEC uses 7)",
+        );
     }
     c.finite("fluid.p0", f.p0, "Pa");
     if !(f.d1.is_finite() && f.d1 < 1.0) {
@@ -98,7 +121,10 @@ pub fn validate(case: &Case) -> Validation {
         c.warn(
             "numerics.h_over_dx",
             n.h_over_dx,
-            format!("outside the sensible range {lo}–{hi} for the {:?} kernel", n.kernel),
+            format!(
+                "outside the sensible range {lo}–{hi} for the {:?} kernel",
+                n.kernel
+            ),
         );
     }
     if !(n.cfl >= 0.1 && n.cfl < 0.25) {
@@ -108,16 +134,32 @@ pub fn validate(case: &Case) -> Validation {
         c.err("numerics.xsph_eps", n.xsph_eps, "must lie in [0, 1]");
     }
     if n.reinit_every == 0 {
-        c.err("numerics.reinit_every", 0, "must be a whole number of steps ≥ 1");
+        c.err(
+            "numerics.reinit_every",
+            0,
+            "must be a whole number of steps ≥ 1",
+        );
     }
     if !(1..=8).contains(&n.cells_per_support) {
-        c.err("numerics.cells_per_support", n.cells_per_support, "must be a whole number from 1 to 8");
+        c.err(
+            "numerics.cells_per_support",
+            n.cells_per_support,
+            "must be a whole number from 1 to 8",
+        );
     }
     if n.reorder_every == 0 {
-        c.err("numerics.reorder_every", 0, "must be a whole number of steps ≥ 1");
+        c.err(
+            "numerics.reorder_every",
+            0,
+            "must be a whole number of steps ≥ 1",
+        );
     }
     if !(n.mls_max_condition.is_finite() && n.mls_max_condition > 1.0) {
-        c.err("numerics.mls_max_condition", n.mls_max_condition, "must be a finite number > 1");
+        c.err(
+            "numerics.mls_max_condition",
+            n.mls_max_condition,
+            "must be a finite number > 1",
+        );
     }
 
     let av = &case.viscosity;
@@ -156,10 +198,18 @@ pub fn validate(case: &Case) -> Validation {
 
     let g = &case.guards;
     if !(g.rho_ratio_min > 0.0 && g.rho_ratio_min < 1.0) {
-        c.err("guards.rho_ratio_min", g.rho_ratio_min, "must lie in (0, 1)");
+        c.err(
+            "guards.rho_ratio_min",
+            g.rho_ratio_min,
+            "must lie in (0, 1)",
+        );
     }
     if !(g.rho_ratio_max > 1.0 && g.rho_ratio_max.is_finite()) {
-        c.err("guards.rho_ratio_max", g.rho_ratio_max, "must be a finite number > 1");
+        c.err(
+            "guards.rho_ratio_max",
+            g.rho_ratio_max,
+            "must be a finite number > 1",
+        );
     }
     c.positive("guards.dt_min", g.dt_min, "s");
 
@@ -169,8 +219,15 @@ pub fn validate(case: &Case) -> Validation {
     for (i, blk) in f.blocks.iter().enumerate() {
         let key = format!("fluid.blocks[{i}]");
         let shown = format!("x = {:?}, z = {:?}", blk.x, blk.z);
-        if !blk.x.iter().chain(&blk.z).all(|v| v.is_finite()) || blk.x[1] <= blk.x[0] || blk.z[1] <= blk.z[0] {
-            c.err(&key, &shown, "needs finite ranges with x[0] < x[1] and z[0] < z[1] (m)");
+        if !blk.x.iter().chain(&blk.z).all(|v| v.is_finite())
+            || blk.x[1] <= blk.x[0]
+            || blk.z[1] <= blk.z[0]
+        {
+            c.err(
+                &key,
+                &shown,
+                "needs finite ranges with x[0] < x[1] and z[0] < z[1] (m)",
+            );
             continue;
         }
         if tank_ok {
@@ -190,17 +247,29 @@ pub fn validate(case: &Case) -> Validation {
             }
         }
         if dx_ok && (blk.x[1] - blk.x[0] < n.dx || blk.z[1] - blk.z[0] < n.dx) {
-            c.err(&key, &shown, format!("is thinner than one particle spacing dx = {} m", n.dx));
+            c.err(
+                &key,
+                &shown,
+                format!("is thinner than one particle spacing dx = {} m", n.dx),
+            );
         }
     }
     if dx_ok && tank_ok {
         let cells = (case.tank.length / n.dx) * (case.fluid_height().max(n.dx) / n.dx);
         if cells > 5.0e8 {
-            c.err("numerics.dx", n.dx, "gives more than 5e8 particles; use a larger spacing");
+            c.err(
+                "numerics.dx",
+                n.dx,
+                "gives more than 5e8 particles; use a larger spacing",
+            );
         }
     }
     if case.tank.walls == WallModel::Repulsive && case.tank.closed_top {
-        c.err("tank.closed_top", true, "is only available with tank.walls = \"mirror\"");
+        c.err(
+            "tank.closed_top",
+            true,
+            "is only available with tank.walls = \"mirror\"",
+        );
     }
     // SPEC §2: c0 ≈ 10 U_max. The largest speed of a collapsing column is about 2 sqrt(g H).
     let (u_est, what) = match f.u_max {
@@ -208,7 +277,10 @@ pub fn validate(case: &Case) -> Validation {
             c.positive("fluid.u_max", u, "m/s");
             (u, "fluid.u_max")
         }
-        None => (2.0 * (case.gravity_magnitude() * case.fluid_height()).sqrt(), "2 sqrt(g H)"),
+        None => (
+            2.0 * (case.gravity_magnitude() * case.fluid_height()).sqrt(),
+            "2 sqrt(g H)",
+        ),
     };
     if f.c0.is_finite() && u_est.is_finite() && f.c0 < 10.0 * u_est {
         c.warn(

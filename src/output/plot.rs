@@ -63,8 +63,17 @@ impl Plot {
     /// Renders the plot to a PNG of 900×600 pixels.
     pub fn write_png(&self, path: &Path) -> Result<()> {
         register_font();
-        let pts = self.series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite());
-        let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+        let pts = self
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| p.0.is_finite() && p.1.is_finite());
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
         for &(x, y) in pts {
             x0 = x0.min(x);
             x1 = x1.max(x);
@@ -75,7 +84,11 @@ impl Plot {
             return Err(anyhow!("plot `{}` has no finite data", self.title));
         }
         let pad = |a: f64, b: f64| {
-            let d = if b > a { 0.05 * (b - a) } else { 0.5 * a.abs().max(1.0) };
+            let d = if b > a {
+                0.05 * (b - a)
+            } else {
+                0.5 * a.abs().max(1.0)
+            };
             (a - d, b + d)
         };
         let (x0, x1) = pad(x0, x1);
@@ -103,7 +116,11 @@ impl Plot {
                 .map_err(|e| anyhow!("{e}"))?;
             for (k, s) in self.series.iter().enumerate() {
                 let color = COLORS[k % COLORS.len()];
-                let data = s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite());
+                let data = s
+                    .points
+                    .iter()
+                    .copied()
+                    .filter(|p| p.0.is_finite() && p.1.is_finite());
                 let ann = match s.style {
                     Style::Line => chart
                         .draw_series(LineSeries::new(data, color.stroke_width(2)))

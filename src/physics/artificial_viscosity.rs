@@ -40,24 +40,32 @@ pub fn balsara_switch(grad_u: &Tensor, c_i: f64, h: f64, eps: f64) -> f64 {
     div / (div + double_dot_self(&s).sqrt() + eps * c_i / h)
 }
 
+/// The pair quantities Π_ij depends on.
+#[derive(Debug, Clone, Copy)]
+pub struct AvPair {
+    /// u_ij = u_i − u_j (m/s).
+    pub u_ij: Vector,
+    /// r_ij = r_i − r_j (m).
+    pub r_ij: Vector,
+    /// |r_ij|² (m²).
+    pub r2: f64,
+    /// (k_i + k_j)/2 (–).
+    pub k_mean: f64,
+    /// (c_i + c_j)/2 (m/s).
+    pub c_mean: f64,
+    /// (ρ_i + ρ_j)/2 (kg/m³).
+    pub rho_mean: f64,
+}
+
 /// SPEC §2 Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄ for approaching pairs (u_ij·r_ij < 0), else 0,
 /// with μ_ij = h k̄ (u_ij·r_ij)/(|r_ij|² + η²). Returns Π_ij (m⁵/(kg s²)).
 #[inline(always)]
-pub fn artificial_viscosity_pi(
-    av: &ArtificialViscosity,
-    h: f64,
-    u_ij: Vector,
-    r_ij: Vector,
-    r2: f64,
-    k_mean: f64,
-    c_mean: f64,
-    rho_mean: f64,
-) -> f64 {
-    let ur = u_ij.dot(r_ij);
+pub fn artificial_viscosity_pi(av: &ArtificialViscosity, h: f64, pair: &AvPair) -> f64 {
+    let ur = pair.u_ij.dot(pair.r_ij);
     if ur >= 0.0 {
         return 0.0;
     }
     let eta = av.eta_over_h * h;
-    let mu = h * k_mean * ur / (r2 + eta * eta);
-    (-av.alpha * c_mean * mu + av.beta * mu * mu) / rho_mean
+    let mu = h * pair.k_mean * ur / (pair.r2 + eta * eta);
+    (-av.alpha * pair.c_mean * mu + av.beta * mu * mu) / pair.rho_mean
 }

@@ -6,7 +6,9 @@
 //! particle gathers its own sums in the fixed cell order of the [`SourceSet`], so the
 //! result does not depend on the number of threads.
 
-use super::artificial_viscosity::{ArtificialViscosity, artificial_viscosity_pi, balsara_switch};
+use super::artificial_viscosity::{
+    ArtificialViscosity, AvPair, artificial_viscosity_pi, balsara_switch,
+};
 use super::continuity::continuity_term;
 use super::momentum::pressure_term;
 use super::sources::SourceSet;
@@ -43,7 +45,13 @@ pub struct MomentumParams {
 }
 
 /// Pass 1: Dρ/Dt (continuity), dr/dt (XSPH), ∇u and the switch k for every fluid particle.
-pub fn rates<K: Kernel>(kernel: &K, src: &SourceSet, eos: &Tait, prm: &RatesParams, fluid: &mut Fluid) {
+pub fn rates<K: Kernel>(
+    kernel: &K,
+    src: &SourceSet,
+    eos: &Tait,
+    prm: &RatesParams,
+    fluid: &mut Fluid,
+) {
     let radius = kernel.radius();
     let h = kernel.h();
     let (pos, vel, rho) = (&fluid.pos, &fluid.vel, &fluid.rho);
@@ -108,16 +116,15 @@ pub fn momentum<K: Kernel>(
                 }
                 let grad = rij * kernel.w_and_f(r2).1;
                 let pi_ij = if prm.use_av {
-                    artificial_viscosity_pi(
-                        &prm.av,
-                        h,
-                        ui - s.vel,
-                        rij,
+                    let pair = AvPair {
+                        u_ij: ui - s.vel,
+                        r_ij: rij,
                         r2,
-                        0.5 * (ki + s.k),
-                        0.5 * (ci + s.c),
-                        0.5 * (rhoi + s.rho),
-                    )
+                        k_mean: 0.5 * (ki + s.k),
+                        c_mean: 0.5 * (ci + s.c),
+                        rho_mean: 0.5 * (rhoi + s.rho),
+                    };
+                    artificial_viscosity_pi(&prm.av, h, &pair)
                 } else {
                     0.0
                 };

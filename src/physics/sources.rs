@@ -150,7 +150,12 @@ impl SourceSet {
     /// Calls `f(source, r_ij, r²)` for every source within `radius` of `x`
     /// (r_ij = x − x_j). Includes the particle itself if it is a source (r = 0).
     #[inline(always)]
-    pub fn for_each_neighbor(&self, x: Vector, radius: f64, mut f: impl FnMut(&Source, Vector, f64)) {
+    pub fn for_each_neighbor(
+        &self,
+        x: Vector,
+        radius: f64,
+        mut f: impl FnMut(&Source, Vector, f64),
+    ) {
         let r2max = radius * radius;
         let pts = &self.pts;
         self.grid.for_each_candidate(x, |slot| {
