@@ -213,6 +213,21 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         write_snapshot(&sim, dir, &mut pvd)?;
         write_diagnosis(&sim, e, &dir.join("diagnosis.txt"))?;
     }
+    let pts: Vec<(f64, f64)> = sim.fluid.pos.iter().map(|p| (p.x, p.y)).collect();
+    output::plot::particle_field_png(
+        &dir.join("pressure_final.png"),
+        case.numerics.dx,
+        &format!("{} at t = {:.4} s", case.name, sim.t),
+        "p (Pa)",
+        &pts,
+        &sim.fluid.p,
+        (
+            0.0,
+            case.tank.length,
+            0.0,
+            case.tank.height.min(1.2 * case.fluid_height().max(1e-9)),
+        ),
+    )?;
     if !pvd.is_empty() {
         output::vtk::write_pvd(&dir.join("particles.pvd"), &pvd)?;
     }
@@ -331,6 +346,9 @@ fn front_analysis(
             .zip(table.column("Z")?)
             .collect();
         errors.push((file.clone(), front_error(&mm, &pts)));
+        // Draw the reference only a little past the simulated time, so the plot stays readable.
+        let t_max = mm.last().map_or(f64::INFINITY, |p| p.0);
+        let pts: Vec<(f64, f64)> = pts.into_iter().filter(|p| p.0 <= 1.15 * t_max).collect();
         plot.series.push(Series {
             label: file.trim_end_matches(".csv").to_string(),
             points: pts,

@@ -8,7 +8,7 @@ use crate::eos::Tait;
 use crate::integrate::{advance, extremes, time_step};
 use crate::neighbors::CellGrid;
 use crate::particles::{Fluid, PermuteScratch};
-use crate::physics::passes::{count_pairs, momentum, rates};
+use crate::physics::passes::{count_pairs, fused, momentum, rates};
 use crate::physics::{MomentumParams, RatesParams, SourceSet};
 use crate::with_kernel;
 use rayon::prelude::*;
@@ -179,6 +179,10 @@ impl Simulation {
         let rp = RatesParams {
             xsph_eps: n.xsph_eps,
             av: self.case.viscosity,
+            delta: n.delta_sph,
+            c0: self.eos.c0,
+            rho0: self.eos.rho0,
+            gravity: self.gravity,
         };
         let mp = MomentumParams {
             av: self.case.viscosity,
@@ -186,10 +190,15 @@ impl Simulation {
             gravity: self.gravity,
         };
         let kind = n.kernel;
+        let needs_switch = rp.av.balsara && mp.use_av;
         with_kernel!(kind, h, k => {
-            rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);
-            self.sources.refresh_switch(&self.fluid);
-            momentum(&k, &self.sources, &self.eos, &mp, self.repulsive.as_ref(), &mut self.fluid);
+            if needs_switch {
+                rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);
+                self.sources.refresh_switch(&self.fluid);
+                momentum(&k, &self.sources, &self.eos, &mp, self.repulsive.as_ref(), &mut self.fluid);
+            } else {
+                fused(&k, &self.sources, &self.eos, &rp, &mp, self.repulsive.as_ref(), &mut self.fluid);
+            }
         });
     }
 

@@ -186,6 +186,10 @@ pub struct Numerics {
     /// the physics does not depend on it).
     #[serde(default = "default_reorder")]
     pub reorder_every: u64,
+    /// δ of the δ-SPH density diffusion with hydrostatic correction (0 = off, the paper's
+    /// method; 0.1 is the usual value).
+    #[serde(default)]
+    pub delta_sph: f64,
     /// Use the artificial viscosity Π_ij (SPEC §2; the paper's only viscosity for water).
     #[serde(default = "yes")]
     pub artificial_viscosity: bool,

@@ -133,6 +133,13 @@ pub fn validate(case: &Case) -> Validation {
     if !(n.xsph_eps.is_finite() && (0.0..=1.0).contains(&n.xsph_eps)) {
         c.err("numerics.xsph_eps", n.xsph_eps, "must lie in [0, 1]");
     }
+    if !(n.delta_sph.is_finite() && (0.0..=1.0).contains(&n.delta_sph)) {
+        c.err(
+            "numerics.delta_sph",
+            n.delta_sph,
+            "must lie in [0, 1] (0 = off, 0.1 usual)",
+        );
+    }
     if n.reinit_every == 0 {
         c.err(
             "numerics.reinit_every",

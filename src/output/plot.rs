@@ -150,3 +150,78 @@ impl Plot {
         Ok(())
     }
 }
+
+/// A colour map from blue (low) through green to red (high), for `t` in [0, 1].
+fn colour_map(t: f64) -> RGBColor {
+    let t = t.clamp(0.0, 1.0);
+    let (r, g, b) = if t < 0.5 {
+        let s = t / 0.5;
+        (0.0, s, 1.0 - s)
+    } else {
+        let s = (t - 0.5) / 0.5;
+        (s, 1.0 - s, 0.0)
+    };
+    RGBColor((255.0 * r) as u8, (255.0 * g) as u8, (255.0 * b) as u8)
+}
+
+/// A scatter picture of particles coloured by a field (e.g. pressure), with the colour
+/// range in the title. `extent` is the (x0, x1, z0, z1) window (m), `spacing` the particle
+/// spacing (m) that sets the dot size.
+pub fn particle_field_png(
+    path: &Path,
+    spacing: f64,
+    title: &str,
+    field_label: &str,
+    points: &[(f64, f64)],
+    values: &[f64],
+    extent: (f64, f64, f64, f64),
+) -> Result<()> {
+    register_font();
+    let (x0, x1, z0, z1) = extent;
+    let finite = values.iter().copied().filter(|v| v.is_finite());
+    let (vmin, vmax) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if !vmin.is_finite() {
+        return Err(anyhow!("no finite values to draw in `{title}`"));
+    }
+    let span = if vmax > vmin { vmax - vmin } else { 1.0 };
+    let width = 1000u32;
+    let aspect = ((z1 - z0) / (x1 - x0)).clamp(0.2, 3.0);
+    let height = ((width as f64 - 100.0) * aspect) as u32 + 120;
+    let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("field");
+    let tmp = path.with_file_name(format!("{stem}.tmp.png"));
+    {
+        let root = BitMapBackend::new(&tmp, (width, height)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
+        let caption = format!("{title}   {field_label}: {vmin:.4e} (blue) … {vmax:.4e} (red)");
+        let mut chart = ChartBuilder::on(&root)
+            .caption(caption, ("sans-serif", 18))
+            .margin(15)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, z0..z1)
+            .map_err(|e| anyhow!("{e}"))?;
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("z (m)")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| anyhow!("{e}"))?;
+        // Dots the size of a particle's lattice cell, at least one pixel.
+        let px_per_m = (width as f64 - 100.0) / (x1 - x0);
+        let dot = (0.5 * spacing * px_per_m).round().max(1.0) as i32;
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .zip(values)
+                    .map(|(&p, &v)| Circle::new(p, dot, colour_map((v - vmin) / span).filled())),
+            )
+            .map_err(|e| anyhow!("{e}"))?;
+        root.present().map_err(|e| anyhow!("{e}"))?;
+    }
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}

@@ -5,6 +5,7 @@
 
 pub mod artificial_viscosity;
 pub mod continuity;
+pub mod density_diffusion;
 pub mod momentum;
 pub mod passes;
 pub mod sources;

@@ -10,8 +10,9 @@ use super::artificial_viscosity::{
     ArtificialViscosity, AvPair, artificial_viscosity_pi, balsara_switch,
 };
 use super::continuity::continuity_term;
+use super::density_diffusion::density_diffusion_term;
 use super::momentum::pressure_term;
-use super::sources::SourceSet;
+use super::sources::{Source, SourceSet};
 use super::velocity_gradient::velocity_gradient_term;
 use super::xsph::xsph_term;
 use crate::boundary::RepulsiveWall;
@@ -31,6 +32,14 @@ pub struct RatesParams {
     pub xsph_eps: f64,
     /// Artificial viscosity and switch parameters.
     pub av: ArtificialViscosity,
+    /// δ of the density diffusion (0: off).
+    pub delta: f64,
+    /// Reference sound speed c0 (m/s) and density ρ0 (kg/m³) of the diffusion term.
+    pub c0: f64,
+    /// Reference density (kg/m³).
+    pub rho0: f64,
+    /// Gravity (m/s²), for the diffusion term's hydrostatic correction.
+    pub gravity: Vector,
 }
 
 /// Parameters of pass 2.
@@ -44,6 +53,100 @@ pub struct MomentumParams {
     pub gravity: Vector,
 }
 
+/// Per-particle constants of pass 1.
+#[derive(Clone, Copy)]
+struct RatesCtx {
+    diffuse: bool,
+    delta_hc: f64,
+    hydro_scale: f64,
+    eta2: f64,
+    gravity: Vector,
+}
+
+impl RatesCtx {
+    fn new(prm: &RatesParams, h: f64) -> Self {
+        Self {
+            diffuse: prm.delta > 0.0,
+            delta_hc: prm.delta * h * prm.c0,
+            hydro_scale: prm.rho0 / (prm.c0 * prm.c0),
+            eta2: (prm.av.eta_over_h * h).powi(2),
+            gravity: prm.gravity,
+        }
+    }
+}
+
+/// Pass-1 sums of one particle.
+#[derive(Clone, Copy, Default)]
+struct RatesSum {
+    drho: f64,
+    xsph: Vector,
+    grad_u: Tensor,
+    diffusion: f64,
+}
+
+impl RatesSum {
+    /// Adds neighbour `s` (continuity, XSPH, velocity gradient, density diffusion).
+    #[inline(always)]
+    fn add(
+        &mut self,
+        ctx: &RatesCtx,
+        s: &Source,
+        ui: Vector,
+        rhoi: f64,
+        rij: Vector,
+        r2: f64,
+        w: f64,
+        grad: Vector,
+    ) {
+        let uij = ui - s.vel;
+        self.drho += continuity_term(s.m, uij, grad);
+        self.xsph += xsph_term(s.m, uij, 0.5 * (rhoi + s.rho), w);
+        self.grad_u += velocity_gradient_term(s.vol, -uij, grad);
+        if ctx.diffuse {
+            let hydro = ctx.hydro_scale * ctx.gravity.dot(rij);
+            self.diffusion +=
+                density_diffusion_term(s.vol, rhoi - s.rho, hydro, rij, r2 + ctx.eta2, grad);
+        }
+    }
+}
+
+/// Per-particle state of pass 2.
+#[derive(Clone, Copy)]
+struct MomentumI {
+    u: Vector,
+    rho: f64,
+    p_rho2: f64,
+    c: f64,
+    k: f64,
+}
+
+/// Contribution of neighbour `s` to Du_i/Dt: pressure and artificial viscosity.
+#[inline(always)]
+fn momentum_pair(
+    prm: &MomentumParams,
+    h: f64,
+    i: &MomentumI,
+    s: &Source,
+    rij: Vector,
+    r2: f64,
+    grad: Vector,
+) -> Vector {
+    let pi_ij = if prm.use_av {
+        let pair = AvPair {
+            u_ij: i.u - s.vel,
+            r_ij: rij,
+            r2,
+            k_mean: 0.5 * (i.k + s.k),
+            c_mean: 0.5 * (i.c + s.c),
+            rho_mean: 0.5 * (i.rho + s.rho),
+        };
+        artificial_viscosity_pi(&prm.av, h, &pair)
+    } else {
+        0.0
+    };
+    pressure_term(s.m, i.p_rho2, s.p_rho2, pi_ij, grad)
+}
+
 /// Pass 1: Dρ/Dt (continuity), dr/dt (XSPH), ∇u and the switch k for every fluid particle.
 pub fn rates<K: Kernel>(
     kernel: &K,
@@ -54,6 +157,7 @@ pub fn rates<K: Kernel>(
 ) {
     let radius = kernel.radius();
     let h = kernel.h();
+    let ctx = RatesCtx::new(prm, h);
     let (pos, vel, rho) = (&fluid.pos, &fluid.vel, &fluid.rho);
     fluid
         .drho
@@ -65,22 +169,16 @@ pub fn rates<K: Kernel>(
         .with_min_len(PAR_CHUNK)
         .for_each(|(i, (((drho, drdt), grad_u), switch))| {
             let (xi, ui, rhoi) = (pos[i], vel[i], rho[i]);
-            let mut d = 0.0;
-            let mut xs = Vector::ZERO;
-            let mut g = Tensor::ZERO;
+            let mut sum = RatesSum::default();
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 let (w, f) = kernel.w_and_f(r2);
-                let grad = rij * f;
-                let uij = ui - s.vel;
-                d += continuity_term(s.m, uij, grad);
-                xs += xsph_term(s.m, uij, 0.5 * (rhoi + s.rho), w);
-                g += velocity_gradient_term(s.vol, -uij, grad);
+                sum.add(&ctx, s, ui, rhoi, rij, r2, w, rij * f);
             });
-            *drho = d;
-            *drdt = ui - xs * prm.xsph_eps;
-            *grad_u = g;
+            *drho = sum.drho + ctx.delta_hc * sum.diffusion;
+            *drdt = ui - sum.xsph * prm.xsph_eps;
+            *grad_u = sum.grad_u;
             *switch = if prm.av.balsara {
-                balsara_switch(&g, eos.sound_speed(rhoi), h, prm.av.balsara_eps)
+                balsara_switch(&sum.grad_u, eos.sound_speed(rhoi), h, prm.av.balsara_eps)
             } else {
                 1.0
             };
@@ -105,35 +203,82 @@ pub fn momentum<K: Kernel>(
         .enumerate()
         .with_min_len(PAR_CHUNK)
         .for_each(|(i, acc)| {
+            let mi = MomentumI {
+                u: vel[i],
+                rho: rho[i],
+                p_rho2: p[i] / (rho[i] * rho[i]),
+                c: eos.sound_speed(rho[i]),
+                k: switch[i],
+            };
+            let mut a = Vector::ZERO;
+            src.for_each_neighbor(pos[i], radius, |s, rij, r2| {
+                if r2 > 0.0 {
+                    a += momentum_pair(prm, h, &mi, s, rij, r2, rij * kernel.w_and_f(r2).1);
+                }
+            });
+            if let Some(w) = walls {
+                a += w.acceleration(pos[i]);
+            }
+            *acc = a + prm.gravity;
+        });
+}
+
+/// Passes 1 and 2 in one sweep, for when the momentum pass does not need the neighbours'
+/// switch (switch off, k = 1, or no artificial viscosity): every neighbour is read and its
+/// kernel evaluated once per evaluation instead of twice. Same sums, same order.
+pub fn fused<K: Kernel>(
+    kernel: &K,
+    src: &SourceSet,
+    eos: &Tait,
+    rp: &RatesParams,
+    mp: &MomentumParams,
+    walls: Option<&RepulsiveWall>,
+    fluid: &mut Fluid,
+) {
+    assert!(
+        !(rp.av.balsara && mp.use_av),
+        "the fused pass needs k_j = 1"
+    );
+    let radius = kernel.radius();
+    let h = kernel.h();
+    let ctx = RatesCtx::new(rp, h);
+    let (pos, vel, rho, p) = (&fluid.pos, &fluid.vel, &fluid.rho, &fluid.p);
+    fluid
+        .drho
+        .par_iter_mut()
+        .zip(fluid.drdt.par_iter_mut())
+        .zip(fluid.vel_grad.par_iter_mut())
+        .zip(fluid.switch.par_iter_mut())
+        .zip(fluid.acc.par_iter_mut())
+        .enumerate()
+        .with_min_len(PAR_CHUNK)
+        .for_each(|(i, ((((drho, drdt), grad_u), switch), acc))| {
             let (xi, ui, rhoi) = (pos[i], vel[i], rho[i]);
-            let pr_i = p[i] / (rhoi * rhoi);
-            let ci = eos.sound_speed(rhoi);
-            let ki = switch[i];
+            let mi = MomentumI {
+                u: ui,
+                rho: rhoi,
+                p_rho2: p[i] / (rhoi * rhoi),
+                c: eos.sound_speed(rhoi),
+                k: 1.0,
+            };
+            let mut sum = RatesSum::default();
             let mut a = Vector::ZERO;
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
-                if r2 == 0.0 {
-                    return;
+                let (w, f) = kernel.w_and_f(r2);
+                let grad = rij * f;
+                sum.add(&ctx, s, ui, rhoi, rij, r2, w, grad);
+                if r2 > 0.0 {
+                    a += momentum_pair(mp, h, &mi, s, rij, r2, grad);
                 }
-                let grad = rij * kernel.w_and_f(r2).1;
-                let pi_ij = if prm.use_av {
-                    let pair = AvPair {
-                        u_ij: ui - s.vel,
-                        r_ij: rij,
-                        r2,
-                        k_mean: 0.5 * (ki + s.k),
-                        c_mean: 0.5 * (ci + s.c),
-                        rho_mean: 0.5 * (rhoi + s.rho),
-                    };
-                    artificial_viscosity_pi(&prm.av, h, &pair)
-                } else {
-                    0.0
-                };
-                a += pressure_term(s.m, pr_i, s.p_rho2, pi_ij, grad);
             });
+            *drho = sum.drho + ctx.delta_hc * sum.diffusion;
+            *drdt = ui - sum.xsph * rp.xsph_eps;
+            *grad_u = sum.grad_u;
+            *switch = 1.0;
             if let Some(w) = walls {
                 a += w.acceleration(xi);
             }
-            *acc = a + prm.gravity;
+            *acc = a + mp.gravity;
         });
 }
 
@@ -149,4 +294,74 @@ pub fn count_pairs(src: &SourceSet, fluid: &Fluid, radius: f64) -> u64 {
             n
         })
         .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::boundary::Images;
+    use crate::kernel::Gaussian;
+
+    /// A jittered, moving block of fluid: enough to exercise every term.
+    fn block() -> Fluid {
+        let mut f = Fluid::default();
+        let dx = 0.01;
+        for i in 0..20 {
+            for j in 0..15 {
+                let x = Vector::new(i as f64 * dx + 1e-3 * ((i * j) % 7) as f64, j as f64 * dx);
+                let rho = 1000.0 + 0.5 * ((i + 3 * j) % 5) as f64;
+                f.push(0, x, rho, 7.0 * (rho - 1000.0), rho * dx * dx);
+                let n = f.len() - 1;
+                f.vel[n] =
+                    Vector::new(0.1 * (j as f64 * 0.3).sin(), -0.05 * (i as f64 * 0.2).cos());
+                f.switch[n] = 1.0;
+            }
+        }
+        f
+    }
+
+    #[test]
+    fn fused_pass_equals_the_two_passes() {
+        let eos = Tait {
+            rho0: 1000.0,
+            c0: 20.0,
+            gamma: 7.0,
+            p0: 0.0,
+            d1: 0.0,
+        };
+        let k = Gaussian::new(0.013);
+        let mut av = ArtificialViscosity::default();
+        av.balsara = false;
+        let rp = RatesParams {
+            xsph_eps: 0.5,
+            av,
+            delta: 0.1,
+            c0: 20.0,
+            rho0: 1000.0,
+            gravity: Vector::new(0.0, -9.81),
+        };
+        let mp = MomentumParams {
+            av,
+            use_av: true,
+            gravity: Vector::new(0.0, -9.81),
+        };
+        let base = block();
+        for f in base.p.iter() {
+            assert!(f.is_finite());
+        }
+        let mut src = SourceSet::default();
+        src.build(&base, &Images::default(), &eos, k.radius(), 2, Vector::ZERO);
+        let mut a = base.clone();
+        rates(&k, &src, &eos, &rp, &mut a);
+        momentum(&k, &src, &eos, &mp, None, &mut a);
+        let mut b = base.clone();
+        fused(&k, &src, &eos, &rp, &mp, None, &mut b);
+        assert!(a.acc == b.acc, "accelerations differ");
+        assert!(a.drho == b.drho, "density rates differ");
+        assert!(a.drdt == b.drdt, "XSPH velocities differ");
+        assert!(
+            a.acc.iter().any(|v| v.length() > 1e-3),
+            "the test exercises no force"
+        );
+    }
 }

@@ -36,6 +36,19 @@ pub struct Source {
 }
 
 impl Source {
+    /// Density and pressure of a source whose pressure differs from its fluid particle's by
+    /// the hydrostatic `dp` (images; zero for fluid particles). The density follows the
+    /// pressure through the equation of state, so density differences across a wall are
+    /// hydrostatic too.
+    #[inline(always)]
+    fn set_image_density(&mut self, rho: f64, p: f64, dp: f64, eos: &Tait) {
+        if dp == 0.0 {
+            self.set_density(rho, p, eos);
+        } else {
+            self.set_density(eos.density(eos.pressure(rho) + dp), p + dp, eos);
+        }
+    }
+
     #[inline(always)]
     fn set_density(&mut self, rho: f64, p: f64, eos: &Tait) {
         self.rho = rho;
@@ -105,7 +118,7 @@ impl SourceSet {
                     k: fluid.switch[src],
                     ..Source::default()
                 };
-                s.set_density(fluid.rho[src], fluid.p[src] + dp, eos);
+                s.set_image_density(fluid.rho[src], fluid.p[src], dp, eos);
             });
     }
 
@@ -119,7 +132,7 @@ impl SourceSet {
             .for_each(|(s, &i)| {
                 let i = i as usize;
                 let dp = fluid.rho[i] * image_gravity.dot(s.pos - fluid.pos[i]);
-                s.set_density(fluid.rho[i], fluid.p[i] + dp, eos);
+                s.set_image_density(fluid.rho[i], fluid.p[i], dp, eos);
             });
     }
 
