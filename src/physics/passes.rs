@@ -85,29 +85,35 @@ struct RatesSum {
 }
 
 impl RatesSum {
-    /// Adds neighbour `s` (continuity, XSPH, velocity gradient, density diffusion).
+    /// Adds neighbour `s` (continuity, XSPH, velocity gradient, density diffusion) for a
+    /// particle with velocity `ui` and density `rhoi`.
     #[inline(always)]
-    fn add(
-        &mut self,
-        ctx: &RatesCtx,
-        s: &Source,
-        ui: Vector,
-        rhoi: f64,
-        rij: Vector,
-        r2: f64,
-        w: f64,
-        grad: Vector,
-    ) {
+    fn add(&mut self, ctx: &RatesCtx, s: &Source, ui: Vector, rhoi: f64, pair: &Pair) {
         let uij = ui - s.vel;
-        self.drho += continuity_term(s.m, uij, grad);
-        self.xsph += xsph_term(s.m, uij, 0.5 * (rhoi + s.rho), w);
-        self.grad_u += velocity_gradient_term(s.vol, -uij, grad);
+        self.drho += continuity_term(s.m, uij, pair.grad);
+        self.xsph += xsph_term(s.m, uij, 0.5 * (rhoi + s.rho), pair.w);
+        self.grad_u += velocity_gradient_term(s.vol, -uij, pair.grad);
         if ctx.diffuse {
-            let hydro = ctx.hydro_scale * ctx.gravity.dot(rij);
-            self.diffusion +=
-                density_diffusion_term(s.vol, rhoi - s.rho, hydro, rij, r2 + ctx.eta2, grad);
+            let hydro = ctx.hydro_scale * ctx.gravity.dot(pair.rij);
+            self.diffusion += density_diffusion_term(
+                s.vol,
+                rhoi - s.rho,
+                hydro,
+                pair.rij,
+                pair.r2 + ctx.eta2,
+                pair.grad,
+            );
         }
     }
+}
+
+/// Geometry and kernel values of one pair.
+#[derive(Clone, Copy)]
+struct Pair {
+    rij: Vector,
+    r2: f64,
+    w: f64,
+    grad: Vector,
 }
 
 /// Per-particle state of pass 2.
@@ -172,7 +178,13 @@ pub fn rates<K: Kernel>(
             let mut sum = RatesSum::default();
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 let (w, f) = kernel.w_and_f(r2);
-                sum.add(&ctx, s, ui, rhoi, rij, r2, w, rij * f);
+                let pair = Pair {
+                    rij,
+                    r2,
+                    w,
+                    grad: rij * f,
+                };
+                sum.add(&ctx, s, ui, rhoi, &pair);
             });
             *drho = sum.drho + ctx.delta_hc * sum.diffusion;
             *drdt = ui - sum.xsph * prm.xsph_eps;
@@ -266,7 +278,7 @@ pub fn fused<K: Kernel>(
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 let (w, f) = kernel.w_and_f(r2);
                 let grad = rij * f;
-                sum.add(&ctx, s, ui, rhoi, rij, r2, w, grad);
+                sum.add(&ctx, s, ui, rhoi, &Pair { rij, r2, w, grad });
                 if r2 > 0.0 {
                     a += momentum_pair(mp, h, &mi, s, rij, r2, grad);
                 }
@@ -330,8 +342,10 @@ mod tests {
             d1: 0.0,
         };
         let k = Gaussian::new(0.013);
-        let mut av = ArtificialViscosity::default();
-        av.balsara = false;
+        let av = ArtificialViscosity {
+            balsara: false,
+            ..Default::default()
+        };
         let rp = RatesParams {
             xsph_eps: 0.5,
             av,
