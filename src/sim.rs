@@ -1,5 +1,6 @@
 //! A running simulation: the state, the boundaries, and one SPEC §8 step at a time.
 
+use crate::analysis::front::surge_front;
 use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
 use crate::case::{Case, ImagePressure, geometry};
 use crate::density::{DensityReinit, reinit_density};
@@ -335,15 +336,18 @@ impl Simulation {
         pairs as f64 / self.fluid.len().max(1) as f64
     }
 
-    /// Front position: the largest x of the fluid plus dx/2 (the edge of the particle's
-    /// lattice cell), measured from the back wall at x = 0 (m).
+    /// Front position from the back wall at x = 0 (m): the [`surge_front`] with the case's
+    /// `dambreak.front_gap_over_dx` (3 if the case has no `[dambreak]`).
     pub fn front_x(&self) -> f64 {
-        self.fluid
-            .pos
-            .iter()
-            .map(|p| p.x)
-            .fold(f64::NEG_INFINITY, f64::max)
-            + 0.5 * self.case.numerics.dx
+        let dx = self.case.numerics.dx;
+        let gap = self
+            .case
+            .dambreak
+            .as_ref()
+            .map_or(3.0, |d| d.front_gap_over_dx)
+            * dx;
+        let mut xs: Vec<f64> = self.fluid.pos.iter().map(|p| p.x).collect();
+        surge_front(&mut xs, gap, 0.5 * dx)
     }
 
     /// Neighbour-set figures for diagnosis: the sources near `x` within the support.

@@ -203,3 +203,14 @@ fn total_mass_is_conserved_exactly() {
     assert_eq!(before, after);
     assert!((sim.fluid.total_mass() - m0).abs() <= 1e-12 * m0);
 }
+
+#[test]
+fn surge_front_ignores_detached_droplets() {
+    use rheosph::analysis::front::surge_front;
+    // A body of particles every 1 mm up to 0.1 m, a droplet at 0.105–0.106 m.
+    let mut xs: Vec<f64> = (0..=100).map(|i| i as f64 * 1e-3).collect();
+    xs.extend([0.105, 0.106]);
+    assert!((surge_front(&mut xs.clone(), 3e-3, 5e-4) - 0.1005).abs() < 1e-12);
+    // With a wider allowed gap the droplet is part of the front.
+    assert!((surge_front(&mut xs, 6e-3, 5e-4) - 0.1065).abs() < 1e-12);
+}

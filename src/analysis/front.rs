@@ -42,3 +42,19 @@ pub fn front_error(sim: &[(f64, f64)], reference: &[(f64, f64)]) -> Option<Front
         points: errs.len(),
     })
 }
+
+/// The surge front: the particles' x-coordinates are sorted, and the front is the last
+/// particle before the first empty strip wider than `gap` (m), plus `half_cell` (the edge of
+/// that particle's lattice cell). Droplets thrown ahead of the body across such a strip are
+/// not the front. `xs` is reordered.
+pub fn surge_front(xs: &mut [f64], gap: f64, half_cell: f64) -> f64 {
+    if xs.is_empty() {
+        return f64::NAN;
+    }
+    xs.sort_unstable_by(f64::total_cmp);
+    let end = xs
+        .windows(2)
+        .position(|w| w[1] - w[0] > gap)
+        .unwrap_or(xs.len() - 1);
+    xs[end] + half_cell
+}

@@ -325,6 +325,9 @@ fn default_rho_min() -> f64 {
 fn default_rho_max() -> f64 {
     1.5
 }
+fn default_front_gap() -> f64 {
+    3.0
+}
 fn default_dt_min() -> f64 {
     1.0e-10
 }
@@ -337,6 +340,10 @@ pub struct DamBreak {
     pub l0: f64,
     /// Initial column height H0 (m).
     pub h0: f64,
+    /// The front is the last particle before an empty strip wider than this many dx
+    /// (droplets thrown ahead across such a strip are not the front) (–).
+    #[serde(default = "default_front_gap")]
+    pub front_gap_over_dx: f64,
     /// Reference front data in the validation folder, columns T = t sqrt(g H0)/L0 and
     /// Z = x/L0 (Martin & Moyce notation). The first file is the one errors are computed
     /// against; the others are drawn in the plot.

@@ -301,6 +301,7 @@ pub fn validate(case: &Case) -> Validation {
     if let Some(db) = &case.dambreak {
         c.positive("dambreak.l0", db.l0, "m");
         c.positive("dambreak.h0", db.h0, "m");
+        c.positive("dambreak.front_gap_over_dx", db.front_gap_over_dx, "–");
     }
     v
 }

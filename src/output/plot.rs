@@ -178,13 +178,15 @@ pub fn particle_field_png(
 ) -> Result<()> {
     register_font();
     let (x0, x1, z0, z1) = extent;
-    let finite = values.iter().copied().filter(|v| v.is_finite());
-    let (vmin, vmax) = finite.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-        (a.min(v), b.max(v))
-    });
-    if !vmin.is_finite() {
+    // Colour range from the 1st to the 99th percentile, so a few outliers do not wash out
+    // the field; values beyond it take the end colours.
+    let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    if sorted.is_empty() {
         return Err(anyhow!("no finite values to draw in `{title}`"));
     }
+    sorted.sort_unstable_by(f64::total_cmp);
+    let at = |q: f64| sorted[((sorted.len() - 1) as f64 * q).round() as usize];
+    let (vmin, vmax) = (at(0.01), at(0.99));
     let span = if vmax > vmin { vmax - vmin } else { 1.0 };
     let width = 1000u32;
     let aspect = ((z1 - z0) / (x1 - x0)).clamp(0.2, 3.0);
@@ -194,7 +196,8 @@ pub fn particle_field_png(
     {
         let root = BitMapBackend::new(&tmp, (width, height)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
-        let caption = format!("{title}   {field_label}: {vmin:.4e} (blue) … {vmax:.4e} (red)");
+        let caption =
+            format!("{title}   {field_label}: {vmin:.4e} (blue) … {vmax:.4e} (red), 1–99 %");
         let mut chart = ChartBuilder::on(&root)
             .caption(caption, ("sans-serif", 18))
             .margin(15)
