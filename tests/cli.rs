@@ -243,3 +243,38 @@ fn a_short_run_writes_every_output() {
     let front = std::fs::read_to_string(out.join("front.csv")).unwrap();
     assert!(front.starts_with("t,x_front,T_star,X_star"), "{front}");
 }
+
+#[test]
+fn an_unstable_run_stops_with_a_diagnosis() {
+    let dir = temp_dir("unstable");
+    let out = dir.join("u");
+    // A sound speed far below 10 × the flow speed: the weakly-compressible column is far too
+    // soft, and its density leaves the guard band in the first step.
+    let o = rheosph(&[
+        "run",
+        "dambreak",
+        "--dx",
+        "4e-3",
+        "--set",
+        "fluid.c0=0.3",
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("fluid.c0"),
+        "no warning about c0: {}",
+        stderr(&o)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let status = summary["status"].as_str().unwrap();
+    assert!(status.starts_with("unstable: "), "{status}");
+    let diagnosis = std::fs::read_to_string(out.join("diagnosis.txt")).unwrap();
+    assert!(
+        diagnosis.contains("first offending particles"),
+        "{diagnosis}"
+    );
+    assert!(out.join("particles.pvd").is_file(), "no final snapshot");
+}

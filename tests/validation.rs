@@ -164,3 +164,26 @@ fn one_and_two_threads_give_identical_results() {
     assert!(a.2 == b.2, "velocities differ");
     assert!(a.3 == b.3, "densities differ");
 }
+
+/// Repulsive boundary particles (SPEC §4) on the tank walls keep the water in: 0.2 s of the
+/// tank at rest at dx = 5 mm, every particle still inside the tank and the density within
+/// 2 % of the hydrostatic range.
+#[test]
+fn repulsive_walls_keep_the_fluid_in() {
+    let sets = vec!["tank.walls=\"repulsive\"".to_string()];
+    let (c, _) = case::load("hydrostatic", &sets, Some(5e-3), Some(0.2)).unwrap();
+    pool(2).install(|| {
+        let mut sim = Simulation::new(&c);
+        assert!(sim.repulsive.as_ref().is_some_and(|w| w.pos.len() > 100));
+        while sim.t < 0.2 {
+            sim.step(0.2).expect("stays stable and inside the tank");
+        }
+        sim.check().unwrap();
+        let rho_max = sim.fluid.rho.iter().copied().fold(0.0, f64::max);
+        let (_, rho_bottom) = sim.eos.hydrostatic(c.fluid_height(), 9.81);
+        assert!(
+            rho_max < 1.02 * rho_bottom,
+            "density {rho_max} vs hydrostatic {rho_bottom}"
+        );
+    });
+}
