@@ -10,7 +10,7 @@ use crate::integrate::{advance, extremes, time_step};
 use crate::neighbors::CellGrid;
 use crate::particles::{Fluid, PermuteScratch};
 use crate::physics::passes::{count_pairs, fused, momentum, rates};
-use crate::physics::{MomentumParams, RatesParams, SourceSet};
+use crate::physics::{ImageParams, MomentumParams, RatesParams, SourceSet};
 use crate::with_kernel;
 use rayon::prelude::*;
 
@@ -123,11 +123,18 @@ impl Simulation {
         self.fluid.permute(&order, &mut self.scratch);
     }
 
-    /// The gravity used for the hydrostatic image pressure (zero for plain copies).
-    fn image_gravity(&self) -> Vector {
-        match self.case.tank.image_pressure {
-            ImagePressure::Hydrostatic => self.gravity,
-            ImagePressure::Same => Vector::ZERO,
+    /// How images get their pressure (`tank.image_pressure`, `tank.wall_tension`).
+    fn image_params(&self) -> ImageParams {
+        ImageParams {
+            gravity: match self.case.tank.image_pressure {
+                ImagePressure::Hydrostatic => self.gravity,
+                ImagePressure::Same => Vector::ZERO,
+            },
+            pressure_floor: if self.case.tank.wall_tension {
+                f64::NEG_INFINITY
+            } else {
+                0.0
+            },
         }
     }
 
@@ -143,7 +150,7 @@ impl Simulation {
             &self.eos,
             radius,
             self.case.numerics.cells_per_support,
-            self.image_gravity(),
+            self.image_params(),
         );
     }
 
@@ -169,7 +176,7 @@ impl Simulation {
                 *p = eos.pressure(new);
             });
         self.sources
-            .refresh_density(&self.fluid, &self.eos, self.image_gravity());
+            .refresh_density(&self.fluid, &self.eos, self.image_params());
         stats.shepard_fallbacks
     }
 

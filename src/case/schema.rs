@@ -73,6 +73,12 @@ pub struct Tank {
     /// 0.25 s instead of 5e-4 m/s).
     #[serde(default)]
     pub image_pressure: ImagePressure,
+    /// Mirror walls: let a particle–image pair attract when its pressure sum
+    /// p_i/ρ_i² + p_j/ρ_j² is negative (fluid under tension pulled towards the wall). The
+    /// default `false` bounds that sum at zero for image pairs: a wall pushes, never pulls.
+    /// With `true` the thin front of a dam break is drawn into the bed.
+    #[serde(default)]
+    pub wall_tension: bool,
     /// Mirror walls: reflect a particle that a step carried across a wall back into the
     /// fluid (counted in `series.csv` as `wall_reflections`); otherwise the run stops.
     #[serde(default = "yes")]

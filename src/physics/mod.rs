@@ -13,4 +13,4 @@ pub mod velocity_gradient;
 pub mod xsph;
 
 pub use passes::{MomentumParams, RatesParams};
-pub use sources::{Source, SourceSet};
+pub use sources::{ImageParams, Source, SourceSet};

@@ -3,8 +3,8 @@
 use crate::dim::Vector;
 
 /// Contribution of neighbour j to Du_i/Dt from pressure and the artificial viscosity Π_ij
-/// (m/s²): −m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij, given p_i/ρ_i² and p_j/ρ_j².
+/// (m/s²): −m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij, given `p_sum` = p_i/ρ_i² + p_j/ρ_j².
 #[inline(always)]
-pub fn pressure_term(m_j: f64, p_rho2_i: f64, p_rho2_j: f64, pi_ij: f64, grad_w: Vector) -> Vector {
-    grad_w * (-m_j * (p_rho2_i + p_rho2_j + pi_ij))
+pub fn pressure_term(m_j: f64, p_sum: f64, pi_ij: f64, grad_w: Vector) -> Vector {
+    grad_w * (-m_j * (p_sum + pi_ij))
 }

@@ -150,7 +150,8 @@ fn momentum_pair(
     } else {
         0.0
     };
-    pressure_term(s.m, i.p_rho2, s.p_rho2, pi_ij, grad)
+    let p_sum = (i.p_rho2 + s.p_rho2).max(s.p_sum_floor);
+    pressure_term(s.m, p_sum, pi_ij, grad)
 }
 
 /// Pass 1: Dρ/Dt (continuity), dr/dt (XSPH), ∇u and the switch k for every fluid particle.
@@ -364,7 +365,14 @@ mod tests {
             assert!(f.is_finite());
         }
         let mut src = SourceSet::default();
-        src.build(&base, &Images::default(), &eos, k.radius(), 2, Vector::ZERO);
+        src.build(
+            &base,
+            &Images::default(),
+            &eos,
+            k.radius(),
+            2,
+            Default::default(),
+        );
         let mut a = base.clone();
         rates(&k, &src, &eos, &rp, &mut a);
         momentum(&k, &src, &eos, &mp, None, &mut a);

@@ -33,6 +33,29 @@ pub struct Source {
     pub p_rho2: f64,
     /// Volume m/ρ (m² in 2D), precomputed for gradients.
     pub vol: f64,
+    /// Lower bound of p_i/ρ_i² + p_j/ρ_j² in the momentum pass: −∞ for fluid particles; for
+    /// images 0 when walls may not pull (see [`ImageParams::pressure_floor`]).
+    pub p_sum_floor: f64,
+}
+
+/// How mirror images are given their pressure.
+#[derive(Debug, Clone, Copy)]
+pub struct ImageParams {
+    /// An image's pressure is its source's plus ρ_i `gravity`·(x_image − x_i): gravity for
+    /// the hydrostatic correction, zero for a plain copy (m/s²).
+    pub gravity: Vector,
+    /// Lower bound of the pressure sum p_i/ρ_i² + p_j/ρ_j² of a particle–image pair: 0 keeps
+    /// a wall from pulling fluid under tension towards it (−∞: no bound).
+    pub pressure_floor: f64,
+}
+
+impl Default for ImageParams {
+    fn default() -> Self {
+        Self {
+            gravity: Vector::ZERO,
+            pressure_floor: f64::NEG_INFINITY,
+        }
+    }
 }
 
 impl Source {
@@ -73,9 +96,8 @@ pub struct SourceSet {
 }
 
 impl SourceSet {
-    /// Bins fluid and images for neighbour queries of radius `radius` (m) and gathers them in cell order.
-    /// An image's pressure is its source's plus ρ_i `image_gravity`·(x_image − x_i): pass
-    /// gravity for the hydrostatic correction, zero for a plain copy.
+    /// Bins fluid and images for neighbour queries of radius `radius` (m) and gathers them in
+    /// cell order, images treated as `img` says.
     pub fn build(
         &mut self,
         fluid: &Fluid,
@@ -83,7 +105,7 @@ impl SourceSet {
         eos: &Tait,
         radius: f64,
         cells_per_radius: usize,
-        image_gravity: Vector,
+        img: ImageParams,
     ) {
         let nf = fluid.len();
         self.n_fluid = nf;
@@ -107,7 +129,7 @@ impl SourceSet {
                 } else {
                     let k = idx - nf;
                     let src = images.source[k] as usize;
-                    let dp = fluid.rho[src] * image_gravity.dot(images.pos[k] - fluid.pos[src]);
+                    let dp = fluid.rho[src] * img.gravity.dot(images.pos[k] - fluid.pos[src]);
                     (src, images.pos[k], images.vel[k], dp)
                 };
                 *f = src as u32;
@@ -116,6 +138,11 @@ impl SourceSet {
                     vel,
                     m: fluid.mass[src],
                     k: fluid.switch[src],
+                    p_sum_floor: if idx < nf {
+                        f64::NEG_INFINITY
+                    } else {
+                        img.pressure_floor
+                    },
                     ..Source::default()
                 };
                 s.set_image_density(fluid.rho[src], fluid.p[src], dp, eos);
@@ -124,14 +151,14 @@ impl SourceSet {
 
     /// Copies density and pressure from the fluid again (after a density
     /// re-initialisation changed them), with the same image pressure correction as `build`.
-    pub fn refresh_density(&mut self, fluid: &Fluid, eos: &Tait, image_gravity: Vector) {
+    pub fn refresh_density(&mut self, fluid: &Fluid, eos: &Tait, img: ImageParams) {
         self.pts
             .par_iter_mut()
             .zip(self.fluid_of.par_iter())
             .with_min_len(2048)
             .for_each(|(s, &i)| {
                 let i = i as usize;
-                let dp = fluid.rho[i] * image_gravity.dot(s.pos - fluid.pos[i]);
+                let dp = fluid.rho[i] * img.gravity.dot(s.pos - fluid.pos[i]);
                 s.set_image_density(fluid.rho[i], fluid.p[i], dp, eos);
             });
     }
