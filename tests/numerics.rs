@@ -74,7 +74,7 @@ fn mls_reproduces_linear_field() {
         &water(),
         k.radius(),
         2,
-        Vector::ZERO,
+        Default::default(),
     );
     let mut out = vec![0.0; fluid.len()];
     let stats = reinit_density(&k, DensityReinit::Mls, 1e12, &src, &fluid, &mut out);
@@ -119,7 +119,7 @@ fn mls_falls_back_to_shepard_for_isolated_particles() {
         &water(),
         k.radius(),
         2,
-        Vector::ZERO,
+        Default::default(),
     );
     let mut out = vec![0.0; 3];
     let stats = reinit_density(&k, DensityReinit::Mls, 1e3, &src, &fluid, &mut out);
