@@ -214,3 +214,50 @@ fn surge_front_ignores_detached_droplets() {
     // With a wider allowed gap the droplet is part of the front.
     assert!((surge_front(&mut xs, 6e-3, 5e-4) - 0.1065).abs() < 1e-12);
 }
+
+#[test]
+fn mirror_images_follow_the_slip_condition() {
+    use rheosph::boundary::{MirrorWalls, Slip};
+    let lo = Vector::ZERO;
+    let hi = Vector::new(1.0, 1.0);
+    // A particle near the left wall and the bottom (a corner), one in the open.
+    let pos = [Vector::new(0.02, 0.03), Vector::new(0.5, 0.5)];
+    let vel = [Vector::new(0.3, -0.4), Vector::new(1.0, 1.0)];
+    for (slip, side, bottom, corner) in [
+        (
+            Slip::NoSlip,
+            Vector::new(-0.3, 0.4),
+            Vector::new(-0.3, 0.4),
+            Vector::new(0.3, -0.4),
+        ),
+        (
+            Slip::FreeSlip,
+            Vector::new(-0.3, -0.4),
+            Vector::new(0.3, 0.4),
+            Vector::new(-0.3, 0.4),
+        ),
+    ] {
+        let walls = MirrorWalls::rectangular_tank(lo, hi, false, slip);
+        let mut img = Images::default();
+        walls.generate(&pos, &vel, 0.1, &mut img);
+        assert_eq!(
+            img.len(),
+            3,
+            "{slip:?}: left, bottom and corner images only"
+        );
+        assert!(img.source.iter().all(|&s| s == 0));
+        assert_eq!(img.pos[0], Vector::new(-0.02, 0.03));
+        assert_eq!(img.pos[1], Vector::new(0.02, -0.03));
+        assert_eq!(img.pos[2], Vector::new(-0.02, -0.03));
+        assert_eq!(
+            (img.vel[0], img.vel[1], img.vel[2]),
+            (side, bottom, corner),
+            "{slip:?}"
+        );
+    }
+    // A closed lid adds the top wall.
+    let walls = MirrorWalls::rectangular_tank(lo, hi, true, Slip::NoSlip);
+    let mut img = Images::default();
+    walls.generate(&[Vector::new(0.5, 0.97)], &[Vector::ZERO], 0.1, &mut img);
+    assert_eq!(img.pos, vec![Vector::new(0.5, 1.03)]);
+}
