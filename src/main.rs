@@ -65,7 +65,7 @@ struct BenchArgs {
     /// Thread counts to measure.
     #[arg(long, value_delimiter = ',', default_values_t = vec![1, 2])]
     threads: Vec<usize>,
-    /// Timed steps per configuration [default: 20, quick: 5].
+    /// Timed steps per configuration [default: 50, quick: 5].
     #[arg(long)]
     steps: Option<u64>,
     /// Where to write bench.json.
@@ -180,7 +180,7 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
     } else {
         &[("dambreak-51k", 160.0), ("dambreak-205k", 320.0)]
     };
-    let steps = a.steps.unwrap_or(if a.quick { 5 } else { 20 });
+    let steps = a.steps.unwrap_or(if a.quick { 5 } else { 50 });
     let mut rows: Vec<BenchRow> = Vec::new();
     println!(
         "{:<16} {:>9} {:>7} {:>10} {:>14} {:>16} {:>12}",
