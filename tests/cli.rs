@@ -278,3 +278,46 @@ fn an_unstable_run_stops_with_a_diagnosis() {
     );
     assert!(out.join("particles.pvd").is_file(), "no final snapshot");
 }
+
+/// The VTU snapshots read back (with vtkio, as ParaView's reader would see them): one
+/// vertex cell per particle and the named point fields.
+#[test]
+fn snapshots_read_back_with_all_fields() {
+    use vtkio::model::{Attribute, DataSet, Vtk};
+    let dir = temp_dir("vtu");
+    let out = dir.join("h");
+    let o = rheosph(&[
+        "run",
+        "hydrostatic",
+        "--dx",
+        "1e-2",
+        "--t-end",
+        "0.01",
+        "--set",
+        "time.vtk_every=0.005",
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet ").count(), 3, "{pvd}");
+    let vtk = Vtk::import(out.join("particles_00002.vtu")).expect("the VTU parses");
+    let DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
+        panic!("not an unstructured grid");
+    };
+    let piece = pieces[0].load_piece_data(None).unwrap();
+    assert_eq!(piece.num_points(), 20 * 10);
+    let names: Vec<String> = piece
+        .data
+        .point
+        .iter()
+        .map(|a| match a {
+            Attribute::DataArray(d) => d.name.clone(),
+            Attribute::Field { name, .. } => name.clone(),
+        })
+        .collect();
+    for f in ["velocity", "pressure", "density", "kind", "id"] {
+        assert!(names.iter().any(|n| n == f), "no `{f}` in {names:?}");
+    }
+}
