@@ -2,7 +2,7 @@
 
 use crate::analysis::front::surge_front;
 use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
-use crate::case::{Case, ImagePressure, geometry};
+use crate::case::{Case, ImagePressure, WallModel, geometry};
 use crate::density::{DensityReinit, reinit_density};
 use crate::dim::Vector;
 use crate::eos::Tait;
@@ -301,13 +301,18 @@ impl Simulation {
             g.rho_ratio_max * self.eos.rho0,
         );
         let (len, hgt) = (self.case.tank.length, self.case.tank.height);
+        // Repulsive tank walls stand dx/2 outside the inner faces (case::geometry).
+        let wall = match self.case.tank.walls {
+            WallModel::Mirror => 0.0,
+            WallModel::Repulsive => 0.5 * self.case.numerics.dx,
+        };
         let bad = |i: usize| -> Option<&'static str> {
             let (x, u, r) = (self.fluid.pos[i], self.fluid.vel[i], self.fluid.rho[i]);
             if !(x.is_finite() && u.is_finite() && r.is_finite()) {
                 Some("non-finite position, velocity or density")
             } else if r < lo_r || r > hi_r {
                 Some("density left the band [guards.rho_ratio_min, guards.rho_ratio_max] × rho0")
-            } else if x.x < 0.0 || x.x > len || x.y < 0.0 {
+            } else if x.x < -wall || x.x > len + wall || x.y < -wall {
                 Some("a particle crossed a tank wall")
             } else if x.y > hgt {
                 Some("a particle left the domain through the top of the tank")
