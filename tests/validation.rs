@@ -169,7 +169,14 @@ fn repulsive_walls_keep_the_fluid_in() {
     let (c, _) = case::load("hydrostatic", &sets, Some(5e-3), Some(0.2)).unwrap();
     pool(2).install(|| {
         let mut sim = Simulation::new(&c);
-        assert!(sim.repulsive.as_ref().is_some_and(|w| w.pos.len() > 100));
+        // Particles every dx along the two side walls and the floor, dx/2 outside the faces.
+        let dx = c.numerics.dx;
+        let perimeter = 2.0 * (c.tank.height + 0.5 * dx) + (c.tank.length + dx);
+        let n_wall = sim.repulsive.as_ref().map_or(0, |w| w.pos.len()) as f64;
+        assert!(
+            (n_wall - perimeter / dx).abs() <= 3.0,
+            "{n_wall} wall particles for a {perimeter} m wall"
+        );
         while sim.t < 0.2 {
             sim.step(0.2).expect("stays stable and inside the tank");
         }

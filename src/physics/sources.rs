@@ -199,7 +199,7 @@ impl SourceSet {
         let r2max = radius * radius;
         let pts = &self.pts;
         self.grid.for_each_candidate(x, |slot| {
-            // SAFETY-free indexing: slots come from the grid built over exactly `pts`.
+            // Slots index `pts`: the grid was built over exactly these sources.
             let s = &pts[slot];
             let rij = x - s.pos;
             let r2 = rij.length_squared();
