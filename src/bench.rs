@@ -40,7 +40,12 @@ pub struct BenchRow {
 pub fn dambreak_case(cells_per_width: f64) -> Result<Case> {
     let (mut c, _) =
         case::load("dambreak", &[], None, None).context("loading the built-in dam break")?;
-    c.numerics.dx = c.dambreak.as_ref().map_or(0.05715, |d| d.l0) / cells_per_width;
+    let l0 = c
+        .dambreak
+        .as_ref()
+        .context("the built-in dam break has a [dambreak] section")?
+        .l0;
+    c.numerics.dx = l0 / cells_per_width;
     Ok(c)
 }
 

@@ -107,6 +107,17 @@ impl RatesSum {
     }
 }
 
+impl RatesSum {
+    /// Dρ/Dt (continuity plus δ h c0 × diffusion) and dr/dt (XSPH) from the sums.
+    #[inline(always)]
+    fn finish(&self, ctx: &RatesCtx, ui: Vector, xsph_eps: f64) -> (f64, Vector) {
+        (
+            self.drho + ctx.delta_hc * self.diffusion,
+            ui - self.xsph * xsph_eps,
+        )
+    }
+}
+
 /// Geometry and kernel values of one pair.
 #[derive(Clone, Copy)]
 struct Pair {
@@ -179,16 +190,20 @@ pub fn rates<K: Kernel>(
             let mut sum = RatesSum::default();
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 let (w, f) = kernel.w_and_f(r2);
-                let pair = Pair {
-                    rij,
-                    r2,
-                    w,
-                    grad: rij * f,
-                };
-                sum.add(&ctx, s, ui, rhoi, &pair);
+                sum.add(
+                    &ctx,
+                    s,
+                    ui,
+                    rhoi,
+                    &Pair {
+                        rij,
+                        r2,
+                        w,
+                        grad: rij * f,
+                    },
+                );
             });
-            *drho = sum.drho + ctx.delta_hc * sum.diffusion;
-            *drdt = ui - sum.xsph * prm.xsph_eps;
+            (*drho, *drdt) = sum.finish(&ctx, ui, prm.xsph_eps);
             *grad_u = sum.grad_u;
             *switch = if prm.av.balsara {
                 balsara_switch(&sum.grad_u, eos.sound_speed(rhoi), h, prm.av.balsara_eps)
@@ -284,8 +299,7 @@ pub fn fused<K: Kernel>(
                     a += momentum_pair(mp, h, &mi, s, rij, r2, grad);
                 }
             });
-            *drho = sum.drho + ctx.delta_hc * sum.diffusion;
-            *drdt = ui - sum.xsph * rp.xsph_eps;
+            (*drho, *drdt) = sum.finish(&ctx, ui, rp.xsph_eps);
             *grad_u = sum.grad_u;
             *switch = 1.0;
             if let Some(w) = walls {

@@ -68,7 +68,8 @@ impl Source {
         if dp == 0.0 {
             self.set_density(rho, p, eos);
         } else {
-            self.set_density(eos.density(eos.pressure(rho) + dp), p + dp, eos);
+            // p is the fluid particle's EOS pressure, so the image's density is EOS⁻¹(p + dp).
+            self.set_density(eos.density(p + dp), p + dp, eos);
         }
     }
 
