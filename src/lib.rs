@@ -19,5 +19,6 @@ pub mod neighbors;
 pub mod output;
 pub mod particles;
 pub mod physics;
+pub mod rheology;
 pub mod run;
 pub mod sim;

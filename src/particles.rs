@@ -38,6 +38,10 @@ pub struct Fluid {
     pub vel_grad: Vec<Tensor>,
     /// Balsara-type switch k_i of the last evaluation (–).
     pub switch: Vec<f64>,
+    /// Effective viscosity μ(|D|) of the last evaluation (Pa·s), SPEC §7.
+    pub mu: Vec<f64>,
+    /// Viscous stress τ = μ D of the last evaluation (Pa), SPEC §7.
+    pub tau: Vec<Tensor>,
 }
 
 impl Fluid {
@@ -68,6 +72,8 @@ impl Fluid {
         self.drdt.push(Vector::ZERO);
         self.vel_grad.push(Tensor::ZERO);
         self.switch.push(0.0);
+        self.mu.push(0.0);
+        self.tau.push(Tensor::ZERO);
     }
 
     /// Saves the current state as the start-of-step state.
@@ -94,6 +100,8 @@ impl Fluid {
         permute_vec(&mut self.drdt, order, &mut scratch.vectors);
         permute_vec(&mut self.vel_grad, order, &mut scratch.tensors);
         permute_vec(&mut self.switch, order, &mut scratch.scalars);
+        permute_vec(&mut self.mu, order, &mut scratch.scalars);
+        permute_vec(&mut self.tau, order, &mut scratch.tensors);
         // The start-of-step copies are rewritten at the start of every step.
         self.save_step_start();
     }

@@ -1,10 +1,16 @@
 //! Running a case end to end: the time loop with its probes, progress and output files.
 
+use crate::analysis::channel::{
+    ChannelSolution, ProfileBin, l2_error, profile, sph_plug_half_width,
+};
 use crate::analysis::front::{FrontError, front_error, to_martin_moyce};
 use crate::analysis::reference::{Table, validation_dir};
 use crate::case::Case;
 use crate::output::plot::{Plot, Series, Style};
-use crate::output::{self, FrontRow, SeriesRow, Summary, csv_text, write_atomic};
+use crate::output::{
+    self, ChannelSummary, FrontRow, ProfileRow, SeriesRow, Summary, csv_text, write_atomic,
+};
+use crate::rheology::magnitude;
 use crate::sim::{Instability, Simulation};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -82,7 +88,121 @@ fn series_row(sim: &Simulation, wall_reflections: usize) -> SeriesRow {
         images: sim.last.images,
         shepard_fallbacks: sim.last.shepard_fallbacks,
         wall_reflections,
+        max_viscosity: sim.viscous.mu_max,
     }
+}
+
+/// Channel-flow probe: the exact solution and the profiles taken so far.
+struct ChannelProbe {
+    exact: ChannelSolution,
+    times: Vec<f64>,
+    next: usize,
+    profiles: Vec<(f64, Vec<ProfileBin>)>,
+}
+
+impl ChannelProbe {
+    fn new(case: &Case) -> Result<Option<Self>> {
+        let Some(ch) = &case.channel else {
+            return Ok(None);
+        };
+        let exact = ChannelSolution::for_case(case).map_err(|e| anyhow::anyhow!(e))?;
+        let mut times: Vec<f64> = ch
+            .times
+            .iter()
+            .copied()
+            .filter(|&t| t < case.time.t_end)
+            .collect();
+        times.push(case.time.t_end);
+        times.sort_by(f64::total_cmp);
+        times.dedup();
+        Ok(Some(Self {
+            exact,
+            times,
+            next: 0,
+            profiles: Vec::new(),
+        }))
+    }
+
+    /// Takes a profile if the simulation has reached the next requested time.
+    fn sample(&mut self, sim: &Simulation, slack: f64) {
+        if self.next < self.times.len() && sim.t >= self.times[self.next] - slack {
+            self.profiles.push((sim.t, channel_profile(sim)));
+            while self.next < self.times.len() && self.times[self.next] <= sim.t + slack {
+                self.next += 1;
+            }
+        }
+    }
+}
+
+fn channel_profile(sim: &Simulation) -> Vec<ProfileBin> {
+    let f = &sim.fluid;
+    let y: Vec<f64> = f.pos.iter().map(|p| p.y).collect();
+    let u: Vec<f64> = f.vel.iter().map(|v| v.x).collect();
+    let tau: Vec<f64> = f.tau.iter().map(magnitude).collect();
+    let tau_y = sim.case.rheology.tau_y.unwrap_or(0.0);
+    profile(
+        &y,
+        &u,
+        &tau,
+        tau_y,
+        sim.case.tank.height,
+        sim.case.numerics.dx,
+    )
+}
+
+fn channel_outputs(case: &Case, probe: &ChannelProbe, dir: &Path) -> Result<ChannelSummary> {
+    let ex = &probe.exact;
+    let u_ref = ex.reference_speed();
+    let mut rows = Vec::new();
+    let mut plot = Plot {
+        title: format!(
+            "{}: velocity profiles (dx = {} m)",
+            case.name, case.numerics.dx
+        ),
+        x_label: "u (m/s)".into(),
+        y_label: "y, height above the lower plate (m)".into(),
+        series: Vec::new(),
+    };
+    let mut l2 = Vec::new();
+    let l = case.tank.height;
+    for (k, (t, bins)) in probe.profiles.iter().enumerate() {
+        for b in bins {
+            rows.push(ProfileRow {
+                t: *t,
+                y: b.y,
+                u_sph: b.u,
+                u_exact: ex.velocity(b.y, *t),
+            });
+        }
+        l2.push(l2_error(bins, ex, *t, u_ref));
+        let fine: Vec<(f64, f64)> = (0..=200)
+            .map(|j| {
+                let y = l * j as f64 / 200.0;
+                (ex.velocity(y, *t), y)
+            })
+            .collect();
+        plot.series
+            .push(Series::new(format!("exact, t = {t:.4} s"), fine, Style::Line).color(k));
+        plot.series.push(
+            Series::new(
+                format!("rheosph, t = {t:.4} s"),
+                bins.iter().map(|b| (b.u, b.y)).collect(),
+                Style::Markers,
+            )
+            .color(k),
+        );
+    }
+    write_atomic(&dir.join("profile.csv"), &csv_text(&rows)?)?;
+    plot.write_png(&dir.join("profile.png"))?;
+    let last = probe.profiles.last().map(|p| p.1.as_slice()).unwrap_or(&[]);
+    let plug_exact = ex.plug_half_width();
+    Ok(ChannelSummary {
+        times: probe.profiles.iter().map(|p| p.0).collect(),
+        l2_error: l2,
+        u_ref,
+        plug_half_width_sph: plug_exact.map(|_| sph_plug_half_width(last, case.numerics.dx)),
+        plug_half_width_exact: plug_exact,
+    })
 }
 
 fn front_row(sim: &Simulation) -> Option<FrontRow> {
@@ -160,6 +280,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
     let mut series = vec![series_row(&sim, 0)];
     let mut reflections = 0usize;
     let mut front: Vec<FrontRow> = front_row(&sim).into_iter().collect();
+    let mut channel = ChannelProbe::new(case)?;
     let mut pvd: Vec<(f64, String)> = Vec::new();
     let vtk_every = case.time.vtk_every;
     let mut next_out = case.time.output_every;
@@ -180,6 +301,9 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
             break;
         }
         reflections += sim.last.wall_reflections;
+        if let Some(c) = &mut channel {
+            c.sample(&sim, slack);
+        }
         if sim.t >= next_out - slack || sim.t >= t_end - slack {
             series.push(series_row(&sim, reflections));
             reflections = 0;
@@ -238,6 +362,10 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         write_atomic(&dir.join("front.csv"), &csv_text(&front)?)?;
         front_errors = front_analysis(case, db, &front, dir)?;
     }
+    let channel_summary = match &channel {
+        Some(c) if !c.profiles.is_empty() => Some(channel_outputs(case, c, dir)?),
+        _ => None,
+    };
     let first = front_errors.first().and_then(|e| e.1);
     let summary = Summary {
         case: case.name.clone(),
@@ -255,6 +383,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         mass_change: (sim.fluid.total_mass() - sim.initial_mass()) / sim.initial_mass(),
         front_max_rel_error: first.map(|e| e.max_rel),
         front_rms_rel_error: first.map(|e| e.rms_rel),
+        channel: channel_summary,
     };
     write_atomic(
         &dir.join("summary.json"),
@@ -324,11 +453,7 @@ fn front_analysis(
         title: format!("{}: surge front (dx = {} m)", case.name, case.numerics.dx),
         x_label: "T = t sqrt(g H0) / L0  (–)".into(),
         y_label: "Z = x_front / L0  (–)".into(),
-        series: vec![Series {
-            label: "rheosph".into(),
-            points: mm.clone(),
-            style: Style::Line,
-        }],
+        series: vec![Series::new("rheosph", mm.clone(), Style::Line)],
     };
     let mut errors = Vec::new();
     let vdir = validation_dir();
@@ -349,15 +474,15 @@ fn front_analysis(
         // Draw the reference only a little past the simulated time, so the plot stays readable.
         let t_max = mm.last().map_or(f64::INFINITY, |p| p.0);
         let pts: Vec<(f64, f64)> = pts.into_iter().filter(|p| p.0 <= 1.15 * t_max).collect();
-        plot.series.push(Series {
-            label: file.trim_end_matches(".csv").to_string(),
-            points: pts,
-            style: if k == 0 {
+        plot.series.push(Series::new(
+            file.trim_end_matches(".csv"),
+            pts,
+            if k == 0 {
                 Style::Markers
             } else {
                 Style::Crosses
             },
-        });
+        ));
     }
     plot.write_png(&dir.join("front.png"))?;
     Ok(errors)

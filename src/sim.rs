@@ -10,7 +10,9 @@ use crate::integrate::{advance, extremes, time_step};
 use crate::neighbors::CellGrid;
 use crate::particles::{Fluid, PermuteScratch};
 use crate::physics::passes::{count_pairs, fused, momentum, rates};
+use crate::physics::viscous::{ViscousExtremes, viscous_state};
 use crate::physics::{ImageParams, MomentumParams, RatesParams, SourceSet};
+use crate::rheology::Law;
 use crate::with_kernel;
 use rayon::prelude::*;
 
@@ -54,6 +56,9 @@ pub struct Simulation {
     pub step: u64,
     /// Figures of the last step.
     pub last: StepInfo,
+    /// Largest effective viscosity of the last evaluation (zero without physical viscosity).
+    pub viscous: ViscousExtremes,
+    law: Law,
     gravity: Vector,
     images: Images,
     sources: SourceSet,
@@ -84,6 +89,8 @@ impl Simulation {
             t: 0.0,
             step: 0,
             last: StepInfo::default(),
+            viscous: ViscousExtremes::default(),
+            law: case.rheology.law(),
             gravity: Vector::new(f.gravity[0], f.gravity[1]),
             images: Images::default(),
             sources: SourceSet::default(),
@@ -135,6 +142,7 @@ impl Simulation {
             } else {
                 0.0
             },
+            period_x: self.mirror.as_ref().and_then(|m| m.period_x),
         }
     }
 
@@ -192,17 +200,27 @@ impl Simulation {
             rho0: self.eos.rho0,
             gravity: self.gravity,
         };
+        let rheology = &self.case.rheology;
         let mp = MomentumParams {
             av: self.case.viscosity,
-            use_av: n.artificial_viscosity,
+            use_av: self.case.uses_artificial_viscosity(),
             gravity: self.gravity,
+            viscous: rheology.is_viscous().then_some(rheology.stress_form),
+            eta2: (self.case.viscosity.eta_over_h * h).powi(2),
         };
         let kind = n.kernel;
         let needs_switch = rp.av.balsara && mp.use_av;
+        let viscous = mp.viscous.is_some();
         with_kernel!(kind, h, k => {
-            if needs_switch {
+            if needs_switch || viscous {
                 rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);
-                self.sources.refresh_switch(&self.fluid);
+                if needs_switch {
+                    self.sources.refresh_switch(&self.fluid);
+                }
+                if viscous {
+                    self.viscous = viscous_state(rheology, &self.law, &mut self.fluid);
+                    self.sources.refresh_viscous(&self.fluid);
+                }
                 momentum(&k, &self.sources, &self.eos, &mp, self.repulsive.as_ref(), &mut self.fluid);
             } else {
                 fused(&k, &self.sources, &self.eos, &rp, &mp, self.repulsive.as_ref(), &mut self.fluid);
@@ -213,7 +231,14 @@ impl Simulation {
     /// The SPEC §2 time step for the current derivatives.
     pub fn stable_dt(&self) -> f64 {
         let (c_max, u_max, f_max) = extremes(&self.fluid, &self.eos);
-        time_step(self.case.numerics.cfl, self.h(), c_max, u_max, f_max, 0.0)
+        time_step(
+            self.case.numerics.cfl,
+            self.h(),
+            c_max,
+            u_max,
+            f_max,
+            self.viscous.nu_max,
+        )
     }
 
     /// Advances one SPEC §8 predictor–corrector step, not past `t_stop`.
@@ -273,6 +298,9 @@ impl Simulation {
 
     /// Reflects particles that crossed a mirror wall, when the case asks for it.
     fn enforce_walls(&mut self) -> usize {
+        if let Some(m) = &self.mirror {
+            m.wrap_periodic(&mut self.fluid.pos);
+        }
         match &self.mirror {
             Some(m) if self.case.tank.reflect_crossings => {
                 m.reflect_crossings(&mut self.fluid.pos, &mut self.fluid.vel)
@@ -306,13 +334,14 @@ impl Simulation {
             WallModel::Mirror => 0.0,
             WallModel::Repulsive => 0.5 * self.case.numerics.dx,
         };
+        let periodic = self.case.tank.periodic_x;
         let bad = |i: usize| -> Option<&'static str> {
             let (x, u, r) = (self.fluid.pos[i], self.fluid.vel[i], self.fluid.rho[i]);
             if !(x.is_finite() && u.is_finite() && r.is_finite()) {
                 Some("non-finite position, velocity or density")
             } else if r < lo_r || r > hi_r {
                 Some("density left the band [guards.rho_ratio_min, guards.rho_ratio_max] × rho0")
-            } else if x.x < -wall || x.x > len + wall || x.y < -wall {
+            } else if (!periodic && (x.x < -wall || x.x > len + wall)) || x.y < -wall {
                 Some("a particle crossed a tank wall")
             } else if x.y > hgt {
                 Some("a particle left the domain through the top of the tank")

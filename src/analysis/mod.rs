@@ -1,4 +1,5 @@
 //! Analysis outside the time loop: reference data and error metrics.
 
+pub mod channel;
 pub mod front;
 pub mod reference;

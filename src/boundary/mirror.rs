@@ -48,13 +48,24 @@ impl Wall {
 
     /// Image velocity for the slip condition.
     #[inline(always)]
-    pub fn mirror_vel(&self, mut u: Vector, slip: Slip) -> Vector {
+    pub fn mirror_vel(&self, u: Vector, slip: Slip) -> Vector {
+        u * self.vel_signs(slip)
+    }
+
+    /// Diagonal of the position reflection R: −1 on the wall's axis.
+    #[inline(always)]
+    pub fn pos_signs(&self) -> Vector {
+        let mut s = Vector::ONE;
+        s[self.axis] = -1.0;
+        s
+    }
+
+    /// Diagonal of the velocity map V: all −1 for no-slip, −1 on the normal for free-slip.
+    #[inline(always)]
+    pub fn vel_signs(&self, slip: Slip) -> Vector {
         match slip {
-            Slip::NoSlip => -u,
-            Slip::FreeSlip => {
-                u[self.axis] = -u[self.axis];
-                u
-            }
+            Slip::NoSlip => -Vector::ONE,
+            Slip::FreeSlip => self.pos_signs(),
         }
     }
 }
@@ -66,9 +77,17 @@ pub struct MirrorWalls {
     pub walls: Vec<Wall>,
     /// Velocity condition on all of them.
     pub slip: Slip,
+    /// Period along x (m) when the domain is periodic in x (then there are no x walls).
+    pub period_x: Option<f64>,
 }
 
 /// Image particles of one evaluation: `source[k]` is the fluid particle image `k` mirrors.
+///
+/// An image's velocity field is u_img(x) = V u(R x) with R and V diagonal sign matrices:
+/// `sign_pos` holds the diagonal of R (−1 on the axes mirrored), `sign_vel` that of V
+/// (−1 on the velocity components reversed). Periodic copies have both +1. The image's
+/// velocity gradient is then V (∇u) R, which [`crate::physics::SourceSet`] uses to give
+/// images their viscous stress.
 #[derive(Debug, Default, Clone)]
 pub struct Images {
     /// Fluid index each image mirrors.
@@ -77,6 +96,10 @@ pub struct Images {
     pub pos: Vec<Vector>,
     /// Image velocity (m/s).
     pub vel: Vec<Vector>,
+    /// Diagonal of R (±1 per axis).
+    pub sign_pos: Vec<Vector>,
+    /// Diagonal of V (±1 per velocity component).
+    pub sign_vel: Vec<Vector>,
 }
 
 impl Images {
@@ -92,11 +115,15 @@ impl Images {
         self.source.clear();
         self.pos.clear();
         self.vel.clear();
+        self.sign_pos.clear();
+        self.sign_vel.clear();
     }
-    fn push(&mut self, source: usize, pos: Vector, vel: Vector) {
+    fn push(&mut self, source: usize, pos: Vector, u: Vector, sign_pos: Vector, sign_vel: Vector) {
         self.source.push(source as u32);
         self.pos.push(pos);
-        self.vel.push(vel);
+        self.vel.push(u * sign_vel);
+        self.sign_pos.push(sign_pos);
+        self.sign_vel.push(sign_vel);
     }
 }
 
@@ -120,33 +147,84 @@ impl MirrorWalls {
                 });
             }
         }
-        Self { walls, slip }
+        Self {
+            walls,
+            slip,
+            period_x: None,
+        }
     }
 
-    /// Generates the images of all fluid particles within `radius` of a wall (m).
-    /// Rebuilt at every force evaluation; the buffers are reused.
+    /// The same walls made periodic along x with period `length` (m): the x walls go.
+    pub fn periodic_x(mut self, length: f64) -> Self {
+        self.walls.retain(|w| w.axis != 0);
+        self.period_x = Some(length);
+        self
+    }
+
+    /// Generates the images of all fluid particles within `radius` of a wall (m), and, in a
+    /// periodic domain, the periodic copies of the particles within `radius` of either end
+    /// (with the wall images of those copies). Rebuilt at every force evaluation; the
+    /// buffers are reused.
     pub fn generate(&self, pos: &[Vector], vel: &[Vector], radius: f64, out: &mut Images) {
         out.clear();
-        let mut near: [usize; 2 * DIM] = [0; 2 * DIM];
+        let one = Vector::ONE;
         for (i, (&x, &u)) in pos.iter().zip(vel).enumerate() {
-            let mut n_near = 0;
-            for (w, wall) in self.walls.iter().enumerate() {
-                let d = wall.distance(x);
-                if d >= 0.0 && d < radius {
-                    near[n_near] = w;
-                    n_near += 1;
-                    out.push(i, wall.mirror_pos(x), wall.mirror_vel(u, self.slip));
+            self.mirror_images(i, x, u, radius, out);
+            if let Some(l) = self.period_x {
+                for shift in [l, -l] {
+                    let xc = Vector::new(x.x + shift, x.y);
+                    if (shift > 0.0 && x.x < radius) || (shift < 0.0 && x.x > l - radius) {
+                        out.push(i, xc, u, one, one);
+                        self.mirror_images(i, xc, u, radius, out);
+                    }
                 }
             }
-            // Corner images: across each pair of near walls on different axes.
-            for a in 0..n_near {
-                for b in a + 1..n_near {
-                    let (wa, wb) = (&self.walls[near[a]], &self.walls[near[b]]);
-                    if wa.axis != wb.axis {
-                        let xi = wb.mirror_pos(wa.mirror_pos(x));
-                        let ui = wb.mirror_vel(wa.mirror_vel(u, self.slip), self.slip);
-                        out.push(i, xi, ui);
-                    }
+        }
+    }
+
+    /// The wall images (corner images included) of fluid particle `i` seen at `x`.
+    fn mirror_images(&self, i: usize, x: Vector, u: Vector, radius: f64, out: &mut Images) {
+        let mut near: [usize; 2 * DIM] = [0; 2 * DIM];
+        let mut n_near = 0;
+        for (w, wall) in self.walls.iter().enumerate() {
+            let d = wall.distance(x);
+            if d >= 0.0 && d < radius {
+                near[n_near] = w;
+                n_near += 1;
+                out.push(
+                    i,
+                    wall.mirror_pos(x),
+                    u,
+                    wall.pos_signs(),
+                    wall.vel_signs(self.slip),
+                );
+            }
+        }
+        // Corner images: across each pair of near walls on different axes.
+        for a in 0..n_near {
+            for b in a + 1..n_near {
+                let (wa, wb) = (&self.walls[near[a]], &self.walls[near[b]]);
+                if wa.axis != wb.axis {
+                    out.push(
+                        i,
+                        wb.mirror_pos(wa.mirror_pos(x)),
+                        u,
+                        wa.pos_signs() * wb.pos_signs(),
+                        wa.vel_signs(self.slip) * wb.vel_signs(self.slip),
+                    );
+                }
+            }
+        }
+    }
+
+    /// Brings particles that left a periodic domain through one end back in at the other.
+    pub fn wrap_periodic(&self, pos: &mut [Vector]) {
+        if let Some(l) = self.period_x {
+            for x in pos.iter_mut() {
+                if x.x < 0.0 {
+                    x.x += l;
+                } else if x.x >= l {
+                    x.x -= l;
                 }
             }
         }

@@ -12,6 +12,11 @@ pub const CASES: &[(&str, &str, &str)] = &[
         "water at rest in a tank, from the SPEC §5 hydrostatic state",
         include_str!("../../cases/hydrostatic.toml"),
     ),
+    (
+        "poiseuille-newtonian",
+        "start-up of Newtonian channel flow against the Morris et al. (1997) series",
+        include_str!("../../cases/poiseuille-newtonian.toml"),
+    ),
 ];
 
 /// The case `rheosph run` runs without a CASE argument.

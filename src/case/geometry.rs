@@ -36,12 +36,17 @@ pub fn fill_fluid(case: &Case, eos: &Tait) -> Fluid {
 /// Mirror walls of the tank, if it uses them.
 pub fn mirror_walls(case: &Case) -> Option<MirrorWalls> {
     (case.tank.walls == WallModel::Mirror).then(|| {
-        MirrorWalls::rectangular_tank(
+        let walls = MirrorWalls::rectangular_tank(
             Vector::ZERO,
             Vector::new(case.tank.length, case.tank.height),
             case.tank.closed_top,
             case.tank.slip,
-        )
+        );
+        if case.tank.periodic_x {
+            walls.periodic_x(case.tank.length)
+        } else {
+            walls
+        }
     })
 }
 

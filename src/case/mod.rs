@@ -128,6 +128,17 @@ impl Case {
             let g = self.gravity_magnitude();
             self.boundary.d0 = Some(5.0 * g * self.fluid_height());
         }
+        if self.numerics.artificial_viscosity.is_none() {
+            self.numerics.artificial_viscosity = Some(!self.rheology.is_viscous());
+        }
+    }
+
+    /// Whether the momentum equation uses the artificial viscosity (resolved default:
+    /// only when there is no physical viscosity, SPEC §7).
+    pub fn uses_artificial_viscosity(&self) -> bool {
+        self.numerics
+            .artificial_viscosity
+            .unwrap_or(!self.rheology.is_viscous())
     }
 
     /// |g| (m/s²).

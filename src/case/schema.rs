@@ -5,6 +5,7 @@ use crate::boundary::Slip;
 use crate::density::DensityReinit;
 use crate::kernel::KernelKind;
 use crate::physics::artificial_viscosity::ArtificialViscosity;
+use crate::rheology::Rheology;
 use serde::{Deserialize, Serialize};
 
 /// A complete case: geometry, fluid, numerics, output.
@@ -25,6 +26,9 @@ pub struct Case {
     /// Artificial viscosity (SPEC §2).
     #[serde(default)]
     pub viscosity: ArtificialViscosity,
+    /// Physical viscosity: the rheological law and the stress discretisation (SPEC §7).
+    #[serde(default)]
+    pub rheology: Rheology,
     /// Repulsive boundary particles (SPEC §4).
     #[serde(default)]
     pub boundary: BoundarySpec,
@@ -36,6 +40,9 @@ pub struct Case {
     /// Dam-break front analysis (SPEC §9); absent for other cases.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dambreak: Option<DamBreak>,
+    /// Channel-flow profile analysis; absent for other cases.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub channel: Option<Channel>,
 }
 
 /// How the tank walls are modelled.
@@ -83,6 +90,11 @@ pub struct Tank {
     /// fluid (counted in `series.csv` as `wall_reflections`); otherwise the run stops.
     #[serde(default = "yes")]
     pub reflect_crossings: bool,
+    /// Periodic along x: no side walls; a particle leaving at x = length comes back at
+    /// x = 0 and particles within the kernel support of one end see those of the other.
+    /// `tank.length` is then the period and must be a whole number of `numerics.dx`.
+    #[serde(default)]
+    pub periodic_x: bool,
 }
 
 /// Pressure of mirror images (`tank.image_pressure`).
@@ -197,8 +209,10 @@ pub struct Numerics {
     #[serde(default)]
     pub delta_sph: f64,
     /// Use the artificial viscosity Π_ij (SPEC §2; the paper's only viscosity for water).
-    #[serde(default = "yes")]
-    pub artificial_viscosity: bool,
+    /// Default: on when `rheology.model = "none"`, off otherwise (SPEC §7: non-Newtonian
+    /// fluids run without it). The resolved case states the value used.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub artificial_viscosity: Option<bool>,
 }
 
 fn default_h_over_dx() -> f64 {
@@ -355,4 +369,30 @@ pub struct DamBreak {
     /// against; the others are drawn in the plot.
     #[serde(default)]
     pub reference: Vec<String>,
+}
+
+/// Channel flow between no-slip plates at z = 0 and z = `tank.height` (lid closed),
+/// periodic along x and driven by `fluid.gravity[0]`: velocity profiles against the exact
+/// solutions of `analysis::channel` (validation/README.md §5).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Channel {
+    /// Times at which `profile.csv` gets a profile (s); the run's last time is always added.
+    #[serde(default)]
+    pub times: Vec<f64>,
+    /// Exact solution to compare with: "transient" (Morris et al. 1997 start-up series,
+    /// Newtonian only) or "steady" (slit-flow solution of the case's rheology).
+    #[serde(default)]
+    pub exact: ChannelExact,
+}
+
+/// Which exact channel solution a case is compared with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum ChannelExact {
+    /// Newtonian start-up from rest (series of Morris et al. 1997).
+    Transient,
+    /// Steady slit flow of the case's law.
+    #[default]
+    Steady,
 }

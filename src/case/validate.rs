@@ -298,10 +298,183 @@ pub fn validate(case: &Case) -> Validation {
             ),
         );
     }
+    check_rheology(&mut c, case);
+    if case.tank.periodic_x {
+        if case.tank.walls != WallModel::Mirror {
+            c.err(
+                "tank.periodic_x",
+                true,
+                "is only available with tank.walls = \"mirror\"",
+            );
+        }
+        let support = case.numerics.kernel.support() * case.h();
+        if dx_ok && tank_ok {
+            let cells = case.tank.length / n.dx;
+            if (cells - cells.round()).abs() > 1e-6 * cells.max(1.0) {
+                c.err(
+                    "tank.length",
+                    case.tank.length,
+                    format!(
+                        "must be a whole number of particle spacings when tank.periodic_x = true (dx = {} m gives {cells:.4})",
+                        n.dx
+                    ),
+                );
+            }
+            if case.tank.length < 2.0 * support {
+                c.err(
+                    "tank.length",
+                    case.tank.length,
+                    format!(
+                        "must be at least two kernel supports ({:.4e} m) when periodic",
+                        2.0 * support
+                    ),
+                );
+            }
+        }
+    }
+    if let Some(ch) = &case.channel {
+        if !case.tank.periodic_x || !case.tank.closed_top {
+            c.err(
+                "channel",
+                "present",
+                "needs tank.periodic_x = true and tank.closed_top = true (plates at z = 0 and z = tank.height)",
+            );
+        }
+        for (i, &t) in ch.times.iter().enumerate() {
+            c.positive(&format!("channel.times[{i}]"), t, "s");
+        }
+        use super::schema::ChannelExact;
+        use crate::rheology::Model;
+        let m = case.rheology.model;
+        match ch.exact {
+            ChannelExact::Transient if m != Model::Newtonian => c.err(
+                "channel.exact",
+                "\"transient\"",
+                format!(
+                    "the start-up series is Newtonian only; rheology.model is \"{}\"",
+                    m.name()
+                ),
+            ),
+            ChannelExact::Steady
+                if !matches!(
+                    m,
+                    Model::Newtonian
+                        | Model::PowerLaw
+                        | Model::Bingham
+                        | Model::HerschelBulkley
+                        | Model::Papanastasiou
+                ) =>
+            {
+                c.err(
+                    "channel.exact",
+                    "\"steady\"",
+                    format!(
+                        "has no exact solution for rheology.model = \"{}\" (newtonian, power-law, bingham, herschel-bulkley, papanastasiou)",
+                        m.name()
+                    ),
+                )
+            }
+            _ => {}
+        }
+    }
     if let Some(db) = &case.dambreak {
         c.positive("dambreak.l0", db.l0, "m");
         c.positive("dambreak.h0", db.h0, "m");
         c.positive("dambreak.front_gap_over_dx", db.front_gap_over_dx, "–");
     }
     v
+}
+
+/// The `[rheology]` table: each model's required parameters present and in range, no
+/// parameter a model does not use, and a finite cap where μ diverges at rest.
+fn check_rheology(c: &mut Checker, case: &Case) {
+    use crate::rheology::Model;
+    let r = &case.rheology;
+    let m = r.model;
+    let model = m.name();
+    // (key, value, used by this model, required, unit)
+    let uses = |k: &str| -> (bool, bool) {
+        match (m, k) {
+            (Model::None, _) => (false, false),
+            (_, "mu") => (true, true),
+            (Model::Newtonian, _) => (false, false),
+            (Model::PowerLaw, "n") => (true, true),
+            (Model::Bingham, "tau_y") => (true, true),
+            (Model::Bingham, "alpha") => (true, false),
+            (Model::Bingham, "n") => (true, false),
+            (Model::HerschelBulkley, "tau_y" | "n") => (true, true),
+            (Model::HerschelBulkley, "alpha") => (true, false),
+            (Model::Papanastasiou, "tau_y" | "papanastasiou_m") => (true, true),
+            (Model::Papanastasiou, "n") => (true, false),
+            (Model::Cross | Model::Carreau, "n" | "lambda") => (true, true),
+            (Model::Cross | Model::Carreau, "mu_inf") => (true, false),
+            _ => (false, false),
+        }
+    };
+    let params: [(&str, Option<f64>, &str); 7] = [
+        ("mu", r.mu, "Pa·s or Pa·sⁿ"),
+        ("n", r.n, "–"),
+        ("tau_y", r.tau_y, "Pa"),
+        ("alpha", r.alpha, "–"),
+        ("papanastasiou_m", r.papanastasiou_m, "s"),
+        ("mu_inf", r.mu_inf, "Pa·s"),
+        ("lambda", r.lambda, "s"),
+    ];
+    for (k, v, unit) in params {
+        let key = format!("rheology.{k}");
+        let (used, required) = uses(k);
+        match v {
+            None if required => c.err(
+                &key,
+                "(missing)",
+                format!("is required by rheology.model = \"{model}\" ({unit})"),
+            ),
+            Some(x) if !used => c.err(
+                &key,
+                x,
+                format!("is not a parameter of rheology.model = \"{model}\"; remove it"),
+            ),
+            Some(x) => match k {
+                "tau_y" | "mu_inf" => c.non_negative(&key, x, unit),
+                "alpha" => {
+                    if !(x.is_finite() && x >= 1.0) {
+                        c.err(&key, x, "must be a finite number ≥ 1 (SPEC §7: 100)");
+                    }
+                }
+                _ => {
+                    c.positive(&key, x, unit);
+                }
+            },
+            None => {}
+        }
+    }
+    if m == Model::Bingham && r.n.is_some_and(|n| n != 1.0) {
+        c.err(
+            "rheology.n",
+            r.n.unwrap_or(1.0),
+            "must be 1 for model bingham (use herschel-bulkley for n ≠ 1)",
+        );
+    }
+    if r.mu_max.is_nan() || r.mu_max <= 0.0 {
+        c.err(
+            "rheology.mu_max",
+            r.mu_max,
+            "must be a positive number (Pa·s) or left out (no cap)",
+        );
+    } else if r.diverges_at_rest() && r.mu_max.is_infinite() {
+        c.err(
+            "rheology.mu_max",
+            "(no cap)",
+            format!(
+                "must be set: with rheology.model = \"{model}\" and n < 1 the viscosity is infinite at rest (|D| = 0)"
+            ),
+        );
+    }
+    if m != Model::None && case.uses_artificial_viscosity() {
+        c.warn(
+            "numerics.artificial_viscosity",
+            true,
+            "is on together with a physical viscosity (SPEC §7 runs non-Newtonian fluids without it)",
+        );
+    }
 }

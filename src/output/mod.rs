@@ -44,6 +44,39 @@ pub struct SeriesRow {
     pub shepard_fallbacks: usize,
     /// Particles reflected back across a mirror wall since the previous row.
     pub wall_reflections: usize,
+    /// Largest effective viscosity μ of the last evaluation (Pa·s; 0 without physical
+    /// viscosity).
+    pub max_viscosity: f64,
+}
+
+/// One row of `profile.csv` (channel flows).
+#[derive(Debug, Clone, Serialize)]
+pub struct ProfileRow {
+    /// Time (s).
+    pub t: f64,
+    /// Height above the lower plate (m).
+    pub y: f64,
+    /// Mean SPH streamwise velocity of the layer (m/s).
+    pub u_sph: f64,
+    /// Exact velocity (m/s).
+    pub u_exact: f64,
+}
+
+/// Channel-flow errors in `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ChannelSummary {
+    /// Profile times (s).
+    pub times: Vec<f64>,
+    /// L2 error of each profile over `u_ref` (–).
+    pub l2_error: Vec<f64>,
+    /// Reference speed: steady centre-line or plug speed (m/s).
+    pub u_ref: f64,
+    /// Plug half-width of the last profile, SPH (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plug_half_width_sph: Option<f64>,
+    /// Plug half-width τ_y/G, exact (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plug_half_width_exact: Option<f64>,
 }
 
 /// One row of `front.csv` (SPEC §9).
@@ -105,4 +138,7 @@ pub struct Summary {
     /// Dam-break front RMS relative error against the first reference file.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub front_rms_rel_error: Option<f64>,
+    /// Channel-flow profile errors.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub channel: Option<ChannelSummary>,
 }

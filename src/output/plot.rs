@@ -35,6 +35,26 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Drawing style.
     pub style: Style,
+    /// Index into the colour cycle; `None` takes the series' position in the plot.
+    pub color: Option<usize>,
+}
+
+impl Series {
+    /// A series coloured by its position in the plot.
+    pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, style: Style) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            style,
+            color: None,
+        }
+    }
+
+    /// The same series with colour `k` of the cycle.
+    pub fn color(mut self, k: usize) -> Self {
+        self.color = Some(k);
+        self
+    }
 }
 
 /// A plot with axis labels (units included by the caller).
@@ -115,7 +135,7 @@ impl Plot {
                 .draw()
                 .map_err(|e| anyhow!("{e}"))?;
             for (k, s) in self.series.iter().enumerate() {
-                let color = COLORS[k % COLORS.len()];
+                let color = COLORS[s.color.unwrap_or(k) % COLORS.len()];
                 let data = s
                     .points
                     .iter()

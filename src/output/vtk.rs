@@ -1,5 +1,6 @@
 //! ParaView snapshots: one zlib-compressed VTU file per snapshot and a `.pvd` collection.
 
+use crate::rheology::{deformation, magnitude};
 use crate::sim::Simulation;
 use anyhow::{Context, Result};
 use std::path::Path;
@@ -25,7 +26,11 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
     let mut rho = Vec::with_capacity(n);
     let mut kind = Vec::with_capacity(n);
     let mut id = Vec::with_capacity(n);
+    let mut mu = Vec::with_capacity(n);
+    let mut shear = Vec::with_capacity(n);
     for i in 0..f.len() {
+        mu.push(f.mu[i]);
+        shear.push(magnitude(&deformation(&f.vel_grad[i])));
         points.extend([f.pos[i].x, 0.0, f.pos[i].y]);
         vel.extend([f.vel[i].x, 0.0, f.vel[i].y]);
         p.push(f.p[i]);
@@ -41,6 +46,8 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
             rho.push(sim.eos.rho0);
             kind.push(KIND_BOUNDARY);
             id.push(k as u32);
+            mu.push(0.0);
+            shear.push(0.0);
         }
     }
     let piece = UnstructuredGridPiece {
@@ -59,6 +66,8 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
                 Attribute::scalars("density", 1).with_data(rho),
                 Attribute::scalars("kind", 1).with_data(kind),
                 Attribute::scalars("id", 1).with_data(id),
+                Attribute::scalars("viscosity", 1).with_data(mu),
+                Attribute::scalars("shear_rate", 1).with_data(shear),
             ],
             cell: vec![],
         },

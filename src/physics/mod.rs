@@ -10,6 +10,7 @@ pub mod momentum;
 pub mod passes;
 pub mod sources;
 pub mod velocity_gradient;
+pub mod viscous;
 pub mod xsph;
 
 pub use passes::{MomentumParams, RatesParams};

@@ -14,12 +14,14 @@ use super::density_diffusion::density_diffusion_term;
 use super::momentum::pressure_term;
 use super::sources::{Source, SourceSet};
 use super::velocity_gradient::velocity_gradient_term;
+use super::viscous::{ViscousI, viscous_term};
 use super::xsph::xsph_term;
 use crate::boundary::RepulsiveWall;
 use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::kernel::Kernel;
 use crate::particles::Fluid;
+use crate::rheology::StressForm;
 use rayon::prelude::*;
 
 /// Minimum number of particles a thread takes at once in the pair loops.
@@ -51,6 +53,10 @@ pub struct MomentumParams {
     pub use_av: bool,
     /// Gravity g (m/s²).
     pub gravity: Vector,
+    /// SPEC §7 physical viscous stress and its form (`None`: no physical viscosity).
+    pub viscous: Option<StressForm>,
+    /// η² of the Morris forms (m²).
+    pub eta2: f64,
 }
 
 /// Per-particle constants of pass 1.
@@ -135,6 +141,7 @@ struct MomentumI {
     p_rho2: f64,
     c: f64,
     k: f64,
+    visc: ViscousI,
 }
 
 /// Contribution of neighbour `s` to Du_i/Dt: pressure and artificial viscosity.
@@ -162,7 +169,24 @@ fn momentum_pair(
         0.0
     };
     let p_sum = (i.p_rho2 + s.p_rho2).max(s.p_sum_floor);
-    pressure_term(s.m, p_sum, pi_ij, grad)
+    let a = pressure_term(s.m, p_sum, pi_ij, grad);
+    match prm.viscous {
+        None => a,
+        Some(form) => {
+            a + viscous_term(
+                form,
+                &i.visc,
+                s.m,
+                s.rho,
+                s.mu,
+                &s.tau_rho2,
+                i.u - s.vel,
+                rij,
+                r2 + prm.eta2,
+                grad,
+            )
+        }
+    }
 }
 
 /// Pass 1: Dρ/Dt (continuity), dr/dt (XSPH), ∇u and the switch k for every fluid particle.
@@ -213,7 +237,9 @@ pub fn rates<K: Kernel>(
         });
 }
 
-/// Pass 2: Du/Dt = −Σ m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij + g + repulsive walls.
+/// Pass 2: Du/Dt = −Σ m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij + (1/ρ ∇·τ)_i + g +
+/// repulsive walls. Needs the neighbours' switch and, with physical viscosity, their μ and
+/// τ (SPEC §7), so pass 1 and the viscous state must be complete for every particle.
 pub fn momentum<K: Kernel>(
     kernel: &K,
     src: &SourceSet,
@@ -225,18 +251,25 @@ pub fn momentum<K: Kernel>(
     let radius = kernel.radius();
     let h = kernel.h();
     let (pos, vel, rho, p, switch) = (&fluid.pos, &fluid.vel, &fluid.rho, &fluid.p, &fluid.switch);
+    let (mu, tau) = (&fluid.mu, &fluid.tau);
     fluid
         .acc
         .par_iter_mut()
         .enumerate()
         .with_min_len(PAR_CHUNK)
         .for_each(|(i, acc)| {
+            let rho2 = rho[i] * rho[i];
             let mi = MomentumI {
                 u: vel[i],
                 rho: rho[i],
-                p_rho2: p[i] / (rho[i] * rho[i]),
+                p_rho2: p[i] / rho2,
                 c: eos.sound_speed(rho[i]),
                 k: switch[i],
+                visc: ViscousI {
+                    tau_rho2: tau[i] * (1.0 / rho2),
+                    mu: mu[i],
+                    rho: rho[i],
+                },
             };
             let mut a = Vector::ZERO;
             src.for_each_neighbor(pos[i], radius, |s, rij, r2| {
@@ -264,8 +297,8 @@ pub fn fused<K: Kernel>(
     fluid: &mut Fluid,
 ) {
     assert!(
-        !(rp.av.balsara && mp.use_av),
-        "the fused pass needs k_j = 1"
+        !(rp.av.balsara && mp.use_av) && mp.viscous.is_none(),
+        "the fused pass needs k_j = 1 and no physical viscosity"
     );
     let radius = kernel.radius();
     let h = kernel.h();
@@ -288,6 +321,11 @@ pub fn fused<K: Kernel>(
                 p_rho2: p[i] / (rhoi * rhoi),
                 c: eos.sound_speed(rhoi),
                 k: 1.0,
+                visc: ViscousI {
+                    tau_rho2: Tensor::ZERO,
+                    mu: 0.0,
+                    rho: rhoi,
+                },
             };
             let mut sum = RatesSum::default();
             let mut a = Vector::ZERO;
@@ -373,6 +411,8 @@ mod tests {
             av,
             use_av: true,
             gravity: Vector::new(0.0, -9.81),
+            viscous: None,
+            eta2: 0.0,
         };
         let base = block();
         for f in base.p.iter() {

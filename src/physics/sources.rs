@@ -6,7 +6,7 @@
 //! contiguous, instead of seven separate streams.
 
 use crate::boundary::Images;
-use crate::dim::Vector;
+use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::neighbors::CellGrid;
 use crate::particles::Fluid;
@@ -36,6 +36,10 @@ pub struct Source {
     /// Lower bound of p_i/ρ_i² + p_j/ρ_j² in the momentum pass: −∞ for fluid particles; for
     /// images 0 when walls may not pull (see [`ImageParams::pressure_floor`]).
     pub p_sum_floor: f64,
+    /// Effective viscosity μ (Pa·s), SPEC §7 (zero without physical viscosity).
+    pub mu: f64,
+    /// Viscous stress over density squared, τ/ρ² (m⁵/(kg s²) per component), SPEC §7.
+    pub tau_rho2: Tensor,
 }
 
 /// How mirror images are given their pressure.
@@ -47,6 +51,20 @@ pub struct ImageParams {
     /// Lower bound of the pressure sum p_i/ρ_i² + p_j/ρ_j² of a particle–image pair: 0 keeps
     /// a wall from pulling fluid under tension towards it (−∞: no bound).
     pub pressure_floor: f64,
+    /// Period along x of a periodic domain (m): a periodic copy is the same fluid, so the
+    /// hydrostatic correction uses the displacement with whole periods removed.
+    pub period_x: Option<f64>,
+}
+
+impl ImageParams {
+    /// The image's hydrostatic pressure offset ρ_i g·(x_img − x_i), whole periods removed.
+    #[inline(always)]
+    fn pressure_offset(&self, rho: f64, mut d: Vector) -> f64 {
+        if let Some(l) = self.period_x {
+            d.x -= (d.x / l).round() * l;
+        }
+        rho * self.gravity.dot(d)
+    }
 }
 
 impl Default for ImageParams {
@@ -54,6 +72,7 @@ impl Default for ImageParams {
         Self {
             gravity: Vector::ZERO,
             pressure_floor: f64::NEG_INFINITY,
+            period_x: None,
         }
     }
 }
@@ -92,6 +111,8 @@ pub struct SourceSet {
     pub pts: Vec<Source>,
     /// Fluid particle each sorted source stands for (itself, or the image's source).
     pub fluid_of: Vec<u32>,
+    /// Diagonals of the image maps R and V (see [`Images`]); ones for fluid particles.
+    signs: Vec<[Vector; 2]>,
     positions: Vec<Vector>,
     n_fluid: usize,
 }
@@ -117,20 +138,24 @@ impl SourceSet {
         let n = self.positions.len();
         self.pts.resize(n, Source::default());
         self.fluid_of.resize(n, 0);
+        self.signs.resize(n, [Vector::ONE; 2]);
         let order = self.grid.order();
         self.pts
             .par_iter_mut()
             .zip(self.fluid_of.par_iter_mut())
+            .zip(self.signs.par_iter_mut())
             .zip(order.par_iter())
             .with_min_len(2048)
-            .for_each(|((s, f), &idx)| {
+            .for_each(|(((s, f), sg), &idx)| {
                 let idx = idx as usize;
                 let (src, pos, vel, dp) = if idx < nf {
+                    *sg = [Vector::ONE; 2];
                     (idx, fluid.pos[idx], fluid.vel[idx], 0.0)
                 } else {
                     let k = idx - nf;
                     let src = images.source[k] as usize;
-                    let dp = fluid.rho[src] * img.gravity.dot(images.pos[k] - fluid.pos[src]);
+                    let dp = img.pressure_offset(fluid.rho[src], images.pos[k] - fluid.pos[src]);
+                    *sg = [images.sign_pos[k], images.sign_vel[k]];
                     (src, images.pos[k], images.vel[k], dp)
                 };
                 *f = src as u32;
@@ -159,7 +184,7 @@ impl SourceSet {
             .with_min_len(2048)
             .for_each(|(s, &i)| {
                 let i = i as usize;
-                let dp = fluid.rho[i] * img.gravity.dot(s.pos - fluid.pos[i]);
+                let dp = img.pressure_offset(fluid.rho[i], s.pos - fluid.pos[i]);
                 s.set_image_density(fluid.rho[i], fluid.p[i], dp, eos);
             });
     }
@@ -171,6 +196,31 @@ impl SourceSet {
             .zip(self.fluid_of.par_iter())
             .with_min_len(2048)
             .for_each(|(s, &i)| s.k = fluid.switch[i as usize]);
+    }
+
+    /// Copies the effective viscosity μ and the stress τ/ρ² from the fluid (after the first
+    /// pass computed them). An image with maps R, V has the velocity gradient V (∇u) R of
+    /// its source, so its deformation tensor is D' = V G R + (V G R)ᵀ and its stress μ D'
+    /// (μ the source's); for a no-slip wall this keeps the wall shear stress of the fluid.
+    pub fn refresh_viscous(&mut self, fluid: &Fluid) {
+        self.pts
+            .par_iter_mut()
+            .zip(self.fluid_of.par_iter())
+            .zip(self.signs.par_iter())
+            .with_min_len(2048)
+            .for_each(|((s, &i), &[r, v])| {
+                let i = i as usize;
+                let mu = fluid.mu[i];
+                s.mu = mu;
+                let inv_rho2 = 1.0 / (s.rho * s.rho);
+                s.tau_rho2 = if r == Vector::ONE && v == Vector::ONE {
+                    fluid.tau[i] * inv_rho2
+                } else {
+                    let g = fluid.vel_grad[i];
+                    let g_img = Tensor::from_cols(v * g.x_axis * r.x, v * g.y_axis * r.y);
+                    (g_img + g_img.transpose()) * (mu * inv_rho2)
+                };
+            });
     }
 
     /// Number of sources (fluid and images).

@@ -1,0 +1,171 @@
+//! Exact channel (plane Poiseuille) flows driven by a body force, and the SPH profile to
+//! compare with them (validation/README.md §5).
+//!
+//! Plates at y = 0 and y = L = 2H (the tank's floor and lid), body force per unit mass F
+//! along x, so the driving force per volume is G = ρ0 F and the shear stress is G|s| at
+//! distance s = y − H from the centre line.
+
+use crate::case::{Case, ChannelExact};
+use crate::rheology::Law;
+use std::f64::consts::PI;
+
+/// Number of terms of the start-up series (validation/README.md uses 200).
+pub const SERIES_TERMS: usize = 200;
+
+/// An exact solution u(y, t).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ChannelSolution {
+    /// Newtonian start-up from rest (Morris, Fox & Zhu 1997):
+    /// u = F y(L − y)/(2ν) − Σ_n 4FL²/(νπ³(2n+1)³) sin((2n+1)πy/L) e^{−(2n+1)²π²νt/L²}.
+    Transient {
+        /// Body force per unit mass (m/s²).
+        f: f64,
+        /// Plate distance (m).
+        l: f64,
+        /// Kinematic viscosity (m²/s).
+        nu: f64,
+    },
+    /// Steady Herschel–Bulkley slit flow τ = τ0 + K γ̇ⁿ (τ0 = 0: power law; n = 1:
+    /// Bingham; both: Newtonian), Chhabra & Richardson (2008) ch. 3:
+    /// u = n/(n+1) K^{−1/n} G^{−1} [(GH − τ0)^{(n+1)/n} − (G|s| − τ0)^{(n+1)/n}] for |s| ≥ y0,
+    /// the plug speed for |s| < y0 = τ0/G.
+    Steady {
+        /// Driving force per volume G = ρ0 F (Pa/m).
+        g: f64,
+        /// Half the plate distance (m).
+        h: f64,
+        /// Consistency K (Pa·sⁿ).
+        k: f64,
+        /// Flow index n (–).
+        n: f64,
+        /// Yield stress τ0 (Pa).
+        tau0: f64,
+    },
+}
+
+impl ChannelSolution {
+    /// The solution a channel case is compared with; `Err` names why there is none.
+    pub fn for_case(case: &Case) -> Result<Self, String> {
+        let ch = case
+            .channel
+            .as_ref()
+            .ok_or_else(|| "the case has no [channel] table".to_string())?;
+        let f = case.fluid.gravity[0];
+        let l = case.tank.height;
+        let rho0 = case.fluid.rho0;
+        let law = case.rheology.law();
+        let (k, n, tau0) = match law {
+            Law::Newtonian { mu } => (mu, 1.0, 0.0),
+            Law::PowerLaw { k, n } => (k, n, 0.0),
+            Law::Bilinear { mu_h, tau_y, n, .. } | Law::Papanastasiou { mu_h, tau_y, n, .. } => {
+                (mu_h, n, tau_y)
+            }
+            other => return Err(format!("no exact channel solution for {other:?}")),
+        };
+        Ok(match ch.exact {
+            ChannelExact::Transient => {
+                if n != 1.0 || tau0 != 0.0 {
+                    return Err("the start-up series is Newtonian only".into());
+                }
+                ChannelSolution::Transient { f, l, nu: k / rho0 }
+            }
+            ChannelExact::Steady => ChannelSolution::Steady {
+                g: rho0 * f,
+                h: 0.5 * l,
+                k,
+                n,
+                tau0,
+            },
+        })
+    }
+
+    /// Velocity at height `y` above the lower plate and time `t` (m/s).
+    pub fn velocity(&self, y: f64, t: f64) -> f64 {
+        match *self {
+            ChannelSolution::Transient { f, l, nu } => {
+                let mut u = f * y * (l - y) / (2.0 * nu);
+                for j in 0..SERIES_TERMS {
+                    let m = (2 * j + 1) as f64;
+                    u -= 4.0 * f * l * l / (nu * PI.powi(3) * m.powi(3))
+                        * (m * PI * y / l).sin()
+                        * (-(m * m) * PI * PI * nu * t / (l * l)).exp();
+                }
+                u
+            }
+            ChannelSolution::Steady { g, h, k, n, tau0 } => {
+                let s = (y - h).abs().min(h);
+                let e = (n + 1.0) / n;
+                let c = n / (n + 1.0) * k.powf(-1.0 / n) / g;
+                let wall = (g * h - tau0).max(0.0).powf(e);
+                let here = (g * s - tau0).max(0.0).powf(e);
+                c * (wall - here)
+            }
+        }
+    }
+
+    /// The reference speed errors are normalised by: the steady centre-line speed
+    /// (transient: F L²/(8ν); steady: the centre or plug speed).
+    pub fn reference_speed(&self) -> f64 {
+        match *self {
+            ChannelSolution::Transient { f, l, nu } => f * l * l / (8.0 * nu),
+            ChannelSolution::Steady { h, .. } => self.velocity(h, f64::INFINITY),
+        }
+    }
+
+    /// Plug half-width y0 = τ0/G (m), for yield-stress fluids.
+    pub fn plug_half_width(&self) -> Option<f64> {
+        match *self {
+            ChannelSolution::Steady { g, h, tau0, .. } if tau0 > 0.0 => Some((tau0 / g).min(h)),
+            _ => None,
+        }
+    }
+}
+
+/// One bin of an SPH velocity profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ProfileBin {
+    /// Bin centre above the lower plate (m).
+    pub y: f64,
+    /// Mean streamwise velocity of the particles in the bin (m/s).
+    pub u: f64,
+    /// Fraction of the bin's particles whose stress magnitude is at most τ_y (unyielded).
+    pub unyielded: f64,
+}
+
+/// Bins particles (heights `y`, streamwise speeds `u`, stress magnitudes `tau`) into layers
+/// of thickness `dy` between 0 and `l`; empty layers are left out.
+pub fn profile(y: &[f64], u: &[f64], tau: &[f64], tau_y: f64, l: f64, dy: f64) -> Vec<ProfileBin> {
+    let nb = (l / dy).round().max(1.0) as usize;
+    let mut sum = vec![(0.0, 0usize, 0usize); nb];
+    for ((&yi, &ui), &ti) in y.iter().zip(u).zip(tau) {
+        let b = ((yi / dy).floor().max(0.0) as usize).min(nb - 1);
+        sum[b].0 += ui;
+        sum[b].1 += 1;
+        sum[b].2 += usize::from(ti <= tau_y);
+    }
+    sum.iter()
+        .enumerate()
+        .filter(|(_, s)| s.1 > 0)
+        .map(|(b, s)| ProfileBin {
+            y: (b as f64 + 0.5) * dy,
+            u: s.0 / s.1 as f64,
+            unyielded: s.2 as f64 / s.1 as f64,
+        })
+        .collect()
+}
+
+/// L2 error sqrt(mean_k (u_k − u_exact(y_k))²) of a profile, over `u_ref` (–).
+pub fn l2_error(bins: &[ProfileBin], exact: &ChannelSolution, t: f64, u_ref: f64) -> f64 {
+    let n = bins.len().max(1) as f64;
+    let s: f64 = bins
+        .iter()
+        .map(|b| (b.u - exact.velocity(b.y, t)).powi(2))
+        .sum();
+    (s / n).sqrt() / u_ref
+}
+
+/// Plug half-width of an SPH profile (m): half the total thickness of the layers in which
+/// most particles are unyielded.
+pub fn sph_plug_half_width(bins: &[ProfileBin], dy: f64) -> f64 {
+    0.5 * dy * bins.iter().filter(|b| b.unyielded > 0.5).count() as f64
+}

@@ -1,0 +1,86 @@
+//! SPEC §7 viscous stress: the per-particle state (D, |D|, μ, τ) and the two pair forms of
+//! (1/ρ) ∇·τ.
+
+use crate::dim::{Tensor, Vector};
+use crate::particles::Fluid;
+use crate::rheology::{Law, Rheology, StressForm, deformation, magnitude};
+use rayon::prelude::*;
+
+/// Largest effective viscosity and kinematic viscosity of one evaluation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ViscousExtremes {
+    /// max μ (Pa·s).
+    pub mu_max: f64,
+    /// max μ/ρ (m²/s), for the SPEC §2 viscous time-step criterion.
+    pub nu_max: f64,
+}
+
+/// Sets μ_i = μ(|D_i|) (capped) and τ_i = μ_i D_i from the velocity gradient of the last
+/// first pass, D = ∇u + ∇uᵀ (SPEC §7). Returns the extremes (exact maxima, so independent
+/// of the thread count).
+pub fn viscous_state(rheology: &Rheology, law: &Law, fluid: &mut Fluid) -> ViscousExtremes {
+    let (grad, rho) = (&fluid.vel_grad, &fluid.rho);
+    fluid
+        .mu
+        .par_iter_mut()
+        .zip(fluid.tau.par_iter_mut())
+        .enumerate()
+        .with_min_len(2048)
+        .map(|(i, (mu, tau))| {
+            let d = deformation(&grad[i]);
+            *mu = rheology.viscosity(law, magnitude(&d));
+            *tau = d * *mu;
+            ViscousExtremes {
+                mu_max: *mu,
+                nu_max: *mu / rho[i],
+            }
+        })
+        .reduce(ViscousExtremes::default, |a, b| ViscousExtremes {
+            mu_max: a.mu_max.max(b.mu_max),
+            nu_max: a.nu_max.max(b.nu_max),
+        })
+}
+
+/// What one particle brings to the viscous pair term.
+#[derive(Debug, Clone, Copy)]
+pub struct ViscousI {
+    /// τ_i/ρ_i².
+    pub tau_rho2: Tensor,
+    /// μ_i (Pa·s).
+    pub mu: f64,
+    /// ρ_i (kg/m³).
+    pub rho: f64,
+}
+
+/// Contribution of neighbour j to (1/ρ ∇·τ)_i (m/s²).
+///
+/// - [`StressForm::Tau`] (SPEC §7, the paper's): m_j (τ_i/ρ_i² + τ_j/ρ_j²)·∇_i W_ij.
+/// - [`StressForm::Morris`]: m_j (μ_i + μ_j)/(ρ_i ρ_j) (r_ij·∇_i W_ij)/(r² + η²) u_ij.
+/// - [`StressForm::MorrisSpec`]: the Morris term plus the same factor times
+///   (u_ij·∇_i W_ij) r_ij, as SPEC §7 prints it.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn viscous_term(
+    form: StressForm,
+    i: &ViscousI,
+    m_j: f64,
+    rho_j: f64,
+    mu_j: f64,
+    tau_rho2_j: &Tensor,
+    u_ij: Vector,
+    r_ij: Vector,
+    r2_eta2: f64,
+    grad_w: Vector,
+) -> Vector {
+    match form {
+        StressForm::Tau => (i.tau_rho2 + *tau_rho2_j) * grad_w * m_j,
+        StressForm::Morris => {
+            let f = m_j * (i.mu + mu_j) / (i.rho * rho_j * r2_eta2);
+            u_ij * (f * r_ij.dot(grad_w))
+        }
+        StressForm::MorrisSpec => {
+            let f = m_j * (i.mu + mu_j) / (i.rho * rho_j * r2_eta2);
+            (u_ij * r_ij.dot(grad_w) + r_ij * u_ij.dot(grad_w)) * f
+        }
+    }
+}
