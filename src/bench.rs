@@ -49,6 +49,25 @@ pub fn dambreak_case(cells_per_width: f64) -> Result<Case> {
     Ok(c)
 }
 
+/// The Herschel–Bulkley mud dam break (`dambreak-hb`) at column resolution
+/// `H0/cells_per_height`; with `viscous = false` the same case without the physical
+/// viscous term (`rheology.model = "none"`, artificial viscosity still off), so the two
+/// rows give the cost of SPEC §7.
+pub fn mud_case(cells_per_height: f64, viscous: bool) -> Result<Case> {
+    let (mut c, _) =
+        case::load("dambreak-hb", &[], None, None).context("loading the built-in dambreak-hb")?;
+    let h0 = c
+        .dambreak
+        .as_ref()
+        .context("dambreak-hb has a [dambreak] section")?
+        .h0;
+    c.numerics.dx = h0 / cells_per_height;
+    if !viscous {
+        c.rheology = crate::rheology::Rheology::default();
+    }
+    Ok(c)
+}
+
 /// Times `steps` steps (after `warmup` untimed ones) of `case` on `threads` threads.
 pub fn measure(
     label: &str,

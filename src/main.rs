@@ -31,6 +31,15 @@ enum Command {
     },
     /// Measure throughput (particle-steps and pair interactions per second).
     Bench(BenchArgs),
+    /// Plot X* and V* against T* of finished dam-break runs together.
+    Fronts {
+        /// Output folders of finished dam-break runs (each with front.csv).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// PNG to write (the speed plot goes next to it, as <name>_speed.png).
+        #[arg(short, long, default_value = "out/fronts.png")]
+        output: PathBuf,
+    },
 }
 
 #[derive(clap::Args, Debug, Default)]
@@ -85,7 +94,7 @@ fn main() -> ExitCode {
                 } else {
                     ""
                 };
-                println!("{name:<14} {summary}{mark}");
+                println!("{name:<24} {summary}{mark}");
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -100,6 +109,7 @@ fn main() -> ExitCode {
             )),
         },
         Some(Command::Bench(a)) => bench_cmd(a),
+        Some(Command::Fronts { dirs, output }) => fronts_cmd(&dirs, &output),
     };
     match result {
         Ok(code) => code,
@@ -108,6 +118,16 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+fn fronts_cmd(dirs: &[PathBuf], output: &std::path::Path) -> Result<ExitCode> {
+    if let Some(parent) = output.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display()))?;
+    }
+    rheosph::output::plot_fronts(dirs, output)?;
+    eprintln!("wrote {}", output.display());
+    Ok(ExitCode::SUCCESS)
 }
 
 fn run(a: RunArgs) -> Result<ExitCode> {
@@ -183,7 +203,7 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
     let steps = a.steps.unwrap_or(if a.quick { 5 } else { 50 });
     let mut rows: Vec<BenchRow> = Vec::new();
     println!(
-        "{:<16} {:>9} {:>7} {:>10} {:>14} {:>16} {:>12}",
+        "{:<18} {:>9} {:>7} {:>10} {:>14} {:>16} {:>12}",
         "case", "particles", "threads", "neighbours", "M p-steps/s", "M pair-inter/s", "ns/p-step"
     );
     for &(label, n) in sizes {
@@ -191,7 +211,26 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
         for &t in &a.threads {
             let r = bench::measure(label, &case, t, 2, steps)?;
             println!(
-                "{:<16} {:>9} {:>7} {:>10.1} {:>14.3} {:>16.1} {:>12.1}",
+                "{:<18} {:>9} {:>7} {:>10.1} {:>14.3} {:>16.1} {:>12.1}",
+                r.label,
+                r.particles,
+                r.threads,
+                r.mean_neighbours,
+                r.particle_steps_per_s / 1e6,
+                r.pair_interactions_per_s / 1e6,
+                r.ns_per_particle_step
+            );
+            rows.push(r);
+        }
+    }
+    // The cost of the SPEC §7 viscous term: the HB mud dam break with and without it.
+    let mud_n = if a.quick { 60.0 } else { 200.0 };
+    for (label, viscous) in [("mud-hb-viscous", true), ("mud-hb-no-viscous", false)] {
+        let case = bench::mud_case(mud_n, viscous)?;
+        for &t in &a.threads {
+            let r = bench::measure(label, &case, t, 2, steps)?;
+            println!(
+                "{:<18} {:>9} {:>7} {:>10.1} {:>14.3} {:>16.1} {:>12.1}",
                 r.label,
                 r.particles,
                 r.threads,

@@ -1,14 +1,14 @@
 //! Running a case end to end: the time loop with its probes, progress and output files.
 
 use crate::analysis::channel::{
-    ChannelSolution, ProfileBin, l2_error, profile, sph_plug_half_width,
+    ChannelSolution, ProfileBin, l2_error, plug_half_width, profile, unyielded_half_width,
 };
 use crate::analysis::front::{FrontError, front_error, to_martin_moyce};
 use crate::analysis::reference::{Table, validation_dir};
 use crate::case::Case;
 use crate::output::plot::{Plot, Series, Style};
 use crate::output::{
-    self, ChannelSummary, FrontRow, ProfileRow, SeriesRow, Summary, csv_text, write_atomic,
+    self, ChannelSummary, FrontRow, ProfileRow, RestRow, SeriesRow, Summary, csv_text, write_atomic,
 };
 use crate::rheology::magnitude;
 use crate::sim::{Instability, Simulation};
@@ -196,11 +196,13 @@ fn channel_outputs(case: &Case, probe: &ChannelProbe, dir: &Path) -> Result<Chan
     plot.write_png(&dir.join("profile.png"))?;
     let last = probe.profiles.last().map(|p| p.1.as_slice()).unwrap_or(&[]);
     let plug_exact = ex.plug_half_width();
+    let tol = case.channel.as_ref().map_or(0.01, |c| c.plug_tolerance);
     Ok(ChannelSummary {
         times: probe.profiles.iter().map(|p| p.0).collect(),
         l2_error: l2,
         u_ref,
-        plug_half_width_sph: plug_exact.map(|_| sph_plug_half_width(last, case.numerics.dx)),
+        plug_half_width_sph: plug_exact.map(|_| plug_half_width(last, tol)),
+        unyielded_half_width_sph: plug_exact.map(|_| unyielded_half_width(last, case.numerics.dx)),
         plug_half_width_exact: plug_exact,
     })
 }
@@ -214,6 +216,7 @@ fn front_row(sim: &Simulation) -> Option<FrontRow> {
         x_front: x,
         t_star: sim.t * (g / db.h0).sqrt(),
         x_star: (x - db.l0) / db.h0,
+        v_star: 0.0,
     })
 }
 
@@ -358,9 +361,14 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
     write_atomic(&dir.join("series.csv"), &csv_text(&series)?)?;
 
     let mut front_errors = Vec::new();
+    let mut rest = None;
     if let Some(db) = &case.dambreak {
+        output::fill_front_speed(&mut front, db.speed_window);
         write_atomic(&dir.join("front.csv"), &csv_text(&front)?)?;
         front_errors = front_analysis(case, db, &front, dir)?;
+        if case.rheology.model.has_yield_stress() && case.rheology.tau_y.unwrap_or(0.0) > 0.0 {
+            rest = Some(rest_profile(&sim, db, dir)?);
+        }
     }
     let channel_summary = match &channel {
         Some(c) if !c.profiles.is_empty() => Some(channel_outputs(case, c, dir)?),
@@ -384,6 +392,17 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         front_max_rel_error: first.map(|e| e.max_rel),
         front_rms_rel_error: first.map(|e| e.rms_rel),
         channel: channel_summary,
+        front_final_speed: front
+            .last()
+            .filter(|_| case.dambreak.is_some())
+            .map(|r| r.v_star),
+        front_final_x_star: front
+            .last()
+            .filter(|_| case.dambreak.is_some())
+            .map(|r| r.x_star),
+        rest_profile_rms: rest.map(|r| r.0),
+        rest_profile_max: rest.map(|r| r.1),
+        rest_profile_rms_front: rest.map(|r| r.2),
     };
     write_atomic(
         &dir.join("summary.json"),
@@ -440,12 +459,101 @@ fn write_diagnosis(sim: &Simulation, e: &Instability, path: &Path) -> Result<()>
     write_atomic(path, s.as_bytes())
 }
 
+/// The final free surface of a yield-stress slump against the static profile of a
+/// Bingham layer on a horizontal bed, ρ g h dh/dx = −τ_y, i.e. h² = 2 τ_y (x_f − x)/(ρ g)
+/// (Liu & Mei 1989, J. Fluid Mech. 207:505; Coussot 1997, *Mudflow rheology and
+/// dynamics*, ch. 5), with x_f the SPH front. Writes `dambreak_rest.csv` and
+/// `dambreak_rest.png`; returns the RMS and max of |h_sph − h_static|/H0 over the deposit
+/// and the RMS within H0/2 of the front. The static profile is the steepest a yield stress
+/// holds; an inertial collapse may stop flatter, so the near-front figure is the test.
+fn rest_profile(
+    sim: &Simulation,
+    db: &crate::case::DamBreak,
+    dir: &Path,
+) -> Result<(f64, f64, f64)> {
+    let case = &sim.case;
+    let dx = case.numerics.dx;
+    let x_f = sim.front_x();
+    let tau_y = case.rheology.tau_y.unwrap_or(0.0);
+    let rho_g = case.fluid.rho0 * case.gravity_magnitude();
+    let nb = (x_f / dx).ceil().max(1.0) as usize;
+    let mut top = vec![f64::NEG_INFINITY; nb];
+    for p in &sim.fluid.pos {
+        let b = (p.x / dx).floor();
+        if b >= 0.0 && (b as usize) < nb {
+            top[b as usize] = top[b as usize].max(p.y);
+        }
+    }
+    let rows: Vec<RestRow> = top
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| h.is_finite())
+        .map(|(b, &h)| {
+            let x = (b as f64 + 0.5) * dx;
+            RestRow {
+                x,
+                h_sph: h + 0.5 * dx,
+                h_static: (2.0 * tau_y * (x_f - x).max(0.0) / rho_g).sqrt(),
+            }
+        })
+        .collect();
+    write_atomic(&dir.join("dambreak_rest.csv"), &csv_text(&rows)?)?;
+    let n = rows.len().max(1) as f64;
+    let d: Vec<f64> = rows
+        .iter()
+        .map(|r| (r.h_sph - r.h_static).abs() / db.h0)
+        .collect();
+    let rms = (d.iter().map(|e| e * e).sum::<f64>() / n).sqrt();
+    let max = d.iter().copied().fold(0.0, f64::max);
+    let near: Vec<f64> = rows
+        .iter()
+        .zip(&d)
+        .filter(|(r, _)| x_f - r.x <= 0.5 * db.h0)
+        .map(|(_, e)| e * e)
+        .collect();
+    let rms_front = (near.iter().sum::<f64>() / near.len().max(1) as f64).sqrt();
+    Plot {
+        title: format!("{}: final surface at t = {:.3} s", case.name, sim.t),
+        x_label: "x, distance from the back wall (m)".into(),
+        y_label: "surface height h (m)".into(),
+        series: vec![
+            Series::new(
+                "rheosph",
+                rows.iter().map(|r| (r.x, r.h_sph)).collect(),
+                Style::Markers,
+            ),
+            Series::new(
+                "static yield-stress profile h² = 2 τ_y (x_f − x)/(ρ g)",
+                rows.iter().map(|r| (r.x, r.h_static)).collect(),
+                Style::Line,
+            ),
+        ],
+    }
+    .write_png(&dir.join("dambreak_rest.png"))?;
+    Ok((rms, max, rms_front))
+}
+
 fn front_analysis(
     case: &Case,
     db: &crate::case::DamBreak,
     front: &[FrontRow],
     dir: &Path,
 ) -> Result<Vec<(String, Option<FrontError>)>> {
+    if db.reference.is_empty() {
+        // No data to compare with: the SPEC §9 variables.
+        Plot {
+            title: format!("{}: surge front (dx = {} m)", case.name, case.numerics.dx),
+            x_label: "T* = t sqrt(g/H0)  (–)".into(),
+            y_label: "X* = (x_front − L0)/H0  (–)".into(),
+            series: vec![Series::new(
+                "rheosph",
+                front.iter().map(|r| (r.t_star, r.x_star)).collect(),
+                Style::Line,
+            )],
+        }
+        .write_png(&dir.join("front.png"))?;
+        return Ok(Vec::new());
+    }
     let g = case.gravity_magnitude();
     let samples: Vec<(f64, f64)> = front.iter().map(|r| (r.t, r.x_front)).collect();
     let mm = to_martin_moyce(&samples, db.l0, db.h0, g);

@@ -205,7 +205,9 @@ impl Simulation {
             av: self.case.viscosity,
             use_av: self.case.uses_artificial_viscosity(),
             gravity: self.gravity,
-            viscous: rheology.is_viscous().then_some(rheology.stress_form),
+            viscous: rheology
+                .is_viscous()
+                .then_some((rheology.stress_form, rheology.pair_mean)),
             eta2: (self.case.viscosity.eta_over_h * h).powi(2),
         };
         let kind = n.kernel;

@@ -323,7 +323,125 @@ fn snapshots_read_back_with_all_fields() {
             Attribute::Field { name, .. } => name.clone(),
         })
         .collect();
-    for f in ["velocity", "pressure", "density", "kind", "id"] {
+    for f in [
+        "velocity",
+        "pressure",
+        "density",
+        "kind",
+        "id",
+        "viscosity",
+        "shear_rate",
+    ] {
         assert!(names.iter().any(|n| n == f), "no `{f}` in {names:?}");
     }
+}
+
+#[test]
+fn rheology_parameters_are_checked_per_model() {
+    // A required parameter missing.
+    rejects(
+        &[
+            "run",
+            "dambreak-bingham",
+            "--set",
+            "rheology.model=herschel-bulkley",
+        ],
+        &["rheology.n", "(missing)", "herschel-bulkley"],
+    );
+    // A parameter the model does not use.
+    rejects(
+        &[
+            "run",
+            "dambreak-bingham",
+            "--set",
+            "rheology.model=newtonian",
+        ],
+        &["rheology.tau_y", "not a parameter", "newtonian"],
+    );
+    // No cap where μ → ∞ at rest.
+    rejects(
+        &[
+            "run",
+            "dambreak-pseudoplastic",
+            "--set",
+            "rheology.mu_max=inf",
+        ],
+        &["rheology.mu_max", "infinite at rest"],
+    );
+    // Out of range, and Bingham with n ≠ 1.
+    rejects(
+        &["run", "dambreak-bingham", "--set", "rheology.tau_y=-1"],
+        &["rheology.tau_y", "-1"],
+    );
+    rejects(
+        &["run", "dambreak-bingham", "--set", "rheology.n=0.5"],
+        &["rheology.n", "must be 1 for model bingham"],
+    );
+    rejects(
+        &["run", "dambreak-bingham", "--set", "rheology.model=plastic"],
+        &["rheology.model", "plastic", "herschel-bulkley"],
+    );
+}
+
+#[test]
+fn periodic_and_channel_inputs_are_checked() {
+    rejects(
+        &["run", "poiseuille-newtonian", "--dx", "2.6e-5"],
+        &["tank.length", "whole number of particle spacings"],
+    );
+    rejects(
+        &[
+            "run",
+            "poiseuille-powerlaw",
+            "--set",
+            "channel.exact=transient",
+        ],
+        &["channel.exact", "Newtonian only"],
+    );
+    rejects(
+        &[
+            "run",
+            "poiseuille-newtonian",
+            "--set",
+            "tank.periodic_x=false",
+        ],
+        &["channel", "tank.periodic_x = true"],
+    );
+}
+
+#[test]
+fn fronts_plots_finished_dam_breaks_together() {
+    let dir = temp_dir("fronts");
+    let mut runs = Vec::new();
+    for case in ["dambreak-bingham", "dambreak-hb"] {
+        let out = dir.join(case);
+        let o = rheosph(&[
+            "run",
+            case,
+            "--dx",
+            "1e-2",
+            "--t-end",
+            "0.05",
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let front = std::fs::read_to_string(out.join("front.csv")).unwrap();
+        assert!(
+            front.starts_with("t,x_front,T_star,X_star,V_star"),
+            "{front}"
+        );
+        runs.push(out);
+    }
+    let png = dir.join("fronts.png");
+    let mut args = vec!["fronts", "-o", png.to_str().unwrap()];
+    args.extend(runs.iter().map(|p| p.to_str().unwrap()));
+    let o = rheosph(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(png.is_file() && dir.join("fronts_speed.png").is_file());
+    // A folder without front.csv is named in the error.
+    let o = rheosph(&["fronts", "-o", png.to_str().unwrap(), dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("front.csv"), "{}", stderr(&o));
 }

@@ -164,8 +164,37 @@ pub fn l2_error(bins: &[ProfileBin], exact: &ChannelSolution, t: f64, u_ref: f64
     (s / n).sqrt() / u_ref
 }
 
-/// Plug half-width of an SPH profile (m): half the total thickness of the layers in which
-/// most particles are unyielded.
-pub fn sph_plug_half_width(bins: &[ProfileBin], dy: f64) -> f64 {
+/// Half the total thickness of the layers in which most particles are unyielded
+/// (stress magnitude ≤ τ_y) (m).
+pub fn unyielded_half_width(bins: &[ProfileBin], dy: f64) -> f64 {
     0.5 * dy * bins.iter().filter(|b| b.unyielded > 0.5).count() as f64
+}
+
+/// Plug half-width of a velocity profile (m): half the distance between the two heights,
+/// either side of the fastest layer, where u falls to (1 − `tol`) of the largest speed
+/// (linear interpolation between layer centres). For the exact Bingham profile with
+/// y0/H = 0.5 and tol = 0.01 this lies 0.1 (H − y0) outside y0.
+pub fn plug_half_width(bins: &[ProfileBin], tol: f64) -> f64 {
+    let Some((k_max, top)) = bins
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.u.total_cmp(&b.1.u))
+    else {
+        return 0.0;
+    };
+    let level = (1.0 - tol) * top.u;
+    let crossing = |range: &mut dyn Iterator<Item = usize>| -> f64 {
+        let mut prev = k_max;
+        for k in range {
+            if bins[k].u < level {
+                let (a, b) = (&bins[prev], &bins[k]);
+                return a.y + (level - a.u) / (b.u - a.u) * (b.y - a.y);
+            }
+            prev = k;
+        }
+        bins[prev].y
+    };
+    let hi = crossing(&mut (k_max + 1..bins.len()));
+    let lo = crossing(&mut (0..k_max).rev());
+    0.5 * (hi - lo)
 }

@@ -17,6 +17,36 @@ pub const CASES: &[(&str, &str, &str)] = &[
         "start-up of Newtonian channel flow against the Morris et al. (1997) series",
         include_str!("../../cases/poiseuille-newtonian.toml"),
     ),
+    (
+        "poiseuille-powerlaw",
+        "steady power-law channel flow (n = 0.5) against the slit-flow solution",
+        include_str!("../../cases/poiseuille-powerlaw.toml"),
+    ),
+    (
+        "poiseuille-bingham",
+        "steady Bingham channel flow (y0/H = 0.5) against the slit-flow solution",
+        include_str!("../../cases/poiseuille-bingham.toml"),
+    ),
+    (
+        "poiseuille-hb",
+        "steady Herschel–Bulkley channel flow (n = 0.5, y0/H = 0.5)",
+        include_str!("../../cases/poiseuille-hb.toml"),
+    ),
+    (
+        "dambreak-pseudoplastic",
+        "SPEC §10.1 power-law (N = 0.15) mud dam break",
+        include_str!("../../cases/dambreak-pseudoplastic.toml"),
+    ),
+    (
+        "dambreak-bingham",
+        "SPEC §10.1 Bingham (τ_y = 25 Pa) mud dam break, with the static slump profile",
+        include_str!("../../cases/dambreak-bingham.toml"),
+    ),
+    (
+        "dambreak-hb",
+        "SPEC §10.1 Herschel–Bulkley (τ_y = 3.5 Pa, N = 0.4) mud dam break",
+        include_str!("../../cases/dambreak-hb.toml"),
+    ),
 ];
 
 /// The case `rheosph run` runs without a CASE argument.

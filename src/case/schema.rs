@@ -364,6 +364,9 @@ pub struct DamBreak {
     /// (droplets thrown ahead across such a strip are not the front) (–).
     #[serde(default = "default_front_gap")]
     pub front_gap_over_dx: f64,
+    /// Window over which `front.csv`'s mean front speed V* = ΔX*/ΔT* is taken (in T* units).
+    #[serde(default = "one")]
+    pub speed_window: f64,
     /// Reference front data in the validation folder, columns T = t sqrt(g H0)/L0 and
     /// Z = x/L0 (Martin & Moyce notation). The first file is the one errors are computed
     /// against; the others are drawn in the plot.
@@ -384,6 +387,13 @@ pub struct Channel {
     /// Newtonian only) or "steady" (slit-flow solution of the case's rheology).
     #[serde(default)]
     pub exact: ChannelExact,
+    /// The SPH plug edge is where u falls to (1 − `plug_tolerance`) of the centre speed (–).
+    #[serde(default = "default_plug_tolerance")]
+    pub plug_tolerance: f64,
+}
+
+fn default_plug_tolerance() -> f64 {
+    0.01
 }
 
 /// Which exact channel solution a case is compared with.

@@ -340,6 +340,13 @@ pub fn validate(case: &Case) -> Validation {
                 "needs tank.periodic_x = true and tank.closed_top = true (plates at z = 0 and z = tank.height)",
             );
         }
+        if !(ch.plug_tolerance > 0.0 && ch.plug_tolerance < 0.5) {
+            c.err(
+                "channel.plug_tolerance",
+                ch.plug_tolerance,
+                "must lie in (0, 0.5)",
+            );
+        }
         for (i, &t) in ch.times.iter().enumerate() {
             c.positive(&format!("channel.times[{i}]"), t, "s");
         }
@@ -381,6 +388,7 @@ pub fn validate(case: &Case) -> Validation {
         c.positive("dambreak.l0", db.l0, "m");
         c.positive("dambreak.h0", db.h0, "m");
         c.positive("dambreak.front_gap_over_dx", db.front_gap_over_dx, "–");
+        c.positive("dambreak.speed_window", db.speed_window, "– (T* units)");
     }
     v
 }

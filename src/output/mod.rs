@@ -71,9 +71,13 @@ pub struct ChannelSummary {
     pub l2_error: Vec<f64>,
     /// Reference speed: steady centre-line or plug speed (m/s).
     pub u_ref: f64,
-    /// Plug half-width of the last profile, SPH (m).
+    /// Plug half-width of the last profile, SPH: where u falls to (1 − plug_tolerance) of
+    /// the centre speed (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plug_half_width_sph: Option<f64>,
+    /// Half-width of the band of unyielded particles (stress ≤ τ_y) of the last profile (m).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub unyielded_half_width_sph: Option<f64>,
     /// Plug half-width τ_y/G, exact (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plug_half_width_exact: Option<f64>,
@@ -92,6 +96,39 @@ pub struct FrontRow {
     /// X* = (x − L0)/H0.
     #[serde(rename = "X_star")]
     pub x_star: f64,
+    /// Mean front speed V* = ΔX*/ΔT* over the last `dambreak.speed_window` of T*
+    /// (0 in the first row).
+    #[serde(rename = "V_star")]
+    pub v_star: f64,
+}
+
+/// Fills each row's V* = (X*_k − X*_j)/(T*_k − T*_j), j the earliest row with
+/// T*_j ≥ T*_k − `window` (SPEC §9 mean front speed).
+pub fn fill_front_speed(rows: &mut [FrontRow], window: f64) {
+    let mut j = 0;
+    for k in 0..rows.len() {
+        while rows[j].t_star < rows[k].t_star - window - 1e-12 {
+            j += 1;
+        }
+        let dt = rows[k].t_star - rows[j].t_star;
+        rows[k].v_star = if dt > 0.0 {
+            (rows[k].x_star - rows[j].x_star) / dt
+        } else {
+            0.0
+        };
+    }
+}
+
+/// One row of `dambreak_rest.csv`: the free-surface height of the final state against the
+/// static yield-stress profile.
+#[derive(Debug, Clone, Serialize)]
+pub struct RestRow {
+    /// Distance from the back wall (m).
+    pub x: f64,
+    /// Surface height of the SPH fluid: top particle of the column of width dx, + dx/2 (m).
+    pub h_sph: f64,
+    /// Static profile sqrt(2 τ_y (x_f − x)/(ρ0 g)) (m).
+    pub h_static: f64,
 }
 
 /// Serialises rows to CSV text.
@@ -138,7 +175,80 @@ pub struct Summary {
     /// Dam-break front RMS relative error against the first reference file.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub front_rms_rel_error: Option<f64>,
+    /// Dam breaks: V* over the last speed window (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub front_final_speed: Option<f64>,
+    /// Dam breaks: X* at the end (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub front_final_x_star: Option<f64>,
+    /// Yield-stress dam breaks: RMS of (h_sph − h_static)/H0 over the deposit (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rest_profile_rms: Option<f64>,
+    /// Yield-stress dam breaks: max |h_sph − h_static|/H0 over the deposit (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rest_profile_max: Option<f64>,
+    /// Yield-stress dam breaks: RMS of (h_sph − h_static)/H0 within H0/2 of the front (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rest_profile_rms_front: Option<f64>,
     /// Channel-flow profile errors.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub channel: Option<ChannelSummary>,
+}
+
+/// Plots X* against T* (SPEC §9) of several finished dam-break runs in one PNG, and V*
+/// against T* in a second one next to it (`<stem>_speed.png`). Each folder must hold a
+/// `front.csv`; the legend uses the case name of its `summary.json` (or the folder name).
+pub fn plot_fronts(dirs: &[std::path::PathBuf], out: &Path) -> Result<()> {
+    use plot::{Plot, Series, Style};
+    let mut xs = Vec::new();
+    let mut vs = Vec::new();
+    for d in dirs {
+        let file = d.join("front.csv");
+        let mut rdr = csv::Reader::from_path(&file).with_context(|| {
+            format!(
+                "reading {} (is it a finished dam-break run?)",
+                file.display()
+            )
+        })?;
+        let head = rdr.headers()?.clone();
+        let col = |name: &str| {
+            head.iter()
+                .position(|h| h == name)
+                .with_context(|| format!("{} has no column `{name}`", file.display()))
+        };
+        let (ct, cx, cv) = (col("T_star")?, col("X_star")?, col("V_star")?);
+        let (mut px, mut pv) = (Vec::new(), Vec::new());
+        for rec in rdr.records() {
+            let rec = rec?;
+            let num = |c: usize| -> Result<f64> {
+                rec[c]
+                    .parse::<f64>()
+                    .with_context(|| format!("{}: `{}` is not a number", file.display(), &rec[c]))
+            };
+            px.push((num(ct)?, num(cx)?));
+            pv.push((num(ct)?, num(cv)?));
+        }
+        let label = std::fs::read_to_string(d.join("summary.json"))
+            .ok()
+            .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())
+            .and_then(|v| v.get("case").and_then(|c| c.as_str()).map(String::from))
+            .unwrap_or_else(|| d.display().to_string());
+        xs.push(Series::new(label.clone(), px, Style::Line));
+        vs.push(Series::new(label, pv, Style::Line));
+    }
+    Plot {
+        title: "Dam-break fronts".into(),
+        x_label: "T* = t sqrt(g/H0)  (–)".into(),
+        y_label: "X* = (x_front − L0)/H0  (–)".into(),
+        series: xs,
+    }
+    .write_png(out)?;
+    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("fronts");
+    Plot {
+        title: "Dam-break mean front speed".into(),
+        x_label: "T* = t sqrt(g/H0)  (–)".into(),
+        y_label: "V* = ΔX*/ΔT*  (–)".into(),
+        series: vs,
+    }
+    .write_png(&out.with_file_name(format!("{stem}_speed.png")))
 }

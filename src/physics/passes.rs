@@ -21,7 +21,7 @@ use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::kernel::Kernel;
 use crate::particles::Fluid;
-use crate::rheology::StressForm;
+use crate::rheology::{PairMean, StressForm};
 use rayon::prelude::*;
 
 /// Minimum number of particles a thread takes at once in the pair loops.
@@ -53,8 +53,9 @@ pub struct MomentumParams {
     pub use_av: bool,
     /// Gravity g (m/s²).
     pub gravity: Vector,
-    /// SPEC §7 physical viscous stress and its form (`None`: no physical viscosity).
-    pub viscous: Option<StressForm>,
+    /// SPEC §7 physical viscous stress: its form and pair mean (`None`: no physical
+    /// viscosity).
+    pub viscous: Option<(StressForm, PairMean)>,
     /// η² of the Morris forms (m²).
     pub eta2: f64,
 }
@@ -82,12 +83,24 @@ impl RatesCtx {
 }
 
 /// Pass-1 sums of one particle.
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy)]
 struct RatesSum {
     drho: f64,
     xsph: Vector,
     grad_u: Tensor,
     diffusion: f64,
+}
+
+// Not derived: glam's `Default` for a matrix is the identity, and a sum starts at zero.
+impl Default for RatesSum {
+    fn default() -> Self {
+        Self {
+            drho: 0.0,
+            xsph: Vector::ZERO,
+            grad_u: Tensor::ZERO,
+            diffusion: 0.0,
+        }
+    }
 }
 
 impl RatesSum {

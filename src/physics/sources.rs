@@ -12,8 +12,9 @@ use crate::neighbors::CellGrid;
 use crate::particles::Fluid;
 use rayon::prelude::*;
 
-/// One neighbour as the pair loops see it.
-#[derive(Debug, Clone, Copy, Default)]
+/// One neighbour as the pair loops see it. `Default` is all zeros (not derived: glam's
+/// default matrix is the identity).
+#[derive(Debug, Clone, Copy)]
 pub struct Source {
     /// Position (m).
     pub pos: Vector,
@@ -40,6 +41,25 @@ pub struct Source {
     pub mu: f64,
     /// Viscous stress over density squared, τ/ρ² (m⁵/(kg s²) per component), SPEC §7.
     pub tau_rho2: Tensor,
+}
+
+impl Default for Source {
+    fn default() -> Self {
+        Self {
+            pos: Vector::ZERO,
+            vel: Vector::ZERO,
+            rho: 0.0,
+            p: 0.0,
+            m: 0.0,
+            c: 0.0,
+            k: 0.0,
+            p_rho2: 0.0,
+            vol: 0.0,
+            p_sum_floor: 0.0,
+            mu: 0.0,
+            tau_rho2: Tensor::ZERO,
+        }
+    }
 }
 
 /// How mirror images are given their pressure.

@@ -3,7 +3,7 @@
 
 use crate::dim::{Tensor, Vector};
 use crate::particles::Fluid;
-use crate::rheology::{Law, Rheology, StressForm, deformation, magnitude};
+use crate::rheology::{Law, PairMean, Rheology, StressForm, deformation, magnitude};
 use rayon::prelude::*;
 
 /// Largest effective viscosity and kinematic viscosity of one evaluation.
@@ -58,10 +58,13 @@ pub struct ViscousI {
 /// - [`StressForm::Morris`]: m_j (μ_i + μ_j)/(ρ_i ρ_j) (r_ij·∇_i W_ij)/(r² + η²) u_ij.
 /// - [`StressForm::MorrisSpec`]: the Morris term plus the same factor times
 ///   (u_ij·∇_i W_ij) r_ij, as SPEC §7 prints it.
+///
+/// In the Morris forms μ_i + μ_j = 2 × the arithmetic mean; with [`PairMean::Harmonic`] it
+/// is replaced by 2 × the harmonic mean, 4 μ_i μ_j/(μ_i + μ_j) (equal for equal μ).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn viscous_term(
-    form: StressForm,
+    (form, mean): (StressForm, PairMean),
     i: &ViscousI,
     m_j: f64,
     rho_j: f64,
@@ -75,12 +78,24 @@ pub fn viscous_term(
     match form {
         StressForm::Tau => (i.tau_rho2 + *tau_rho2_j) * grad_w * m_j,
         StressForm::Morris => {
-            let f = m_j * (i.mu + mu_j) / (i.rho * rho_j * r2_eta2);
+            let f = m_j * pair_sum(mean, i.mu, mu_j) / (i.rho * rho_j * r2_eta2);
             u_ij * (f * r_ij.dot(grad_w))
         }
         StressForm::MorrisSpec => {
-            let f = m_j * (i.mu + mu_j) / (i.rho * rho_j * r2_eta2);
+            let f = m_j * pair_sum(mean, i.mu, mu_j) / (i.rho * rho_j * r2_eta2);
             (u_ij * r_ij.dot(grad_w) + r_ij * u_ij.dot(grad_w)) * f
+        }
+    }
+}
+
+/// μ_i + μ_j (arithmetic) or 4 μ_i μ_j/(μ_i + μ_j) (harmonic) (Pa·s).
+#[inline(always)]
+fn pair_sum(mean: PairMean, mu_i: f64, mu_j: f64) -> f64 {
+    match mean {
+        PairMean::Arithmetic => mu_i + mu_j,
+        PairMean::Harmonic => {
+            let s = mu_i + mu_j;
+            if s > 0.0 { 4.0 * mu_i * mu_j / s } else { 0.0 }
         }
     }
 }

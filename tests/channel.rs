@@ -1,0 +1,150 @@
+//! Channel flows with exact solutions (validation/README.md §5): the analysis module's
+//! formulas against the shared tables, and the built-in `poiseuille-*` cases against them.
+//!
+//! Targets (issue 3): transient Newtonian L2 error < 2 % of the steady centre-line speed at
+//! the published times; steady power-law, Bingham and Herschel–Bulkley L2 error < 3 % of
+//! the peak speed, plug half-width within two particle spacings.
+
+use rheosph::analysis::channel::ChannelSolution;
+use rheosph::analysis::reference::{Table, validation_dir};
+use rheosph::case;
+use rheosph::output::ChannelSummary;
+use rheosph::run::{Progress, RunOptions, run_case};
+
+fn run_channel(name: &str, sets: &[&str], tag: &str) -> ChannelSummary {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let (c, v) = case::load(name, &sets, None, None).unwrap();
+    assert!(v.errors.is_empty());
+    let dir =
+        std::env::temp_dir().join(format!("rheosph-test-{name}-{tag}-{}", std::process::id()));
+    let r = run_case(
+        &c,
+        &RunOptions {
+            out_dir: dir.clone(),
+            threads: 2,
+            progress: Progress::Quiet,
+        },
+    )
+    .unwrap();
+    assert!(r.ok(), "{name} {sets:?}: {}", r.summary.status);
+    assert!(dir.join("profile.csv").is_file() && dir.join("profile.png").is_file());
+    let s = r.summary.channel.clone().expect("channel summary");
+    println!("{name} {sets:?}: {s:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+    s
+}
+
+fn table(file: &str) -> Table {
+    let dir = validation_dir().expect("../shared/validation");
+    Table::read(&dir.join(file)).unwrap()
+}
+
+#[test]
+fn exact_transient_series_matches_the_shared_table() {
+    // u* = u ν/(F L²) against η = y/L; with L = 1e-3 m, ν = 1e-6 m²/s, τ = t.
+    let (f, l, nu) = (1e-4, 1e-3, 1e-6);
+    let ex = ChannelSolution::Transient { f, l, nu };
+    let t = table("poiseuille_transient_newtonian_morris1997_nondim.csv");
+    let eta = t.column("eta_y_over_L").unwrap();
+    for (col, tau) in [
+        ("u_star_tau0p0225", 0.0225),
+        ("u_star_tau0p045", 0.045),
+        ("u_star_tau0p1125", 0.1125),
+        ("u_star_tau0p225", 0.225),
+        ("u_star_steady", f64::INFINITY),
+    ] {
+        for (e, u) in eta.iter().zip(t.column(col).unwrap()) {
+            let ours = ex.velocity(e * l, tau) * nu / (f * l * l);
+            assert!((ours - u).abs() < 1e-7, "{col} at η = {e}: {ours} vs {u}");
+        }
+    }
+}
+
+#[test]
+fn exact_steady_profiles_match_the_shared_table() {
+    let t = table("poiseuille_steady_nonnewtonian_normalised.csv");
+    let yh = t.column("y_over_H").unwrap();
+    let (g, h, k) = (100.0, 0.01, 1.0);
+    for (col, n, y0) in [
+        ("PL_n0p15", 0.15, 0.0),
+        ("PL_n0p5", 0.5, 0.0),
+        ("PL_n1", 1.0, 0.0),
+        ("PL_n1p5", 1.5, 0.0),
+        ("Bingham_y0_0p25", 1.0, 0.25),
+        ("HB_n0p5_y0_0p25", 0.5, 0.25),
+        ("Bingham_y0_0p5", 1.0, 0.5),
+        ("HB_n0p5_y0_0p5", 0.5, 0.5),
+    ] {
+        let ex = ChannelSolution::Steady {
+            g,
+            h,
+            k,
+            n,
+            tau0: y0 * g * h,
+        };
+        let u_c = ex.reference_speed();
+        for (s, u) in yh.iter().zip(t.column(col).unwrap()) {
+            // Our y runs from the lower plate; the table's y/H from the centre line.
+            let ours = ex.velocity(h + s * h, f64::INFINITY) / u_c;
+            assert!((ours - u).abs() < 1e-7, "{col} at y/H = {s}: {ours} vs {u}");
+        }
+    }
+}
+
+#[test]
+fn transient_newtonian_poiseuille_matches_morris() {
+    let s = run_channel("poiseuille-newtonian", &[], "default");
+    assert_eq!(s.l2_error.len(), 4);
+    for ((t, e), want) in s
+        .times
+        .iter()
+        .zip(&s.l2_error)
+        .zip([0.0225, 0.045, 0.1125, 0.225])
+    {
+        assert!(
+            (t - want).abs() < 1e-3 * want,
+            "profile at {t} s, wanted {want} s"
+        );
+        assert!(
+            *e < 0.02,
+            "L2 error {:.2} % at t = {t} s (target 2 %)",
+            100.0 * e
+        );
+    }
+}
+
+fn steady(name: &str, sets: &[&str], tag: &str, dx: f64) {
+    let s = run_channel(name, sets, tag);
+    let e = *s.l2_error.last().unwrap();
+    assert!(
+        e < 0.03,
+        "{name} {sets:?}: L2 error {:.2} % (target 3 %)",
+        100.0 * e
+    );
+    if let (Some(sph), Some(exact)) = (s.plug_half_width_sph, s.plug_half_width_exact) {
+        assert!(
+            (sph - exact).abs() <= 2.0 * dx,
+            "{name} {sets:?}: plug half-width {sph} m vs {exact} m (target ± 2 dx)"
+        );
+    }
+}
+
+#[test]
+fn steady_power_law_n_0_5() {
+    steady("poiseuille-powerlaw", &[], "n05", 1e-3);
+}
+
+#[test]
+fn steady_power_law_n_1_5() {
+    steady("poiseuille-powerlaw", &["rheology.n=1.5"], "n15", 1e-3);
+}
+
+#[test]
+fn steady_bingham_y0_quarter() {
+    steady("poiseuille-bingham", &[], "y025", 1e-3);
+}
+
+#[test]
+fn steady_herschel_bulkley_y0_quarter() {
+    steady("poiseuille-hb", &[], "y025", 1e-3);
+}
