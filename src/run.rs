@@ -123,6 +123,11 @@ impl ChannelProbe {
         }))
     }
 
+    /// The next requested profile time, which the time loop lands on exactly.
+    fn next_time(&self) -> Option<f64> {
+        self.times.get(self.next).copied()
+    }
+
     /// Takes a profile if the simulation has reached the next requested time.
     fn sample(&mut self, sim: &Simulation, slack: f64) {
         if self.next < self.times.len() && sim.t >= self.times[self.next] - slack {
@@ -299,7 +304,12 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
     // error short of an output time do not shift the row by a whole step.
     let slack = 1e-12 * t_end;
     while sim.t < t_end - slack {
-        if let Err(e) = sim.step(t_end) {
+        // Steps land exactly on the requested profile times (and on t_end).
+        let stop = channel
+            .as_ref()
+            .and_then(ChannelProbe::next_time)
+            .map_or(t_end, |t| t.min(t_end));
+        if let Err(e) = sim.step(stop) {
             failure = Some(e);
             break;
         }

@@ -130,6 +130,8 @@ impl Plot {
                 .configure_mesh()
                 .x_desc(&self.x_label)
                 .y_desc(&self.y_label)
+                .x_label_formatter(&|v| tick_label(*v, x1 - x0))
+                .y_label_formatter(&|v| tick_label(*v, y1 - y0))
                 .label_style(("sans-serif", 15))
                 .axis_desc_style(("sans-serif", 17))
                 .draw()
@@ -169,6 +171,19 @@ impl Plot {
         std::fs::rename(&tmp, path)?;
         Ok(())
     }
+}
+
+/// A tick label readable for any axis span: scientific notation for very small or very
+/// large spans, otherwise as many decimals as the span needs.
+fn tick_label(v: f64, span: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if !(1e-3..1e5).contains(&span.abs()) {
+        return format!("{v:.2e}");
+    }
+    let decimals = (2.0 - span.abs().log10().floor()).clamp(0.0, 6.0) as usize;
+    format!("{v:.decimals$}")
 }
 
 /// A colour map from blue (low) through green to red (high), for `t` in [0, 1].
