@@ -193,6 +193,31 @@ fn run(a: RunArgs) -> Result<ExitCode> {
     }
 }
 
+/// Measures `case` on each thread count, printing a table row and keeping it.
+fn measure_rows(
+    label: &str,
+    case: &rheosph::case::Case,
+    threads: &[usize],
+    steps: u64,
+    rows: &mut Vec<BenchRow>,
+) -> Result<()> {
+    for &t in threads {
+        let r = bench::measure(label, case, t, 2, steps)?;
+        println!(
+            "{:<18} {:>9} {:>7} {:>10.1} {:>14.3} {:>16.1} {:>12.1}",
+            r.label,
+            r.particles,
+            r.threads,
+            r.mean_neighbours,
+            r.particle_steps_per_s / 1e6,
+            r.pair_interactions_per_s / 1e6,
+            r.ns_per_particle_step
+        );
+        rows.push(r);
+    }
+    Ok(())
+}
+
 fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
     // Column resolutions a/n: 3.2 k, 51 k and 205 k particles (quick: 3.2 k and 51 k).
     let sizes: &[(&str, f64)] = if a.quick {
@@ -208,39 +233,13 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
     );
     for &(label, n) in sizes {
         let case = bench::dambreak_case(n)?;
-        for &t in &a.threads {
-            let r = bench::measure(label, &case, t, 2, steps)?;
-            println!(
-                "{:<18} {:>9} {:>7} {:>10.1} {:>14.3} {:>16.1} {:>12.1}",
-                r.label,
-                r.particles,
-                r.threads,
-                r.mean_neighbours,
-                r.particle_steps_per_s / 1e6,
-                r.pair_interactions_per_s / 1e6,
-                r.ns_per_particle_step
-            );
-            rows.push(r);
-        }
+        measure_rows(label, &case, &a.threads, steps, &mut rows)?;
     }
     // The cost of the SPEC §7 viscous term: the HB mud dam break with and without it.
     let mud_n = if a.quick { 60.0 } else { 200.0 };
     for (label, viscous) in [("mud-hb-viscous", true), ("mud-hb-no-viscous", false)] {
         let case = bench::mud_case(mud_n, viscous)?;
-        for &t in &a.threads {
-            let r = bench::measure(label, &case, t, 2, steps)?;
-            println!(
-                "{:<18} {:>9} {:>7} {:>10.1} {:>14.3} {:>16.1} {:>12.1}",
-                r.label,
-                r.particles,
-                r.threads,
-                r.mean_neighbours,
-                r.particle_steps_per_s / 1e6,
-                r.pair_interactions_per_s / 1e6,
-                r.ns_per_particle_step
-            );
-            rows.push(r);
-        }
+        measure_rows(label, &case, &a.threads, steps, &mut rows)?;
     }
     std::fs::create_dir_all(&a.output)
         .with_context(|| format!("creating {}", a.output.display()))?;

@@ -46,12 +46,6 @@ impl Wall {
         x
     }
 
-    /// Image velocity for the slip condition.
-    #[inline(always)]
-    pub fn mirror_vel(&self, u: Vector, slip: Slip) -> Vector {
-        u * self.vel_signs(slip)
-    }
-
     /// Diagonal of the position reflection R: −1 on the wall's axis.
     #[inline(always)]
     pub fn pos_signs(&self) -> Vector {
