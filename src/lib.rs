@@ -8,6 +8,7 @@
 
 pub mod analysis;
 pub mod bench;
+pub mod body;
 pub mod boundary;
 pub mod case;
 pub mod density;

@@ -6,6 +6,7 @@ use crate::analysis::channel::{
 use crate::analysis::front::{FrontError, front_error, to_martin_moyce};
 use crate::analysis::reference::{Table, validation_dir};
 use crate::case::Case;
+use crate::output::body::BodyProbe;
 use crate::output::plot::{Plot, Series, Style};
 use crate::output::{
     self, ChannelSummary, FrontRow, ProfileRow, RestRow, SeriesRow, Summary, csv_text, write_atomic,
@@ -289,6 +290,10 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
     let mut reflections = 0usize;
     let mut front: Vec<FrontRow> = front_row(&sim).into_iter().collect();
     let mut channel = ChannelProbe::new(case)?;
+    let mut body = BodyProbe::new(case);
+    if let Some(b) = &mut body {
+        b.row(&sim);
+    }
     let mut pvd: Vec<(f64, String)> = Vec::new();
     let vtk_every = case.time.vtk_every;
     let mut next_out = case.time.output_every;
@@ -304,11 +309,17 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
     // error short of an output time do not shift the row by a whole step.
     let slack = 1e-12 * t_end;
     while sim.t < t_end - slack {
-        // Steps land exactly on the requested profile times (and on t_end).
-        let stop = channel
-            .as_ref()
-            .and_then(ChannelProbe::next_time)
-            .map_or(t_end, |t| t.min(t_end));
+        // Steps land exactly on the requested profile, Cp and field times (and on t_end).
+        // Body runs also land on every output time: `body.csv` rows exactly
+        // `time.output_every` apart.
+        let stop = [
+            channel.as_ref().and_then(ChannelProbe::next_time),
+            body.as_ref().and_then(BodyProbe::next_time),
+            body.as_ref().map(|_| next_out),
+        ]
+        .into_iter()
+        .flatten()
+        .fold(t_end, f64::min);
         if let Err(e) = sim.step(stop) {
             failure = Some(e);
             break;
@@ -317,8 +328,14 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         if let Some(c) = &mut channel {
             c.sample(&sim, slack);
         }
+        if let Some(b) = &mut body {
+            b.sample(&sim, dir, slack)?;
+        }
         if sim.t >= next_out - slack || sim.t >= t_end - slack {
             series.push(series_row(&sim, reflections));
+            if let Some(b) = &mut body {
+                b.row(&sim);
+            }
             reflections = 0;
             front.extend(front_row(&sim));
             while next_out <= sim.t + slack {
@@ -384,11 +401,16 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         Some(c) if !c.profiles.is_empty() => Some(channel_outputs(case, c, dir)?),
         _ => None,
     };
+    let body_summary = match &mut body {
+        Some(b) => Some(b.finish(&sim, dir)?),
+        None => None,
+    };
     let first = front_errors.first().and_then(|e| e.1);
     let summary = Summary {
         case: case.name.clone(),
         particles: sim.fluid.len(),
-        boundary_particles: sim.repulsive.as_ref().map_or(0, |w| w.pos.len()),
+        boundary_particles: sim.repulsive.as_ref().map_or(0, |w| w.pos.len())
+            + sim.body.as_ref().map_or(0, |b| b.local.len()),
         steps: sim.step,
         t_end: sim.t,
         t_end_requested: t_end,
@@ -402,6 +424,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         front_max_rel_error: first.map(|e| e.max_rel),
         front_rms_rel_error: first.map(|e| e.rms_rel),
         channel: channel_summary,
+        body: body_summary,
         front_final_speed: front
             .last()
             .filter(|_| case.dambreak.is_some())

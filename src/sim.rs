@@ -1,6 +1,7 @@
 //! A running simulation: the state, the boundaries, and one SPEC §8 step at a time.
 
 use crate::analysis::front::surge_front;
+use crate::body::Body;
 use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
 use crate::case::{Case, ImagePressure, WallModel, geometry};
 use crate::density::{DensityReinit, reinit_density};
@@ -58,6 +59,8 @@ pub struct Simulation {
     pub last: StepInfo,
     /// Largest effective viscosity of the last evaluation (zero without physical viscosity).
     pub viscous: ViscousExtremes,
+    /// The rigid body, if the case has one (SPEC §6).
+    pub body: Option<Body>,
     law: Law,
     gravity: Vector,
     images: Images,
@@ -79,7 +82,12 @@ impl Simulation {
             p0: f.p0,
             d1: f.d1,
         };
-        let fluid = geometry::fill_fluid(case, &eos);
+        let mut fluid = geometry::fill_fluid(case, &eos);
+        let body = case.body.as_ref().map(|spec| Body::new(case, spec));
+        if let (Some(b), Some(spec)) = (&body, &case.body) {
+            let clearance = spec.clearance_over_dx * case.numerics.dx;
+            fluid = geometry::carve(&fluid, |x| !b.contains(x) && b.distance(x) >= clearance);
+        }
         let initial_mass = fluid.total_mass();
         let mut sim = Self {
             case: case.clone(),
@@ -90,6 +98,7 @@ impl Simulation {
             step: 0,
             last: StepInfo::default(),
             viscous: ViscousExtremes::default(),
+            body,
             law: case.rheology.law(),
             gravity: Vector::new(f.gravity[0], f.gravity[1]),
             images: Images::default(),
@@ -228,6 +237,10 @@ impl Simulation {
                 fused(&k, &self.sources, &self.eos, &rp, &mp, self.repulsive.as_ref(), &mut self.fluid);
             }
         });
+        if let Some(b) = &mut self.body {
+            b.repel(&mut self.fluid);
+            b.sense(&self.sources);
+        }
     }
 
     /// The SPEC §2 time step for the current derivatives.
@@ -254,6 +267,9 @@ impl Simulation {
         }
         let reinit = self.step > 0 && self.step.is_multiple_of(reinit_every);
         self.fluid.save_step_start();
+        if let Some(b) = &mut self.body {
+            b.save_step_start();
+        }
         self.prepare();
         let shepard = if reinit {
             let s = self.reinit_density();
@@ -280,11 +296,17 @@ impl Simulation {
         }
         // Predictor: state at n + ½.
         advance(&mut self.fluid, &self.eos, 0.5 * dt);
+        if let Some(b) = &mut self.body {
+            b.advance(0.5 * dt);
+        }
         let mut reflections = self.enforce_walls();
         self.prepare();
         self.derivatives();
         // Corrector and advance: r^{n+1} = r^n + Δt V^{½}.
         advance(&mut self.fluid, &self.eos, dt);
+        if let Some(b) = &mut self.body {
+            b.advance(dt);
+        }
         reflections += self.enforce_walls();
         self.t += dt;
         self.step += 1;
@@ -356,7 +378,7 @@ impl Simulation {
             .filter(|&i| bad(i).is_some())
             .collect();
         if offenders.is_empty() {
-            return Ok(());
+            return self.check_body();
         }
         let reason = bad(offenders[0]).unwrap_or("unknown");
         Err(Instability {
@@ -369,6 +391,28 @@ impl Simulation {
             ),
             particles: offenders.into_iter().take(10).collect(),
         })
+    }
+
+    /// The body must stay inside the tank.
+    fn check_body(&self) -> Result<(), Instability> {
+        let Some(b) = &self.body else {
+            return Ok(());
+        };
+        let (len, hgt) = (self.case.tank.length, self.case.tank.height);
+        let out = b
+            .world_outline()
+            .into_iter()
+            .find(|v| !v.is_finite() || v.x < 0.0 || v.x > len || v.y < 0.0 || v.y > hgt);
+        match out {
+            None => Ok(()),
+            Some(v) => Err(Instability {
+                reason: format!(
+                    "the body left the tank (vertex at ({:.4}, {:.4}) m; body at ({:.4}, {:.4}) m moving at ({:.3}, {:.3}) m/s) at step {}, t = {:.6e} s",
+                    v.x, v.y, b.pos.x, b.pos.y, b.vel.x, b.vel.y, self.step, self.t
+                ),
+                particles: Vec::new(),
+            }),
+        }
     }
 
     /// Mean number of neighbours within the support per fluid particle (self excluded), on

@@ -410,6 +410,105 @@ fn periodic_and_channel_inputs_are_checked() {
 }
 
 #[test]
+fn body_inputs_are_checked() {
+    rejects(
+        &["run", "wedge", "--set", "body.deadrise_deg=95"],
+        &["body.deadrise_deg", "95", "(0, 90)"],
+    );
+    rejects(
+        &["run", "wedge", "--set", "body.mass=-1"],
+        &["body.mass", "positive"],
+    );
+    rejects(
+        &["run", "wedge", "--set", "body.keel_height=2.0"],
+        &["body", "inside the tank"],
+    );
+    rejects(
+        &["run", "wedge", "--set", "body.motion=\"spinning\""],
+        &["body.motion", "spinning"],
+    );
+    rejects(
+        &[
+            "run",
+            "buoyancy",
+            "--set",
+            "body.vertices=[[0.0, 0.0], [0.1, 0.0]]",
+        ],
+        &["body.vertices", "at least 3 vertices"],
+    );
+    rejects(
+        &["run", "wedge", "--set", "body.sensor_depth_over_h=7.0"],
+        &["body.sensor_depth_over_h", "kernel support"],
+    );
+    rejects(
+        &["run", "wedge", "--set", "body.cp_times=[-0.01]"],
+        &["body.cp_times[0]", "positive time"],
+    );
+}
+
+#[test]
+fn a_short_body_run_writes_the_body_outputs() {
+    let dir = temp_dir("body-outputs");
+    let out = dir.join("w");
+    let o = rheosph(&[
+        "run",
+        "wedge-constant",
+        "--dx",
+        "0.02",
+        "--t-end",
+        "0.005",
+        "--set",
+        "body.cp_times=[0.004]",
+        "--set",
+        "body.field_time=0.004",
+        "--set",
+        "time.vtk_every=0.0025",
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "body.csv",
+        "cp_t0.004.csv",
+        "cp_t0.004_Zf.png",
+        "cp_t0.004_Zc.png",
+        "field_t0.004.png",
+        "force_vertical.png",
+        "force_horizontal.png",
+        "velocity_vertical.png",
+        "velocity_horizontal.png",
+        "particles_00001.vtu",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let body = std::fs::read_to_string(out.join("body.csv")).unwrap();
+    let head = body.lines().next().unwrap();
+    for col in ["t", "x", "z", "vx", "vz", "fx", "fz", "fz_section"] {
+        assert!(
+            head.split(',').any(|c| c == col),
+            "body.csv lacks `{col}`: {head}"
+        );
+    }
+    // Rows at least every 0.1 ms.
+    let ts: Vec<f64> = body
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(
+        ts.windows(2).all(|w| w[1] - w[0] <= 1.0001e-4),
+        "body.csv rows too sparse"
+    );
+    let cp = std::fs::read_to_string(out.join("cp_t0.004.csv")).unwrap();
+    assert_eq!(cp.lines().next().unwrap(), "x,z,Zf,Zc,p,Cp");
+    assert!(
+        cp.lines().count() > 3,
+        "no wetted wall particles at t = 4 ms:\n{cp}"
+    );
+}
+
+#[test]
 fn fronts_plots_finished_dam_breaks_together() {
     let dir = temp_dir("fronts");
     let mut runs = Vec::new();

@@ -3,3 +3,4 @@
 pub mod channel;
 pub mod front;
 pub mod reference;
+pub mod wedge;

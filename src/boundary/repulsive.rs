@@ -96,6 +96,19 @@ impl RepulsiveWall {
         wall
     }
 
+    /// A wall of the given particles (world positions) and normals.
+    pub fn from_points(pos: Vec<Vector>, normal: Vec<Vector>, params: RepulsiveParams) -> Self {
+        let mut wall = Self {
+            pos,
+            normal,
+            params,
+            grid: CellGrid::default(),
+            sorted: Vec::new(),
+        };
+        wall.rebuild();
+        wall
+    }
+
     /// Rebuilds the neighbour grid (after the particles moved).
     pub fn rebuild(&mut self) {
         if self.pos.is_empty() {

@@ -3,14 +3,29 @@
 /// (name, one-line summary, TOML text) of each built-in case.
 pub const CASES: &[(&str, &str, &str)] = &[
     (
+        "wedge",
+        "SPEC §10.2 free drop of a 30° wedge into water (the default case)",
+        include_str!("../../cases/wedge.toml"),
+    ),
+    (
+        "wedge-constant",
+        "the SPEC §10.2 wedge entering water at a constant 6.15 m/s",
+        include_str!("../../cases/wedge-constant.toml"),
+    ),
+    (
         "dambreak",
-        "Martin & Moyce (1952) water column collapse, n² = 2 (the default case)",
+        "Martin & Moyce (1952) water column collapse, n² = 2",
         include_str!("../../cases/dambreak.toml"),
     ),
     (
         "hydrostatic",
         "water at rest in a tank, from the SPEC §5 hydrostatic state",
         include_str!("../../cases/hydrostatic.toml"),
+    ),
+    (
+        "buoyancy",
+        "a square box held half submerged in water at rest (Archimedes check of the body force)",
+        include_str!("../../cases/buoyancy.toml"),
     ),
     (
         "poiseuille-newtonian",
@@ -24,12 +39,12 @@ pub const CASES: &[(&str, &str, &str)] = &[
     ),
     (
         "poiseuille-bingham",
-        "steady Bingham channel flow (y0/H = 0.5) against the slit-flow solution",
+        "steady Bingham channel flow (y0/H = 0.25) against the slit-flow solution",
         include_str!("../../cases/poiseuille-bingham.toml"),
     ),
     (
         "poiseuille-hb",
-        "steady Herschel–Bulkley channel flow (n = 0.5, y0/H = 0.5)",
+        "steady Herschel–Bulkley channel flow (n = 0.5, y0/H = 0.25)",
         include_str!("../../cases/poiseuille-hb.toml"),
     ),
     (
@@ -50,7 +65,7 @@ pub const CASES: &[(&str, &str, &str)] = &[
 ];
 
 /// The case `rheosph run` runs without a CASE argument.
-pub const DEFAULT_CASE: &str = "dambreak";
+pub const DEFAULT_CASE: &str = "wedge";
 
 /// The TOML text of a built-in case.
 pub fn get(name: &str) -> Option<&'static str> {

@@ -33,6 +33,23 @@ pub fn fill_fluid(case: &Case, eos: &Tait) -> Fluid {
     fluid
 }
 
+/// The fluid particles for which `keep(position)` holds, renumbered (a body's clearance).
+pub fn carve(fluid: &Fluid, keep: impl Fn(Vector) -> bool) -> Fluid {
+    let mut out = Fluid::default();
+    for i in 0..fluid.len() {
+        if keep(fluid.pos[i]) {
+            out.push(
+                fluid.block[i],
+                fluid.pos[i],
+                fluid.rho[i],
+                fluid.p[i],
+                fluid.mass[i],
+            );
+        }
+    }
+    out
+}
+
 /// Mirror walls of the tank, if it uses them.
 pub fn mirror_walls(case: &Case) -> Option<MirrorWalls> {
     (case.tank.walls == WallModel::Mirror).then(|| {

@@ -2,6 +2,7 @@
 //! plots. Every file is written to a temporary name and renamed, so a reader never sees a
 //! half-written file.
 
+pub mod body;
 pub mod plot;
 pub mod vtk;
 
@@ -193,6 +194,9 @@ pub struct Summary {
     /// Channel-flow profile errors.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub channel: Option<ChannelSummary>,
+    /// Body force, motion and pressure figures.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub body: Option<body::BodySummary>,
 }
 
 /// Plots X* against T* (SPEC §9) of several finished dam-break runs in one PNG, and V*

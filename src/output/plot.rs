@@ -70,13 +70,17 @@ pub struct Plot {
     pub series: Vec<Series>,
 }
 
-const COLORS: [RGBColor; 6] = [
+const COLORS: [RGBColor; 10] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
 ];
 
 impl Plot {
@@ -211,6 +215,30 @@ pub fn particle_field_png(
     values: &[f64],
     extent: (f64, f64, f64, f64),
 ) -> Result<()> {
+    particle_field_png_with_outline(
+        path,
+        spacing,
+        title,
+        field_label,
+        points,
+        values,
+        &[],
+        extent,
+    )
+}
+
+/// [`particle_field_png`] with extra points drawn in black on top (a body's wall particles).
+#[allow(clippy::too_many_arguments)]
+pub fn particle_field_png_with_outline(
+    path: &Path,
+    spacing: f64,
+    title: &str,
+    field_label: &str,
+    points: &[(f64, f64)],
+    values: &[f64],
+    outline: &[(f64, f64)],
+    extent: (f64, f64, f64, f64),
+) -> Result<()> {
     register_font();
     let (x0, x1, z0, z1) = extent;
     // Colour range from the 1st to the 99th percentile, so a few outliers do not wash out
@@ -256,6 +284,13 @@ pub fn particle_field_png(
                     .iter()
                     .zip(values)
                     .map(|(&p, &v)| Circle::new(p, dot, colour_map((v - vmin) / span).filled())),
+            )
+            .map_err(|e| anyhow!("{e}"))?;
+        chart
+            .draw_series(
+                outline
+                    .iter()
+                    .map(|&p| Circle::new(p, dot.max(2), BLACK.filled())),
             )
             .map_err(|e| anyhow!("{e}"))?;
         root.present().map_err(|e| anyhow!("{e}"))?;

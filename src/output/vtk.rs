@@ -11,15 +11,19 @@ use vtkio::model::{
 
 /// Particle kind field in snapshots.
 pub const KIND_FLUID: u8 = 0;
+/// Particle kind field in snapshots: wall particle of the rigid body (pressure: the SPEC §6
+/// sampled wall pressure).
+pub const KIND_BODY: u8 = 1;
 /// Particle kind field in snapshots: repulsive boundary particle.
 pub const KIND_BOUNDARY: u8 = 2;
 
-/// Writes the fluid and boundary particles to `path` (a `.vtu`).
+/// Writes the fluid, boundary and body wall particles to `path` (a `.vtu`).
 pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
     let f = &sim.fluid;
     let wall = sim.repulsive.as_ref();
     let nb = wall.map_or(0, |w| w.pos.len());
-    let n = f.len() + nb;
+    let body = sim.body.as_ref();
+    let n = f.len() + nb + body.map_or(0, |b| b.local.len());
     let mut points = Vec::with_capacity(3 * n);
     let mut vel = Vec::with_capacity(3 * n);
     let mut p = Vec::with_capacity(n);
@@ -45,6 +49,19 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
             p.push(0.0);
             rho.push(sim.eos.rho0);
             kind.push(KIND_BOUNDARY);
+            id.push(k as u32);
+            mu.push(0.0);
+            shear.push(0.0);
+        }
+    }
+    if let Some(b) = body {
+        for k in 0..b.local.len() {
+            let x = b.wall_pos(k);
+            points.extend([x.x, 0.0, x.y]);
+            vel.extend([b.vel.x, 0.0, b.vel.y]);
+            p.push(b.wall_p[k]);
+            rho.push(sim.eos.rho0);
+            kind.push(KIND_BODY);
             id.push(k as u32);
             mu.push(0.0);
             shear.push(0.0);

@@ -279,4 +279,22 @@ impl SourceSet {
             }
         });
     }
+
+    /// Calls `f(source, fluid index)` for every fluid particle (images left out) within
+    /// `radius` of `x`.
+    pub fn for_each_fluid_neighbor(
+        &self,
+        x: Vector,
+        radius: f64,
+        mut f: impl FnMut(&Source, usize),
+    ) {
+        let r2max = radius * radius;
+        let (pts, order, nf) = (&self.pts, self.grid.order(), self.n_fluid);
+        self.grid.for_each_candidate(x, |slot| {
+            let idx = order[slot] as usize;
+            if idx < nf && (x - pts[slot].pos).length_squared() < r2max {
+                f(&pts[slot], idx);
+            }
+        });
+    }
 }

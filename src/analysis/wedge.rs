@@ -1,0 +1,131 @@
+//! Analytic references for a wedge entering water at constant speed
+//! (`../shared/validation/README.md` §2): von Kármán (1929), Wagner (1932) and the
+//! generalised Wagner method of Zhao, Faltinsen & Aarsnes (1996) / Faltinsen (2005, ch. 8).
+//!
+//! Notation: β deadrise angle, V downward speed, t time since keel contact, c(t) wetted
+//! half-width, s = x/c, k = ċ/V, Cp = (p − p_atm)/(½ ρ V²); z up from the undisturbed free
+//! surface, so the keel is at z = −V t. All forces are per metre of wedge length.
+
+use std::f64::consts::PI;
+
+/// A wedge of deadrise `beta` (rad) entering fluid of density `rho` (kg/m³) at constant
+/// speed `v` (m/s, positive downward).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WedgeEntry {
+    /// Deadrise angle β (rad), 0 < β < π/2.
+    pub beta: f64,
+    /// Entry speed V (m/s), positive downward.
+    pub v: f64,
+    /// Fluid density ρ (kg/m³).
+    pub rho: f64,
+}
+
+impl WedgeEntry {
+    /// From the deadrise in degrees.
+    pub fn new(deadrise_deg: f64, v: f64, rho: f64) -> Self {
+        Self {
+            beta: deadrise_deg.to_radians(),
+            v,
+            rho,
+        }
+    }
+
+    /// Wagner's k = ċ/V = π/(2 tan β) (–).
+    pub fn k(&self) -> f64 {
+        PI / (2.0 * self.beta.tan())
+    }
+
+    /// von Kármán wetted half-width c/(V t) = 1/tan β (no pile-up) (–).
+    pub fn c_over_vt_von_karman(&self) -> f64 {
+        1.0 / self.beta.tan()
+    }
+
+    /// Wagner wetted half-width c/(V t) = π/(2 tan β) (–).
+    pub fn c_over_vt_wagner(&self) -> f64 {
+        self.k()
+    }
+
+    /// von Kármán force coefficient F3/(ρ V³ t) = π/tan²β (–).
+    pub fn force_coefficient_von_karman(&self) -> f64 {
+        PI / self.beta.tan().powi(2)
+    }
+
+    /// Wagner force coefficient F3/(ρ V³ t) = π³/(4 tan²β) (–).
+    pub fn force_coefficient_wagner(&self) -> f64 {
+        PI.powi(3) / (4.0 * self.beta.tan().powi(2))
+    }
+
+    /// Where the generalised-Wagner pressure falls to zero, s0 = sqrt(1 − u0²) with
+    /// u0 = sqrt(k² + 1) − k (–).
+    pub fn s_zero_pressure(&self) -> f64 {
+        let k = self.k();
+        let u0 = (k * k + 1.0).sqrt() - k;
+        (1.0 - u0 * u0).sqrt()
+    }
+
+    /// Generalised-Wagner force coefficient, pressure integrated where p ≥ 0:
+    /// F3/(ρ V³ t) = 2k [k asin(s0) − ½ (atanh(s0) − s0)] (–).
+    pub fn force_coefficient_gen_wagner(&self) -> f64 {
+        let k = self.k();
+        let s0 = self.s_zero_pressure();
+        2.0 * k * (k * s0.asin() - 0.5 * (s0.atanh() - s0))
+    }
+
+    /// Linear Wagner pressure coefficient Cp = 2k/sqrt(1 − s²) at s = x/c < 1 (–).
+    pub fn cp_wagner(&self, s: f64) -> f64 {
+        2.0 * self.k() / (1.0 - s * s).sqrt()
+    }
+
+    /// Generalised-Wagner pressure coefficient Cp = 2k/sqrt(1 − s²) − s²/(1 − s²) (–);
+    /// negative beyond [`Self::s_zero_pressure`].
+    pub fn cp_gen_wagner(&self, s: f64) -> f64 {
+        let one = 1.0 - s * s;
+        2.0 * self.k() / one.sqrt() - s * s / one
+    }
+
+    /// Largest generalised-Wagner Cp, 1 + k² (–), reached at s = sqrt(1 − 1/k²).
+    pub fn cp_max_gen_wagner(&self) -> f64 {
+        1.0 + self.k().powi(2)
+    }
+
+    /// s = x/c where the generalised-Wagner Cp peaks (–).
+    pub fn s_cp_max(&self) -> f64 {
+        (1.0 - 1.0 / self.k().powi(2)).sqrt()
+    }
+
+    /// Height on the wedge surface over V t for s = x/c with Wagner's c:
+    /// z/(V t) = k s tan β − 1 = (π/2) s − 1 (–).
+    pub fn z_over_vt(&self, s: f64) -> f64 {
+        self.k() * s * self.beta.tan() - 1.0
+    }
+
+    /// Vertical force per metre at time `t` (s) after keel contact (N/m) for a force
+    /// coefficient C: F3 = C ρ V³ t.
+    pub fn force(&self, coefficient: f64, t: f64) -> f64 {
+        coefficient * self.rho * self.v.powi(3) * t
+    }
+
+    /// Time after keel contact at which a wetted half-width of c/(V t) = `c_over_vt` reaches
+    /// `half_breadth` (m), i.e. the knuckles wet and the formulas stop holding (s).
+    pub fn knuckle_time(&self, c_over_vt: f64, half_breadth: f64) -> f64 {
+        half_breadth / (c_over_vt * self.v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thirty_degree_coefficients_match_closed_forms() {
+        let w = WedgeEntry::new(30.0, 6.15, 1000.0);
+        assert!((w.force_coefficient_von_karman() - 3.0 * PI).abs() < 1e-12);
+        assert!((w.force_coefficient_wagner() - 0.75 * PI.powi(3)).abs() < 1e-12);
+        // Cp at the maximum equals 1 + k² and is the largest value around it.
+        let s = w.s_cp_max();
+        let peak = w.cp_gen_wagner(s);
+        assert!((peak - w.cp_max_gen_wagner()).abs() < 1e-9);
+        assert!(w.cp_gen_wagner(s - 1e-3) < peak && w.cp_gen_wagner(s + 1e-3) < peak);
+        assert!(w.cp_gen_wagner(w.s_zero_pressure()).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,478 @@
+//! Rigid bodies (SPEC §6): wall particles on the surface, the SPEC §4 repulsion they exert
+//! on the fluid, the wall pressure by the sampling rectangle, the fluid force by two
+//! methods, and the translation of a free body in the predictor–corrector stages.
+
+use crate::boundary::{RepulsiveParams, RepulsiveWall};
+use crate::case::{BodyMotion, BodyShape, BodySpec, Case, ForceMethod};
+use crate::dim::{Vector, vector_from_slice};
+use crate::particles::Fluid;
+use crate::physics::SourceSet;
+use rayon::prelude::*;
+
+/// The closed outline of a body relative to its reference point, counter-clockwise (m).
+/// A wedge's reference point is its keel.
+pub fn outline(spec: &BodySpec) -> Vec<Vector> {
+    let mut v: Vec<Vector> = match spec.shape {
+        BodyShape::Wedge => {
+            let b = 0.5 * spec.breadth;
+            let zk = b * spec.deadrise_deg.to_radians().tan();
+            let zt = zk + spec.side_height;
+            vec![
+                Vector::new(0.0, 0.0),
+                Vector::new(b, zk),
+                Vector::new(b, zt),
+                Vector::new(-b, zt),
+                Vector::new(-b, zk),
+            ]
+        }
+        BodyShape::Polygon => spec
+            .vertices
+            .iter()
+            .map(|p| vector_from_slice(p).expect("vertices are pairs"))
+            .collect(),
+    };
+    if signed_area(&v) < 0.0 {
+        v.reverse();
+    }
+    v
+}
+
+/// Signed area of a closed polygon (m²; positive when counter-clockwise).
+pub fn signed_area(v: &[Vector]) -> f64 {
+    let n = v.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (v[i], v[(i + 1) % n]);
+            a.x * b.y - b.x * a.y
+        })
+        .sum::<f64>()
+        * 0.5
+}
+
+/// True if `x` is inside the closed polygon `v` (even–odd rule).
+pub fn contains(v: &[Vector], x: Vector) -> bool {
+    let n = v.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (v[i], v[(i + 1) % n]);
+        if (a.y > x.y) != (b.y > x.y) {
+            let xc = a.x + (x.y - a.y) / (b.y - a.y) * (b.x - a.x);
+            if x.x < xc {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// Distance from `x` to the outline of the closed polygon `v` (m).
+pub fn distance_to_outline(v: &[Vector], x: Vector) -> f64 {
+    let n = v.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (v[i], v[(i + 1) % n]);
+            let d = b - a;
+            let t = ((x - a).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+            (x - (a + d * t)).length()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// The counter-clockwise outline `v` moved `d` inwards: each edge shifted along its inward
+/// normal, neighbouring shifted edges intersected (their common point shifted along the
+/// vertex normal where two edges are parallel).
+pub fn inset_outline(v: &[Vector], d: f64) -> Vec<Vector> {
+    let n = v.len();
+    let inward = |i: usize| {
+        let t = (v[(i + 1) % n] - v[i]).normalize_or_zero();
+        Vector::new(-t.y, t.x)
+    };
+    (0..n)
+        .map(|i| {
+            let (ip, ic) = ((i + n - 1) % n, i);
+            let (na, nb) = (inward(ip), inward(ic));
+            // Point p with p·na = v_i·na + d and p·nb = v_i·nb + d.
+            let det = na.x * nb.y - na.y * nb.x;
+            if det.abs() < 1e-9 {
+                v[i] + na * d
+            } else {
+                let (ra, rb) = (v[i].dot(na) + d, v[i].dot(nb) + d);
+                Vector::new((ra * nb.y - rb * na.y) / det, (na.x * rb - nb.x * ra) / det)
+            }
+        })
+        .collect()
+}
+
+/// Wall particles of a counter-clockwise outline: each edge cut into a whole number of
+/// intervals close to `spacing`, one particle at the middle of each interval with the
+/// edge's outward normal and the interval's length as its surface element dS (m per metre).
+pub fn wall_particles(v: &[Vector], spacing: f64) -> (Vec<Vector>, Vec<Vector>, Vec<f64>) {
+    let (mut pos, mut normal, mut ds) = (Vec::new(), Vec::new(), Vec::new());
+    let n = v.len();
+    for i in 0..n {
+        let (a, b) = (v[i], v[(i + 1) % n]);
+        let d = b - a;
+        let len = d.length();
+        if len == 0.0 {
+            continue;
+        }
+        let k = ((len / spacing).round() as usize).max(1);
+        let t = d / len;
+        // Counter-clockwise outline: the outside is on the right of the direction of travel.
+        let nrm = Vector::new(t.y, -t.x);
+        for j in 0..k {
+            pos.push(a + d * ((j as f64 + 0.5) / k as f64));
+            normal.push(nrm);
+            ds.push(len / k as f64);
+        }
+    }
+    (pos, normal, ds)
+}
+
+/// A rigid body and its state.
+#[derive(Debug, Clone)]
+pub struct Body {
+    /// Outline relative to the reference point, counter-clockwise (m).
+    pub outline: Vec<Vector>,
+    /// Wall-particle positions relative to the reference point (m).
+    pub local: Vec<Vector>,
+    /// Outward unit normals of the wall particles.
+    pub normal: Vec<Vector>,
+    /// Surface element of each wall particle (m per metre of length).
+    pub ds: Vec<f64>,
+    /// Reference-point position (m).
+    pub pos: Vector,
+    /// Velocity (m/s).
+    pub vel: Vector,
+    /// Mass per metre (kg/m).
+    pub mass: f64,
+    /// Motion model.
+    pub motion: BodyMotion,
+    /// Force that drives a free body.
+    pub method: ForceMethod,
+    /// SPEC §6 pressure force −Σ (p_M − P0) n_M dS_M of the last evaluation (N/m).
+    pub force_pressure: Vector,
+    /// Reaction to the repulsion on the fluid, −Σ m_i a_i, of the last evaluation (N/m).
+    pub force_interaction: Vector,
+    /// Wall pressure p_M of the last evaluation (Pa; P0 where no fluid was sampled).
+    pub wall_p: Vec<f64>,
+    /// Fluid particles sampled by each wall particle's rectangle (0: dry).
+    pub samples: Vec<u32>,
+    /// Height of the undisturbed free surface (m).
+    pub free_surface: f64,
+    pos_n: Vector,
+    vel_n: Vector,
+    gravity: Vector,
+    p0: f64,
+    sensor_half_length: f64,
+    sensor_depth: f64,
+    repulsive_local: Vec<Vector>,
+    wall: RepulsiveWall,
+    repel_buf: Vec<Vector>,
+}
+
+impl Body {
+    /// The body of a validated case with a `[body]` table.
+    pub fn new(case: &Case, spec: &BodySpec) -> Self {
+        let dx = case.numerics.dx;
+        let outline = outline(spec);
+        let (local, normal, ds) = wall_particles(&outline, dx);
+        let free_surface = spec.free_surface.unwrap_or_else(|| case.fluid_height());
+        let pos = Vector::new(
+            spec.x.unwrap_or(0.5 * case.tank.length),
+            free_surface + spec.keel_height,
+        );
+        // Repulsive particles dx·wall_offset inside the surface, the vertices of the offset
+        // outline included so no gap opens at a corner.
+        let offset = spec.wall_offset_over_dx * dx;
+        let mut repulsive_local: Vec<Vector> = local
+            .iter()
+            .zip(&normal)
+            .map(|(&p, &n)| p - n * offset)
+            .collect();
+        repulsive_local.extend(inset_outline(&outline, offset));
+        let params = RepulsiveParams {
+            d0: spec.d0.or(case.boundary.d0).expect("resolved"),
+            r0: case.boundary.r0_over_dx * dx,
+            p1: case.boundary.p1,
+            p2: case.boundary.p2,
+        };
+        let world: Vec<Vector> = repulsive_local.iter().map(|&l| l + pos).collect();
+        let nrm = vec![Vector::ZERO; world.len()];
+        let n = local.len();
+        Self {
+            outline,
+            local,
+            normal,
+            ds,
+            pos,
+            vel: Vector::new(spec.velocity_x, spec.velocity),
+            mass: spec.mass,
+            motion: spec.motion,
+            method: spec.force_method,
+            force_pressure: Vector::ZERO,
+            force_interaction: Vector::ZERO,
+            wall_p: vec![case.fluid.p0; n],
+            samples: vec![0; n],
+            free_surface,
+            pos_n: pos,
+            vel_n: Vector::new(spec.velocity_x, spec.velocity),
+            gravity: Vector::new(case.fluid.gravity[0], case.fluid.gravity[1]),
+            p0: case.fluid.p0,
+            sensor_half_length: 0.5 * spec.sensor_length_over_dx * dx,
+            sensor_depth: spec.sensor_depth_over_h * case.h(),
+            repulsive_local,
+            wall: RepulsiveWall::from_points(world, nrm, params),
+            repel_buf: Vec::new(),
+        }
+    }
+
+    /// World position of wall particle `k` (m).
+    pub fn wall_pos(&self, k: usize) -> Vector {
+        self.local[k] + self.pos
+    }
+
+    /// World positions of the outline's vertices (m).
+    pub fn world_outline(&self) -> Vec<Vector> {
+        self.outline.iter().map(|&v| v + self.pos).collect()
+    }
+
+    /// Lowest point of the body (the wedge's keel), world coordinates (m).
+    pub fn keel(&self) -> Vector {
+        self.outline
+            .iter()
+            .copied()
+            .min_by(|a, b| a.y.total_cmp(&b.y))
+            .unwrap_or(Vector::ZERO)
+            + self.pos
+    }
+
+    /// Depth of the keel below the undisturbed free surface, z_D (m; negative before impact).
+    pub fn penetration(&self) -> f64 {
+        self.free_surface - self.keel().y
+    }
+
+    /// True if `x` is inside the body.
+    pub fn contains(&self, x: Vector) -> bool {
+        contains(&self.outline, x - self.pos)
+    }
+
+    /// Distance from `x` to the body's surface (m).
+    pub fn distance(&self, x: Vector) -> f64 {
+        distance_to_outline(&self.outline, x - self.pos)
+    }
+
+    /// The force that drives the body (N/m), by `body.force_method`.
+    pub fn force(&self) -> Vector {
+        match self.method {
+            ForceMethod::Pressure => self.force_pressure,
+            ForceMethod::Interaction => self.force_interaction,
+        }
+    }
+
+    /// SPEC §6: dV/dt = F/M + g for a free body; zero for a prescribed one (m/s²).
+    pub fn acceleration(&self) -> Vector {
+        match self.motion {
+            BodyMotion::Free => self.force() / self.mass + self.gravity,
+            BodyMotion::Prescribed => Vector::ZERO,
+        }
+    }
+
+    /// Saves the state at the start of a step.
+    pub fn save_step_start(&mut self) {
+        self.pos_n = self.pos;
+        self.vel_n = self.vel;
+    }
+
+    /// SPEC §8 stage of the body, as the fluid's: X = Xⁿ + τ V(stage), V = Vⁿ + τ A(stage),
+    /// with V and A of the last evaluation (τ = Δt/2 predicts, τ = Δt advances).
+    pub fn advance(&mut self, tau: f64) {
+        let a = self.acceleration();
+        let v_stage = self.vel;
+        self.pos = self.pos_n + v_stage * tau;
+        self.vel = self.vel_n + a * tau;
+        self.place_wall();
+    }
+
+    fn place_wall(&mut self) {
+        let p = self.pos;
+        for (w, l) in self.wall.pos.iter_mut().zip(&self.repulsive_local) {
+            *w = *l + p;
+        }
+        self.wall.rebuild();
+    }
+
+    /// SPEC §4 repulsion of the body on every fluid particle, added to `fluid.acc`; the
+    /// reaction −Σ m_i a_i is the interaction force.
+    pub fn repel(&mut self, fluid: &mut Fluid) {
+        let r0 = self.wall.params.r0;
+        let (lo, hi) = self.wall.pos.iter().fold(
+            (
+                Vector::splat(f64::INFINITY),
+                Vector::splat(f64::NEG_INFINITY),
+            ),
+            |(a, b), p| (a.min(*p), b.max(*p)),
+        );
+        let (lo, hi) = (lo - Vector::splat(r0), hi + Vector::splat(r0));
+        let wall = &self.wall;
+        self.repel_buf.resize(fluid.len(), Vector::ZERO);
+        self.repel_buf
+            .par_iter_mut()
+            .zip(fluid.acc.par_iter_mut())
+            .zip(fluid.pos.par_iter())
+            .with_min_len(4096)
+            .for_each(|((buf, acc), &x)| {
+                *buf = if x.cmpge(lo).all() && x.cmple(hi).all() {
+                    wall.acceleration(x)
+                } else {
+                    Vector::ZERO
+                };
+                *acc += *buf;
+            });
+        // Serial sum in index order: the same result for any thread count.
+        let mut f = Vector::ZERO;
+        for (a, m) in self.repel_buf.iter().zip(&fluid.mass) {
+            if *a != Vector::ZERO {
+                f -= *a * *m;
+            }
+        }
+        self.force_interaction = f;
+    }
+
+    /// SPEC §6 wall pressure: every fluid particle i in the rectangle of length S_sensor
+    /// along the wall and depth d on the fluid side of wall particle M is projected onto the
+    /// wall (i'), corrected hydrostatically, p_i' = p_i + ρ_i g·(x_i' − x_i), and averaged
+    /// with its projected length dS_i' = sqrt(m_i/ρ_i); then F = −Σ_M (p_M − P0) n_M dS_M.
+    pub fn sense(&mut self, sources: &SourceSet) {
+        let (hl, d, g) = (self.sensor_half_length, self.sensor_depth, self.gravity);
+        let reach = (hl * hl + 0.25 * d * d).sqrt();
+        let p0 = self.p0;
+        let pos = self.pos;
+        let (local, normal) = (&self.local, &self.normal);
+        self.wall_p
+            .par_iter_mut()
+            .zip(self.samples.par_iter_mut())
+            .enumerate()
+            .for_each(|(k, (pm, count))| {
+                let (xm, n) = (local[k] + pos, normal[k]);
+                let t = Vector::new(-n.y, n.x);
+                let (mut sum, mut wsum, mut c) = (0.0, 0.0, 0u32);
+                sources.for_each_fluid_neighbor(xm + n * (0.5 * d), reach, |s, _| {
+                    let rel = s.pos - xm;
+                    let dn = rel.dot(n);
+                    if dn > 0.0 && dn <= d && rel.dot(t).abs() <= hl {
+                        let p = s.p - s.rho * dn * g.dot(n);
+                        let w = s.vol.sqrt();
+                        sum += p * w;
+                        wsum += w;
+                        c += 1;
+                    }
+                });
+                *count = c;
+                *pm = if c > 0 { sum / wsum } else { p0 };
+            });
+        let mut f = Vector::ZERO;
+        for k in 0..self.local.len() {
+            f -= self.normal[k] * ((self.wall_p[k] - p0) * self.ds[k]);
+        }
+        self.force_pressure = f;
+    }
+
+    /// Number of fluid particles inside the body (a leak diagnostic).
+    pub fn fluid_inside(&self, fluid: &Fluid) -> usize {
+        let v = self.world_outline();
+        let (lo, hi) = v.iter().fold(
+            (
+                Vector::splat(f64::INFINITY),
+                Vector::splat(f64::NEG_INFINITY),
+            ),
+            |(a, b), p| (a.min(*p), b.max(*p)),
+        );
+        fluid
+            .pos
+            .par_iter()
+            .filter(|x| x.cmpge(lo).all() && x.cmple(hi).all() && contains(&v, **x))
+            .count()
+    }
+
+    /// The repulsive wall particles (world positions), for snapshots.
+    pub fn repulsive_wall(&self) -> &RepulsiveWall {
+        &self.wall
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wedge() -> BodySpec {
+        toml::from_str("").expect("all body keys have defaults")
+    }
+
+    #[test]
+    fn wedge_outline_is_counter_clockwise_with_keel_at_origin() {
+        let v = outline(&wedge());
+        assert!(signed_area(&v) > 0.0);
+        assert_eq!(v[0], Vector::ZERO);
+        // Knuckles at half-breadth 0.25 m, 0.25 tan 30° above the keel.
+        assert!((v[1].x - 0.25).abs() < 1e-12);
+        assert!((v[1].y - 0.25 * 30f64.to_radians().tan()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn wall_particles_cover_the_perimeter_with_outward_normals() {
+        let v = outline(&wedge());
+        let (pos, nrm, ds) = wall_particles(&v, 0.01);
+        let perimeter: f64 = (0..v.len())
+            .map(|i| (v[(i + 1) % v.len()] - v[i]).length())
+            .sum();
+        assert!((ds.iter().sum::<f64>() - perimeter).abs() < 1e-12);
+        for (p, n) in pos.iter().zip(&nrm) {
+            assert!((n.length() - 1.0).abs() < 1e-12);
+            assert!(
+                !contains(&v, *p + *n * 1e-3),
+                "normal points inside at {p:?}"
+            );
+            assert!(
+                contains(&v, *p - *n * 1e-3),
+                "normal points outside at {p:?}"
+            );
+        }
+        // A closed outline: Σ n dS = 0.
+        let s: Vector = nrm.iter().zip(&ds).map(|(n, d)| *n * *d).sum();
+        assert!(s.length() < 1e-12);
+    }
+
+    #[test]
+    fn inset_square_shrinks_by_the_offset() {
+        let sq = [
+            Vector::new(0.0, 0.0),
+            Vector::new(1.0, 0.0),
+            Vector::new(1.0, 1.0),
+            Vector::new(0.0, 1.0),
+        ];
+        let v = inset_outline(&sq, 0.1);
+        for (a, b) in v.iter().zip([
+            Vector::new(0.1, 0.1),
+            Vector::new(0.9, 0.1),
+            Vector::new(0.9, 0.9),
+            Vector::new(0.1, 0.9),
+        ]) {
+            assert!((*a - b).length() < 1e-12, "{a:?} vs {b:?}");
+        }
+    }
+
+    #[test]
+    fn distance_and_containment() {
+        let sq = [
+            Vector::new(0.0, 0.0),
+            Vector::new(1.0, 0.0),
+            Vector::new(1.0, 1.0),
+            Vector::new(0.0, 1.0),
+        ];
+        assert!(contains(&sq, Vector::new(0.5, 0.5)));
+        assert!(!contains(&sq, Vector::new(1.5, 0.5)));
+        assert!((distance_to_outline(&sq, Vector::new(0.5, 0.2)) - 0.2).abs() < 1e-12);
+        assert!((distance_to_outline(&sq, Vector::new(2.0, 0.5)) - 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,616 @@
+//! Outputs of a run with a rigid body (SPEC §6, §9, §10.2): `body.csv`, the
+//! `cp_t<time>.csv` pressure coefficients, the pressure-field picture, the force, velocity
+//! and Cp plots with the experiment and the analytic references, and the body figures of
+//! `summary.json`.
+
+use super::plot::{Plot, Series, Style};
+use super::{csv_text, write_atomic};
+use crate::analysis::reference::{Table, interpolate, validation_dir};
+use crate::analysis::wedge::WedgeEntry;
+use crate::case::{BodyMotion, BodyShape, Case};
+use crate::sim::Simulation;
+use anyhow::Result;
+use serde::Serialize;
+use std::path::Path;
+
+/// One row of `body.csv`.
+#[derive(Debug, Clone, Serialize)]
+pub struct BodyRow {
+    /// Time from the start of the simulation (s).
+    pub t: f64,
+    /// Reference point x (the wedge's keel) (m).
+    pub x: f64,
+    /// Reference point z (m).
+    pub z: f64,
+    /// Horizontal velocity (m/s).
+    pub vx: f64,
+    /// Vertical velocity (m/s, negative downward).
+    pub vz: f64,
+    /// Horizontal fluid force by `body.force_method` (N per metre of length).
+    pub fx: f64,
+    /// Vertical fluid force by `body.force_method` (N/m).
+    pub fz: f64,
+    /// fz × `body.section_length` (N), as the drop test measured it.
+    pub fz_section: f64,
+    /// fz averaged over `body.filter_window` centred on t (N/m), filled at the end.
+    pub fz_filtered: f64,
+    /// SPEC §6 pressure force, horizontal (N/m).
+    pub fx_pressure: f64,
+    /// SPEC §6 pressure force, vertical (N/m).
+    pub fz_pressure: f64,
+    /// Reaction to the repulsion on the fluid, horizontal (N/m).
+    pub fx_interaction: f64,
+    /// Reaction to the repulsion on the fluid, vertical (N/m).
+    pub fz_interaction: f64,
+    /// Keel depth below the undisturbed free surface z_D (m; negative before impact).
+    pub penetration: f64,
+    /// Fluid particles inside the body (should stay 0).
+    pub fluid_inside: usize,
+}
+
+/// One row of `cp_t<time>.csv`: a wetted body wall particle (SPEC §9).
+#[derive(Debug, Clone, Serialize)]
+pub struct CpRow {
+    /// Horizontal distance from the keel (m).
+    pub x: f64,
+    /// Height above the undisturbed free surface (m).
+    pub z: f64,
+    /// Z_f = z / z_D (–).
+    #[serde(rename = "Zf")]
+    pub zf: f64,
+    /// Z_c = (z − z_k)/z_D (–).
+    #[serde(rename = "Zc")]
+    pub zc: f64,
+    /// Wall pressure p_M (Pa).
+    pub p: f64,
+    /// C_p = (p − P0)/(½ ρ0 V_w²) (–).
+    #[serde(rename = "Cp")]
+    pub cp: f64,
+}
+
+/// Body figures in `summary.json`.
+#[derive(Debug, Clone, Serialize, Default)]
+pub struct BodySummary {
+    /// Time of keel contact with the undisturbed surface (s; none if it never hit).
+    pub impact_time: Option<f64>,
+    /// Downward speed at contact (m/s).
+    pub impact_speed: Option<f64>,
+    /// Largest vertical force (N/m) and its time (s).
+    pub peak_fz: f64,
+    /// Time of the largest vertical force (s).
+    pub peak_fz_time: f64,
+    /// Largest vertical force on the measuring section (N).
+    pub peak_fz_section: f64,
+    /// Largest `fz_filtered` (N/m).
+    pub peak_fz_filtered: f64,
+    /// Time of the largest `fz_filtered` (s).
+    pub peak_fz_filtered_time: f64,
+    /// max |fx| / max fz over the run (–).
+    pub max_abs_fx_over_peak_fz: f64,
+    /// Vertical impulse ∫ fz dt over the run (N s/m).
+    pub impulse_z: f64,
+    /// Downward speed at the end (m/s).
+    pub final_speed: f64,
+    /// Most fluid particles inside the body at any output time.
+    pub max_fluid_inside: usize,
+    /// F/(ρ V³ τ) fitted through the origin while the Wagner wetted half-width is below the
+    /// knuckles (constant-speed wedges) (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub force_coefficient: Option<f64>,
+    /// The references for that coefficient: von Kármán, generalised Wagner, Wagner (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub force_coefficient_theory: Option<[f64; 3]>,
+    /// Largest Cp of each `cp_t<time>.csv`: (time, Cp_max, Zf at it).
+    pub cp_max: Vec<(f64, f64, f64)>,
+    /// Generalised-Wagner Cp_max for the wedge's deadrise (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cp_max_gen_wagner: Option<f64>,
+    /// Experiment comparison, on the filtered force: peak time (simulated − measured) (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_time_error: Option<f64>,
+    /// Experiment comparison, on the filtered force: peak section force (simulated −
+    /// measured) (N).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_force_error: Option<f64>,
+    /// Experiment comparison: max |V_sim − V_measured| until 20 ms after contact (m/s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub velocity_max_error_20ms: Option<f64>,
+}
+
+/// What a run with a body collects while it runs.
+pub struct BodyProbe {
+    /// `body.csv` rows.
+    pub rows: Vec<BodyRow>,
+    cp_times: Vec<f64>,
+    next_cp: usize,
+    field_time: Option<f64>,
+    cp_max: Vec<(f64, f64, f64)>,
+}
+
+/// A time as it appears in file names: `0.0223` → `t0.0223`.
+pub fn time_tag(t: f64) -> String {
+    let s = format!("{t:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    format!("t{s}")
+}
+
+impl BodyProbe {
+    /// The probe of a case with a body.
+    pub fn new(case: &Case) -> Option<Self> {
+        let b = case.body.as_ref()?;
+        let mut cp_times: Vec<f64> = b
+            .cp_times
+            .iter()
+            .copied()
+            .filter(|&t| t <= case.time.t_end)
+            .collect();
+        cp_times.sort_by(f64::total_cmp);
+        cp_times.dedup();
+        Some(Self {
+            rows: Vec::new(),
+            cp_times,
+            next_cp: 0,
+            field_time: b.field_time.filter(|&t| t <= case.time.t_end),
+            cp_max: Vec::new(),
+        })
+    }
+
+    /// The next time the loop must land on exactly (a Cp or field time).
+    pub fn next_time(&self) -> Option<f64> {
+        let cp = self.cp_times.get(self.next_cp).copied();
+        match (cp, self.field_time) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// A `body.csv` row of the current state.
+    pub fn row(&mut self, sim: &Simulation) {
+        let Some(b) = &sim.body else {
+            return;
+        };
+        let f = b.force();
+        let section = sim.case.body.as_ref().map_or(1.0, |s| s.section_length);
+        self.rows.push(BodyRow {
+            t: sim.t,
+            x: b.pos.x,
+            z: b.pos.y,
+            vx: b.vel.x,
+            vz: b.vel.y,
+            fx: f.x,
+            fz: f.y,
+            fz_section: f.y * section,
+            fz_filtered: f.y,
+            fx_pressure: b.force_pressure.x,
+            fz_pressure: b.force_pressure.y,
+            fx_interaction: b.force_interaction.x,
+            fz_interaction: b.force_interaction.y,
+            penetration: b.penetration(),
+            fluid_inside: b.fluid_inside(&sim.fluid),
+        });
+    }
+
+    /// Writes the Cp file or the field picture due at the current time.
+    pub fn sample(&mut self, sim: &Simulation, dir: &Path, slack: f64) -> Result<()> {
+        while let Some(&t) = self.cp_times.get(self.next_cp) {
+            if sim.t < t - slack {
+                break;
+            }
+            self.write_cp(sim, t, dir)?;
+            self.next_cp += 1;
+        }
+        if let Some(t) = self.field_time
+            && sim.t >= t - slack
+        {
+            write_field(sim, t, dir)?;
+            self.field_time = None;
+        }
+        Ok(())
+    }
+
+    fn write_cp(&mut self, sim: &Simulation, t: f64, dir: &Path) -> Result<()> {
+        let Some(b) = &sim.body else {
+            return Ok(());
+        };
+        let (zs, keel) = (b.free_surface, b.keel());
+        let z_d = b.penetration();
+        let v = -b.vel.y;
+        let (p0, rho0) = (sim.case.fluid.p0, sim.case.fluid.rho0);
+        let q = 0.5 * rho0 * v * v;
+        let mut rows = Vec::new();
+        for k in 0..b.local.len() {
+            if b.samples[k] == 0 {
+                continue;
+            }
+            let x = b.wall_pos(k);
+            let z = x.y - zs;
+            rows.push(CpRow {
+                x: x.x - keel.x,
+                z,
+                zf: z / z_d,
+                zc: (x.y - keel.y) / z_d,
+                p: b.wall_p[k],
+                cp: (b.wall_p[k] - p0) / q,
+            });
+        }
+        write_atomic(
+            &dir.join(format!("cp_{}.csv", time_tag(t))),
+            &csv_text(&rows)?,
+        )?;
+        let best = rows
+            .iter()
+            .max_by(|a, b| a.cp.total_cmp(&b.cp))
+            .map_or((f64::NAN, f64::NAN), |r| (r.cp, r.zf));
+        self.cp_max.push((sim.t, best.0, best.1));
+        cp_plots(sim, t, &rows, z_d, v, dir)
+    }
+
+    /// Writes `body.csv` and the plots, and returns the summary figures.
+    pub fn finish(&mut self, sim: &Simulation, dir: &Path) -> Result<BodySummary> {
+        let case = &sim.case;
+        let spec = case.body.as_ref().expect("a body case");
+        moving_average(&mut self.rows, spec.filter_window);
+        write_atomic(&dir.join("body.csv"), &csv_text(&self.rows)?)?;
+        let section = spec.section_length;
+        let rows = &self.rows;
+        let mut s = BodySummary {
+            cp_max: self.cp_max.clone(),
+            ..Default::default()
+        };
+        // Contact: the first row with z_D ≥ 0, interpolated linearly from the one before.
+        if let Some(k) = rows.iter().position(|r| r.penetration >= 0.0) {
+            let (t, v) = if k == 0 {
+                (rows[0].t, -rows[0].vz)
+            } else {
+                let (a, b) = (&rows[k - 1], &rows[k]);
+                let w = -a.penetration / (b.penetration - a.penetration);
+                (a.t + w * (b.t - a.t), -(a.vz + w * (b.vz - a.vz)))
+            };
+            s.impact_time = Some(t);
+            s.impact_speed = Some(v);
+        }
+        let (mut peak, mut peak_t, mut fx_max) = (0.0f64, 0.0, 0.0f64);
+        for r in rows {
+            if r.fz > peak {
+                peak = r.fz;
+                peak_t = r.t;
+            }
+            fx_max = fx_max.max(r.fx.abs());
+        }
+        s.peak_fz = peak;
+        s.peak_fz_time = peak_t;
+        let (peak_f, peak_ft) = rows.iter().fold((0.0f64, 0.0), |a, r| {
+            if r.fz_filtered > a.0 {
+                (r.fz_filtered, r.t)
+            } else {
+                a
+            }
+        });
+        s.peak_fz_filtered = peak_f;
+        s.peak_fz_filtered_time = peak_ft;
+        s.peak_fz_section = peak * section;
+        s.max_abs_fx_over_peak_fz = if peak > 0.0 { fx_max / peak } else { 0.0 };
+        s.impulse_z = rows
+            .windows(2)
+            .map(|w| 0.5 * (w[0].fz + w[1].fz) * (w[1].t - w[0].t))
+            .sum();
+        s.final_speed = rows.last().map_or(0.0, |r| -r.vz);
+        s.max_fluid_inside = rows.iter().map(|r| r.fluid_inside).max().unwrap_or(0);
+        let theory = (spec.shape == BodyShape::Wedge)
+            .then(|| {
+                s.impact_speed
+                    .map(|v| WedgeEntry::new(spec.deadrise_deg, v, case.fluid.rho0))
+            })
+            .flatten();
+        if let Some(w) = &theory {
+            s.cp_max_gen_wagner = Some(w.cp_max_gen_wagner());
+        }
+        if let (Some(w), Some(t0), BodyMotion::Prescribed) = (&theory, s.impact_time, spec.motion) {
+            let t_k = w.knuckle_time(w.c_over_vt_wagner(), 0.5 * spec.breadth);
+            let (mut num, mut den) = (0.0, 0.0);
+            for r in rows {
+                let tau = r.t - t0;
+                if tau > 0.0 && tau <= t_k {
+                    num += r.fz * tau;
+                    den += tau * tau;
+                }
+            }
+            if den > 0.0 {
+                s.force_coefficient = Some(num / den / (w.rho * w.v.powi(3)));
+                s.force_coefficient_theory = Some([
+                    w.force_coefficient_von_karman(),
+                    w.force_coefficient_gen_wagner(),
+                    w.force_coefficient_wagner(),
+                ]);
+            }
+        }
+        let refs = References::load(spec)?;
+        if let (Some(t0), Some((te, fe))) = (s.impact_time, &refs.force) {
+            let (k, fmax) = fe
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |a, (k, &f)| if f > a.1 { (k, f) } else { a },
+                );
+            s.peak_time_error = Some(peak_ft - (te[k] + t0));
+            s.peak_force_error = Some(peak_f * section - fmax);
+        }
+        if let (Some(t0), Some((tv, vv))) = (s.impact_time, &refs.velocity) {
+            let ts: Vec<f64> = rows.iter().map(|r| r.t).collect();
+            let vs: Vec<f64> = rows.iter().map(|r| -r.vz).collect();
+            let err = tv
+                .iter()
+                .zip(vv)
+                .filter(|(t, _)| **t <= 0.020 + 1e-12)
+                .filter_map(|(t, v)| interpolate(&ts, &vs, t + t0).map(|vs| (vs - v).abs()))
+                .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
+            s.velocity_max_error_20ms = err;
+        }
+        self.plots(sim, &s, theory.as_ref(), &refs, dir)?;
+        Ok(s)
+    }
+
+    fn plots(
+        &self,
+        sim: &Simulation,
+        s: &BodySummary,
+        theory: Option<&WedgeEntry>,
+        refs: &References,
+        dir: &Path,
+    ) -> Result<()> {
+        let case = &sim.case;
+        let spec = case.body.as_ref().expect("a body case");
+        let section = spec.section_length;
+        let rows = &self.rows;
+        let name = &case.name;
+        let dx = case.numerics.dx;
+        let t0 = s.impact_time.unwrap_or(0.0);
+        let pts = |f: &dyn Fn(&BodyRow) -> f64| rows.iter().map(|r| (r.t, f(r))).collect();
+        let mut fz = Plot {
+            title: format!("{name}: vertical force on the {section} m section (dx = {dx} m)"),
+            x_label: "t, from the start of the simulation (s)".into(),
+            y_label: format!("F_z × {section} m (N)"),
+            series: vec![
+                Series::new(
+                    "rheosph, SPEC §6 pressure",
+                    pts(&|r| r.fz_pressure * section),
+                    Style::Line,
+                ),
+                Series::new(
+                    "rheosph, interaction (reaction to the repulsion)",
+                    pts(&|r| r.fz_interaction * section),
+                    Style::Line,
+                ),
+                Series::new(
+                    format!(
+                        "rheosph, {} force, {} ms moving average",
+                        match spec.force_method {
+                            crate::case::ForceMethod::Pressure => "pressure",
+                            crate::case::ForceMethod::Interaction => "interaction",
+                        },
+                        1e3 * spec.filter_window
+                    ),
+                    pts(&|r| r.fz_filtered * section),
+                    Style::Line,
+                ),
+            ],
+        };
+        if let Some((t, f)) = &refs.force {
+            fz.series.push(Series::new(
+                "experiment, Zhao et al. 1996 (eye-digitised ±250 N)",
+                t.iter().map(|t| t + t0).zip(f.iter().copied()).collect(),
+                Style::Markers,
+            ));
+        }
+        if let Some((t, f)) = &refs.force_numerical {
+            fz.series.push(Series::new(
+                "Zhao et al. 1996 nonlinear 2-D (eye-digitised)",
+                t.iter().map(|t| t + t0).zip(f.iter().copied()).collect(),
+                Style::Crosses,
+            ));
+        }
+        if let (Some(w), Some(_)) = (theory, s.impact_time) {
+            let hb = 0.5 * spec.breadth;
+            for (label, coef, c) in [
+                (
+                    "von Kármán",
+                    w.force_coefficient_von_karman(),
+                    w.c_over_vt_von_karman(),
+                ),
+                (
+                    "generalised Wagner",
+                    w.force_coefficient_gen_wagner(),
+                    w.c_over_vt_wagner(),
+                ),
+                ("Wagner", w.force_coefficient_wagner(), w.c_over_vt_wagner()),
+            ] {
+                let tk = w.knuckle_time(c, hb);
+                fz.series.push(Series::new(
+                    format!("{label}, V = {:.2} m/s, until the knuckles wet", w.v),
+                    vec![(t0, 0.0), (t0 + tk, w.force(coef, tk) * section)],
+                    Style::Line,
+                ));
+            }
+        }
+        fz.write_png(&dir.join("force_vertical.png"))?;
+        Plot {
+            title: format!("{name}: horizontal force on the {section} m section (dx = {dx} m)"),
+            x_label: "t, from the start of the simulation (s)".into(),
+            y_label: format!("F_x × {section} m (N)"),
+            series: vec![
+                Series::new(
+                    "rheosph, SPEC §6 pressure",
+                    pts(&|r| r.fx_pressure * section),
+                    Style::Line,
+                ),
+                Series::new(
+                    "rheosph, interaction",
+                    pts(&|r| r.fx_interaction * section),
+                    Style::Line,
+                ),
+            ],
+        }
+        .write_png(&dir.join("force_horizontal.png"))?;
+        let mut vz = Plot {
+            title: format!("{name}: downward velocity (dx = {dx} m)"),
+            x_label: "t, from the start of the simulation (s)".into(),
+            y_label: "−v_z (m/s)".into(),
+            series: vec![Series::new("rheosph", pts(&|r| -r.vz), Style::Line)],
+        };
+        if let Some((t, v)) = &refs.velocity {
+            vz.series.push(Series::new(
+                "experiment, Zhao et al. 1996 (eye-digitised ±0.05 m/s)",
+                t.iter().map(|t| t + t0).zip(v.iter().copied()).collect(),
+                Style::Markers,
+            ));
+        }
+        vz.write_png(&dir.join("velocity_vertical.png"))?;
+        Plot {
+            title: format!("{name}: horizontal velocity (dx = {dx} m)"),
+            x_label: "t, from the start of the simulation (s)".into(),
+            y_label: "v_x (m/s)".into(),
+            series: vec![Series::new("rheosph", pts(&|r| r.vx), Style::Line)],
+        }
+        .write_png(&dir.join("velocity_horizontal.png"))
+    }
+}
+
+/// Fills `fz_filtered`: the mean of `fz` over the rows within ±`window`/2 of each row.
+fn moving_average(rows: &mut [BodyRow], window: f64) {
+    let fz: Vec<f64> = rows.iter().map(|r| r.fz).collect();
+    let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
+    let (mut lo, mut hi) = (0, 0);
+    for k in 0..rows.len() {
+        while t[lo] < t[k] - 0.5 * window {
+            lo += 1;
+        }
+        while hi + 1 < rows.len() && t[hi + 1] <= t[k] + 0.5 * window {
+            hi += 1;
+        }
+        let n = (hi + 1 - lo) as f64;
+        rows[k].fz_filtered = fz[lo..=hi].iter().sum::<f64>() / n;
+    }
+}
+
+/// Reference curves named by the `[body]` table, read from the validation folder.
+#[derive(Default)]
+struct References {
+    force: Option<(Vec<f64>, Vec<f64>)>,
+    force_numerical: Option<(Vec<f64>, Vec<f64>)>,
+    velocity: Option<(Vec<f64>, Vec<f64>)>,
+}
+
+impl References {
+    fn load(spec: &crate::case::BodySpec) -> Result<Self> {
+        let mut r = Self::default();
+        if spec.force_reference.is_none() && spec.velocity_reference.is_none() {
+            return Ok(r);
+        }
+        let Some(vd) = validation_dir() else {
+            eprintln!(
+                "warning: no validation folder found (set RHEOSPH_VALIDATION_DIR); the experiment is not drawn"
+            );
+            return Ok(r);
+        };
+        if let Some(f) = &spec.force_reference {
+            let t = Table::read(&vd.join(f))?;
+            r.force = Some((t.column("t_s")?, t.column("F3_measured_N")?));
+            r.force_numerical = t
+                .column("F3_ZFA_nonlinear_2D_N")
+                .ok()
+                .map(|c| (t.column("t_s").expect("read above"), c));
+        }
+        if let Some(f) = &spec.velocity_reference {
+            let t = Table::read(&vd.join(f))?;
+            r.velocity = Some((t.column("t_s")?, t.column("V_measured_m_per_s")?));
+        }
+        Ok(r)
+    }
+}
+
+/// Cp against Z_f and against Z_c at one time, with the generalised-Wagner distribution for
+/// the current speed while its wetted half-width is below the knuckles.
+fn cp_plots(sim: &Simulation, t: f64, rows: &[CpRow], z_d: f64, v: f64, dir: &Path) -> Result<()> {
+    let case = &sim.case;
+    let spec = case.body.as_ref().expect("a body case");
+    let tag = time_tag(t);
+    let theory = (spec.shape == BodyShape::Wedge && z_d > 0.0 && v > 0.0)
+        .then(|| WedgeEntry::new(spec.deadrise_deg, v, case.fluid.rho0))
+        .filter(|w| w.c_over_vt_wagner() * z_d < 0.5 * spec.breadth);
+    for (axis, label, shift) in [
+        ("Zf", "Z_f = z / z_D  (–)", 0.0),
+        ("Zc", "Z_c = (z − z_keel) / z_D  (–)", 1.0),
+    ] {
+        let mut plot = Plot {
+            title: format!(
+                "{}: Cp at t = {t} s (z_D = {:.3} m, V = {v:.2} m/s, dx = {} m)",
+                case.name, z_d, case.numerics.dx
+            ),
+            x_label: "Cp = (p − P0) / (½ ρ0 V²)  (–)".into(),
+            y_label: label.into(),
+            series: vec![Series::new(
+                "rheosph",
+                rows.iter()
+                    .map(|r| (r.cp, if axis == "Zf" { r.zf } else { r.zc }))
+                    .collect(),
+                Style::Markers,
+            )],
+        };
+        if let Some(w) = &theory {
+            let curve = |f: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+                (0..=200)
+                    .map(|j| 0.995 * j as f64 / 200.0)
+                    .map(|s| (f(s), w.z_over_vt(s) + shift))
+                    .collect()
+            };
+            plot.series.push(Series::new(
+                "generalised Wagner (constant V)",
+                curve(&|s| w.cp_gen_wagner(s).max(0.0)),
+                Style::Line,
+            ));
+        }
+        plot.write_png(&dir.join(format!("cp_{tag}_{axis}.png")))?;
+    }
+    Ok(())
+}
+
+/// SPEC Fig. 14: the pressure field and free surface around the body at time `t`.
+fn write_field(sim: &Simulation, t: f64, dir: &Path) -> Result<()> {
+    let Some(b) = &sim.body else {
+        return Ok(());
+    };
+    let spec = sim.case.body.as_ref().expect("a body case");
+    let half = spec.breadth.max(0.2);
+    let (xc, zs) = (b.pos.x, b.free_surface);
+    let extent = (
+        xc - 1.5 * half,
+        xc + 1.5 * half,
+        zs - 1.2 * half,
+        zs + 0.6 * half,
+    );
+    let (mut pts, mut vals) = (Vec::new(), Vec::new());
+    for (x, p) in sim.fluid.pos.iter().zip(&sim.fluid.p) {
+        if x.x >= extent.0 && x.x <= extent.1 && x.y >= extent.2 && x.y <= extent.3 {
+            pts.push((x.x, x.y));
+            vals.push(*p);
+        }
+    }
+    let outline: Vec<(f64, f64)> = (0..b.local.len())
+        .map(|k| b.wall_pos(k))
+        .map(|x| (x.x, x.y))
+        .collect();
+    super::plot::particle_field_png_with_outline(
+        &dir.join(format!("field_{}.png", time_tag(t))),
+        sim.case.numerics.dx,
+        &format!(
+            "{}: pressure and free surface at t = {:.4} s",
+            sim.case.name, sim.t
+        ),
+        "p (Pa)",
+        &pts,
+        &vals,
+        &outline,
+        extent,
+    )
+}
