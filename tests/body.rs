@@ -223,8 +223,12 @@ fn constant_speed_wedge_force_lies_between_von_karman_and_generalised_wagner() {
 /// et al. (1996) (issue 4): peak time within 1.5 ms and peak within ±250 N + 15 % of the
 /// measured 5.15 kN (on the 1 ms moving average), velocity within 0.15 m/s until 20 ms
 /// after contact, horizontal force below 1 % of the peak vertical force.
+///
+/// Measured: the peak force (+0.88 kN) and the horizontal force (4e-8) pass at the default
+/// spacing; the peak time (−1.6 ms; +1.5 ms at dx = 3 mm) and the velocity (0.22 m/s;
+/// 0.19 m/s at dx = 3 mm) do not yet, so this test fails today (issue 4 note).
 #[test]
-#[ignore = "several minutes: cargo test --release --test body -- --ignored"]
+#[ignore = "3 min, and fails today on peak time and velocity: cargo test --release --test body -- --ignored"]
 fn free_drop_matches_the_drop_test() {
     let r = run("wedge", &[], None, None);
     assert!(r.ok(), "{}", r.summary.status);
