@@ -141,9 +141,9 @@ fn run(
 ///
 /// Ignored because it FAILS today (known gap, issue 4): measured at dx = 10 mm, averaged
 /// over 0.3–1.5 s, the interaction force is 183 N/m against 194–196 N/m (−6 %) and the
-/// sampled pressure 230 N/m (+17 %). The interaction force is the small difference between
-/// the fluid's weight (2 747 N/m) and the bed's support, so a 0.5 % error of the mirror
-/// bed's support (the hydrostatic test allows 2 %) moves it by 7 %.
+/// sampled pressure 230 N/m (+17 %). Not the tank: a 0.4 m tank gives −10 %, a periodic
+/// one without side walls the same 183 N/m, and D0 = 5–60 m²/s² changes nothing; the cause
+/// is open (docs/bodies.md).
 #[test]
 #[ignore = "known gap: −6 % (interaction) / +17 % (pressure) against 2 %; see the doc comment"]
 fn box_held_half_submerged_feels_its_displaced_weight() {
