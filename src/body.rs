@@ -5,6 +5,7 @@
 use crate::boundary::{RepulsiveParams, RepulsiveWall};
 use crate::case::{BodyMotion, BodyShape, BodySpec, Case, ForceMethod};
 use crate::dim::{Vector, vector_from_slice};
+use crate::neighbors::bounding_box;
 use crate::particles::Fluid;
 use crate::physics::SourceSet;
 use rayon::prelude::*;
@@ -169,6 +170,11 @@ pub struct Body {
     repulsive_local: Vec<Vector>,
     wall: RepulsiveWall,
     repel_buf: Vec<Vector>,
+    /// Bounding box of the repulsive particles grown by r0, relative to the reference point:
+    /// fluid outside it feels no repulsion.
+    repel_box: (Vector, Vector),
+    /// Bounding box of the outline, relative to the reference point.
+    outline_box: (Vector, Vector),
 }
 
 impl Body {
@@ -197,6 +203,9 @@ impl Body {
             p1: case.boundary.p1,
             p2: case.boundary.p2,
         };
+        let (lo, hi) = bounding_box(&repulsive_local);
+        let repel_box = (lo - Vector::splat(params.r0), hi + Vector::splat(params.r0));
+        let outline_box = bounding_box(&outline);
         let world: Vec<Vector> = repulsive_local.iter().map(|&l| l + pos).collect();
         let nrm = vec![Vector::ZERO; world.len()];
         let n = local.len();
@@ -224,6 +233,8 @@ impl Body {
             repulsive_local,
             wall: RepulsiveWall::from_points(world, nrm, params),
             repel_buf: Vec::new(),
+            repel_box,
+            outline_box,
         }
     }
 
@@ -305,15 +316,7 @@ impl Body {
     /// SPEC §4 repulsion of the body on every fluid particle, added to `fluid.acc`; the
     /// reaction −Σ m_i a_i is the interaction force.
     pub fn repel(&mut self, fluid: &mut Fluid) {
-        let r0 = self.wall.params.r0;
-        let (lo, hi) = self.wall.pos.iter().fold(
-            (
-                Vector::splat(f64::INFINITY),
-                Vector::splat(f64::NEG_INFINITY),
-            ),
-            |(a, b), p| (a.min(*p), b.max(*p)),
-        );
-        let (lo, hi) = (lo - Vector::splat(r0), hi + Vector::splat(r0));
+        let (lo, hi) = (self.repel_box.0 + self.pos, self.repel_box.1 + self.pos);
         let wall = &self.wall;
         self.repel_buf.resize(fluid.len(), Vector::ZERO);
         self.repel_buf
@@ -380,24 +383,12 @@ impl Body {
 
     /// Number of fluid particles inside the body (a leak diagnostic).
     pub fn fluid_inside(&self, fluid: &Fluid) -> usize {
-        let v = self.world_outline();
-        let (lo, hi) = v.iter().fold(
-            (
-                Vector::splat(f64::INFINITY),
-                Vector::splat(f64::NEG_INFINITY),
-            ),
-            |(a, b), p| (a.min(*p), b.max(*p)),
-        );
+        let (lo, hi) = (self.outline_box.0 + self.pos, self.outline_box.1 + self.pos);
         fluid
             .pos
             .par_iter()
-            .filter(|x| x.cmpge(lo).all() && x.cmple(hi).all() && contains(&v, **x))
+            .filter(|x| x.cmpge(lo).all() && x.cmple(hi).all() && self.contains(**x))
             .count()
-    }
-
-    /// The repulsive wall particles (world positions), for snapshots.
-    pub fn repulsive_wall(&self) -> &RepulsiveWall {
-        &self.wall
     }
 }
 

@@ -375,6 +375,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         "p (Pa)",
         &pts,
         &sim.fluid.p,
+        &[],
         (
             0.0,
             case.tank.length,

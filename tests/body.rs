@@ -3,16 +3,12 @@
 //! von Kármán and generalised-Wagner coefficients. The free drop against the experiment is
 //! the ignored test at the end (several minutes).
 
-use rheosph::analysis::reference::{Table, validation_dir};
+mod common;
+
+use rheosph::analysis::reference::validation_dir;
 use rheosph::analysis::wedge::WedgeEntry;
 use rheosph::case;
-use rheosph::run::{Progress, RunOptions, run_case};
 use rheosph::sim::Simulation;
-
-fn table(name: &str) -> Table {
-    let dir = validation_dir().expect("../shared/validation is present");
-    Table::read(&dir.join(name)).unwrap()
-}
 
 /// analysis::wedge against `wedge30_constant_velocity_theory_coefficients.csv`,
 /// `wedge30_wagner_pressure_constant_velocity.csv` and the 6.15 m/s time series (computed
@@ -63,7 +59,7 @@ fn wedge_theory_matches_the_shared_tables() {
         let r = value(key);
         assert!(close(ours, r, 2e-5), "{key}: {ours} vs table {r}");
     }
-    let p = table("wedge30_wagner_pressure_constant_velocity.csv");
+    let p = common::table("wedge30_wagner_pressure_constant_velocity.csv");
     let (s, z, cpw, cpg) = (
         p.column("x_over_c").unwrap(),
         p.column("z_over_Vt").unwrap(),
@@ -87,7 +83,7 @@ fn wedge_theory_matches_the_shared_tables() {
             s[k]
         );
     }
-    let ts = table("wedge30_V6p15_constant_velocity_theory_timeseries.csv");
+    let ts = common::table("wedge30_V6p15_constant_velocity_theory_timeseries.csv");
     let t_s = ts.column("t_s").unwrap();
     for (col, coef) in [
         ("F3_vonKarman_N_per_m", w.force_coefficient_von_karman()),
@@ -104,30 +100,6 @@ fn wedge_theory_matches_the_shared_tables() {
     // The knuckles wet (Wagner) 14.9 ms after contact, as the README says.
     let tk = w.knuckle_time(w.c_over_vt_wagner(), 0.25);
     assert!((tk - 0.0149).abs() < 5e-5, "Wagner knuckle time {tk}");
-}
-
-fn run(
-    case_name: &str,
-    sets: &[&str],
-    dx: Option<f64>,
-    t_end: Option<f64>,
-) -> rheosph::run::RunResult {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let (c, _) = case::load(case_name, &sets, dx, t_end).unwrap();
-    let dir = std::env::temp_dir().join(format!(
-        "rheosph-body-{case_name}-{}-{}",
-        dx.unwrap_or(0.0),
-        std::process::id()
-    ));
-    run_case(
-        &c,
-        &RunOptions {
-            out_dir: dir,
-            threads: 2,
-            progress: Progress::Quiet,
-        },
-    )
-    .unwrap()
 }
 
 /// Built-in `buoyancy`: a 0.2 m box held with its centre on the surface of water at rest.
@@ -200,11 +172,12 @@ fn box_held_half_submerged_feels_its_displaced_weight() {
 /// 1 % of the vertical one (symmetry).
 #[test]
 fn constant_speed_wedge_force_lies_between_von_karman_and_generalised_wagner() {
-    let r = run(
+    let (r, _) = common::run_builtin(
         "wedge-constant",
         &["body.cp_times=[0.01]"],
         Some(0.01),
         Some(0.012),
+        "c10",
     );
     assert!(r.ok(), "{}", r.summary.status);
     let b = r.summary.body.as_ref().unwrap();
@@ -230,7 +203,7 @@ fn constant_speed_wedge_force_lies_between_von_karman_and_generalised_wagner() {
 #[test]
 #[ignore = "3 min, and fails today on peak time and velocity: cargo test --release --test body -- --ignored"]
 fn free_drop_matches_the_drop_test() {
-    let r = run("wedge", &[], None, None);
+    let (r, _) = common::run_builtin("wedge", &[], None, None, "drop");
     assert!(r.ok(), "{}", r.summary.status);
     let b = r.summary.body.as_ref().unwrap();
     println!("{b:#?}");

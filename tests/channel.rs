@@ -5,28 +5,13 @@
 //! the published times; steady power-law, Bingham and Herschel–Bulkley L2 error < 3 % of
 //! the peak speed, plug half-width within two particle spacings.
 
+mod common;
+
 use rheosph::analysis::channel::ChannelSolution;
-use rheosph::analysis::reference::{Table, validation_dir};
-use rheosph::case;
 use rheosph::output::ChannelSummary;
-use rheosph::run::{Progress, RunOptions, run_case};
 
 fn run_channel(name: &str, sets: &[&str], tag: &str) -> ChannelSummary {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let (c, v) = case::load(name, &sets, None, None).unwrap();
-    assert!(v.errors.is_empty());
-    let dir =
-        std::env::temp_dir().join(format!("rheosph-test-{name}-{tag}-{}", std::process::id()));
-    let r = run_case(
-        &c,
-        &RunOptions {
-            out_dir: dir.clone(),
-            threads: 2,
-            progress: Progress::Quiet,
-        },
-    )
-    .unwrap();
-    assert!(r.ok(), "{name} {sets:?}: {}", r.summary.status);
+    let (r, dir) = common::run_builtin(name, sets, None, None, tag);
     assert!(dir.join("profile.csv").is_file() && dir.join("profile.png").is_file());
     let s = r.summary.channel.clone().expect("channel summary");
     println!("{name} {sets:?}: {s:?}");
@@ -34,17 +19,12 @@ fn run_channel(name: &str, sets: &[&str], tag: &str) -> ChannelSummary {
     s
 }
 
-fn table(file: &str) -> Table {
-    let dir = validation_dir().expect("../shared/validation");
-    Table::read(&dir.join(file)).unwrap()
-}
-
 #[test]
 fn exact_transient_series_matches_the_shared_table() {
     // u* = u ν/(F L²) against η = y/L; with L = 1e-3 m, ν = 1e-6 m²/s, τ = t.
     let (f, l, nu) = (1e-4, 1e-3, 1e-6);
     let ex = ChannelSolution::Transient { f, l, nu };
-    let t = table("poiseuille_transient_newtonian_morris1997_nondim.csv");
+    let t = common::table("poiseuille_transient_newtonian_morris1997_nondim.csv");
     let eta = t.column("eta_y_over_L").unwrap();
     for (col, tau) in [
         ("u_star_tau0p0225", 0.0225),
@@ -62,7 +42,7 @@ fn exact_transient_series_matches_the_shared_table() {
 
 #[test]
 fn exact_steady_profiles_match_the_shared_table() {
-    let t = table("poiseuille_steady_nonnewtonian_normalised.csv");
+    let t = common::table("poiseuille_steady_nonnewtonian_normalised.csv");
     let yh = t.column("y_over_H").unwrap();
     let (g, h, k) = (100.0, 0.01, 1.0);
     for (col, n, y0) in [

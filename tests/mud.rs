@@ -2,24 +2,13 @@
 //! Each run takes 2–5 minutes on two cores, so these are ignored by default; run them with
 //! `cargo test --release --test mud -- --ignored --test-threads 1`.
 
-use rheosph::case;
+mod common;
+
 use rheosph::output::FrontRow;
-use rheosph::run::{Progress, RunOptions, RunResult, run_case};
+use rheosph::run::RunResult;
 
 fn run(name: &str) -> RunResult {
-    let (c, v) = case::load(name, &[], None, None).unwrap();
-    assert!(v.errors.is_empty());
-    let dir = std::env::temp_dir().join(format!("rheosph-mud-{name}-{}", std::process::id()));
-    let r = run_case(
-        &c,
-        &RunOptions {
-            out_dir: dir.clone(),
-            threads: 2,
-            progress: Progress::Quiet,
-        },
-    )
-    .unwrap();
-    assert!(r.ok(), "{name}: {}", r.summary.status);
+    let (r, dir) = common::run_builtin(name, &[], None, None, "mud");
     let _ = std::fs::remove_dir_all(&dir);
     for f in r.front.iter().step_by(5) {
         println!(

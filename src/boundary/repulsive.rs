@@ -85,15 +85,7 @@ impl RepulsiveWall {
                 }
             }
         }
-        let mut wall = Self {
-            pos,
-            normal,
-            params,
-            grid: CellGrid::default(),
-            sorted: Vec::new(),
-        };
-        wall.rebuild();
-        wall
+        Self::from_points(pos, normal, params)
     }
 
     /// A wall of the given particles (world positions) and normals.

@@ -79,6 +79,12 @@ impl Checker<'_> {
             );
         }
     }
+    /// `x` must be a finite number in [lo, hi]; `allowed` says so to the user.
+    fn within(&mut self, key: &str, x: f64, (lo, hi): (f64, f64), allowed: &str) {
+        if !(x.is_finite() && (lo..=hi).contains(&x)) {
+            self.err(key, x, allowed);
+        }
+    }
     fn finite(&mut self, key: &str, x: f64, unit: &str) {
         if !x.is_finite() {
             self.err(key, x, format!("must be a finite number ({unit})"));
@@ -130,16 +136,18 @@ pub fn validate(case: &Case) -> Validation {
     if !(n.cfl >= 0.1 && n.cfl < 0.25) {
         c.err("numerics.cfl", n.cfl, "must lie in [0.1, 0.25) (SPEC §2)");
     }
-    if !(n.xsph_eps.is_finite() && (0.0..=1.0).contains(&n.xsph_eps)) {
-        c.err("numerics.xsph_eps", n.xsph_eps, "must lie in [0, 1]");
-    }
-    if !(n.delta_sph.is_finite() && (0.0..=1.0).contains(&n.delta_sph)) {
-        c.err(
-            "numerics.delta_sph",
-            n.delta_sph,
-            "must lie in [0, 1] (0 = off, 0.1 usual)",
-        );
-    }
+    c.within(
+        "numerics.xsph_eps",
+        n.xsph_eps,
+        (0.0, 1.0),
+        "must lie in [0, 1]",
+    );
+    c.within(
+        "numerics.delta_sph",
+        n.delta_sph,
+        (0.0, 1.0),
+        "must lie in [0, 1] (0 = off, 0.1 usual)",
+    );
     if n.reinit_every == 0 {
         c.err(
             "numerics.reinit_every",
@@ -540,13 +548,12 @@ fn check_body(c: &mut Checker, case: &Case) {
     c.finite("body.keel_height", b.keel_height, "m");
     c.positive("body.section_length", b.section_length, "m");
     c.positive("body.clearance_over_dx", b.clearance_over_dx, "–");
-    if !(b.wall_offset_over_dx.is_finite() && (0.0..=1.0).contains(&b.wall_offset_over_dx)) {
-        c.err(
-            "body.wall_offset_over_dx",
-            b.wall_offset_over_dx,
-            "must lie in [0, 1]",
-        );
-    }
+    c.within(
+        "body.wall_offset_over_dx",
+        b.wall_offset_over_dx,
+        (0.0, 1.0),
+        "must lie in [0, 1]",
+    );
     c.non_negative("body.filter_window", b.filter_window, "s");
     if let Some(d0) = b.d0 {
         c.positive("body.d0", d0, "m²/s²");

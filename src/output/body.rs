@@ -600,7 +600,7 @@ fn write_field(sim: &Simulation, t: f64, dir: &Path) -> Result<()> {
         .map(|k| b.wall_pos(k))
         .map(|x| (x.x, x.y))
         .collect();
-    super::plot::particle_field_png_with_outline(
+    super::plot::particle_field_png(
         &dir.join(format!("field_{}.png", time_tag(t))),
         sim.case.numerics.dx,
         &format!(

@@ -204,8 +204,10 @@ fn colour_map(t: f64) -> RGBColor {
 }
 
 /// A scatter picture of particles coloured by a field (e.g. pressure), with the colour
-/// range in the title. `extent` is the (x0, x1, z0, z1) window (m), `spacing` the particle
+/// range in the title, and `overlay` points (a body's wall particles; may be empty) drawn
+/// in black on top. `extent` is the (x0, x1, z0, z1) window (m), `spacing` the particle
 /// spacing (m) that sets the dot size.
+#[allow(clippy::too_many_arguments)]
 pub fn particle_field_png(
     path: &Path,
     spacing: f64,
@@ -213,30 +215,7 @@ pub fn particle_field_png(
     field_label: &str,
     points: &[(f64, f64)],
     values: &[f64],
-    extent: (f64, f64, f64, f64),
-) -> Result<()> {
-    particle_field_png_with_outline(
-        path,
-        spacing,
-        title,
-        field_label,
-        points,
-        values,
-        &[],
-        extent,
-    )
-}
-
-/// [`particle_field_png`] with extra points drawn in black on top (a body's wall particles).
-#[allow(clippy::too_many_arguments)]
-pub fn particle_field_png_with_outline(
-    path: &Path,
-    spacing: f64,
-    title: &str,
-    field_label: &str,
-    points: &[(f64, f64)],
-    values: &[f64],
-    outline: &[(f64, f64)],
+    overlay: &[(f64, f64)],
     extent: (f64, f64, f64, f64),
 ) -> Result<()> {
     register_font();
@@ -288,7 +267,7 @@ pub fn particle_field_png_with_outline(
             .map_err(|e| anyhow!("{e}"))?;
         chart
             .draw_series(
-                outline
+                overlay
                     .iter()
                     .map(|&p| Circle::new(p, dot.max(2), BLACK.filled())),
             )
