@@ -289,6 +289,14 @@ impl Body {
         }
     }
 
+    /// Puts the body at `pos` moving at `vel` (a restart), its wall particles with it.
+    pub fn set_state(&mut self, pos: Vector, vel: Vector) {
+        self.pos = pos;
+        self.vel = vel;
+        self.save_step_start();
+        self.place_wall();
+    }
+
     /// Saves the state at the start of a step.
     pub fn save_step_start(&mut self) {
         self.pos_n = self.pos;

@@ -11,6 +11,7 @@ pub mod bench;
 pub mod body;
 pub mod boundary;
 pub mod case;
+pub mod checkpoint;
 pub mod density;
 pub mod dim;
 pub mod eos;

@@ -7,6 +7,8 @@ use rheosph::case::{self, builtin};
 use rheosph::run::{Progress, RunOptions, run_case};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// rheosph — weakly-compressible SPH for slamming and non-Newtonian free-surface flows.
 ///
@@ -29,6 +31,8 @@ enum Command {
         /// Built-in case name (see `rheosph cases`).
         name: String,
     },
+    /// Continue an interrupted run from the checkpoint in its output folder.
+    Resume(ResumeArgs),
     /// Measure throughput (particle-steps and pair interactions per second).
     Bench(BenchArgs),
     /// Plot X* and V* against T* of finished dam-break runs together.
@@ -64,6 +68,41 @@ struct RunArgs {
     /// No progress output.
     #[arg(short, long)]
     quiet: bool,
+    /// Write a checkpoint every T seconds of simulated time (Ctrl-C always writes one).
+    #[arg(
+        long = "checkpoint-every",
+        value_name = "T",
+        allow_negative_numbers = true
+    )]
+    checkpoint_every: Option<f64>,
+    /// Stop with a checkpoint at the first step that reaches simulated time T (resume later).
+    #[arg(long = "stop-at", value_name = "T", allow_negative_numbers = true)]
+    stop_at: Option<f64>,
+    /// Overwrite a finished or resumable run in the output folder.
+    #[arg(long)]
+    force: bool,
+}
+
+#[derive(clap::Args, Debug)]
+struct ResumeArgs {
+    /// Output folder of the interrupted run (holds case.toml and checkpoint.bin).
+    dir: PathBuf,
+    /// Worker threads [default: all cores]; results do not depend on it.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// No progress output.
+    #[arg(short, long)]
+    quiet: bool,
+    /// Write a checkpoint every T seconds of simulated time.
+    #[arg(
+        long = "checkpoint-every",
+        value_name = "T",
+        allow_negative_numbers = true
+    )]
+    checkpoint_every: Option<f64>,
+    /// Stop again with a checkpoint at simulated time T.
+    #[arg(long = "stop-at", value_name = "T", allow_negative_numbers = true)]
+    stop_at: Option<f64>,
 }
 
 #[derive(clap::Args, Debug)]
@@ -87,6 +126,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => run(RunArgs::default()),
         Some(Command::Run(a)) => run(a),
+        Some(Command::Resume(a)) => resume(a),
         Some(Command::Cases) => {
             for (name, summary, _) in builtin::CASES {
                 let mark = if *name == builtin::DEFAULT_CASE {
@@ -130,19 +170,140 @@ fn fronts_cmd(dirs: &[PathBuf], output: &std::path::Path) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// Checks the run-control flags shared by `run` and `resume`.
+fn check_run_flags(checkpoint_every: Option<f64>, stop_at: Option<f64>) -> Result<()> {
+    if let Some(t) = checkpoint_every
+        && !(t.is_finite() && t > 0.0)
+    {
+        anyhow::bail!("--checkpoint-every = {t}: must be a positive simulated time (s)");
+    }
+    if let Some(t) = stop_at
+        && !(t.is_finite() && t > 0.0)
+    {
+        anyhow::bail!("--stop-at = {t}: must be a positive simulated time (s)");
+    }
+    Ok(())
+}
+
+/// Refuses to start a fresh run over a finished or resumable one unless `force`; with
+/// `force`, drops the old checkpoint so it cannot be resumed by mistake.
+fn guard_output(dir: &std::path::Path, force: bool) -> Result<()> {
+    let ck = dir.join(rheosph::checkpoint::FILE);
+    let status = std::fs::read_to_string(dir.join("summary.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v.get("status").and_then(|s| s.as_str()).map(str::to_string));
+    if !force {
+        if status.as_deref() == Some("ok") {
+            anyhow::bail!(
+                "{} holds a finished run; pass --force to overwrite it, or choose another folder with -o",
+                dir.display()
+            );
+        }
+        if ck.exists() {
+            anyhow::bail!(
+                "{} holds an unfinished run with a checkpoint (status: {}); `rheosph resume {}` continues it, --force starts afresh",
+                dir.display(),
+                status.as_deref().unwrap_or("unknown"),
+                dir.display()
+            );
+        }
+    } else if ck.exists() {
+        std::fs::remove_file(&ck).with_context(|| format!("removing {}", ck.display()))?;
+    }
+    Ok(())
+}
+
+/// A flag the Ctrl-C handler sets; the run checks it after each step. A second Ctrl-C
+/// exits at once.
+fn interrupt_flag() -> Option<Arc<AtomicBool>> {
+    let flag = Arc::new(AtomicBool::new(false));
+    let f = flag.clone();
+    let installed = ctrlc::set_handler(move || {
+        if f.swap(true, Ordering::SeqCst) {
+            eprintln!("\nsecond Ctrl-C: exiting without a checkpoint");
+            std::process::exit(130);
+        }
+        eprintln!(
+            "\nCtrl-C: stopping after this step with a checkpoint (Ctrl-C again to quit now)"
+        );
+    });
+    match installed {
+        Ok(()) => Some(flag),
+        Err(e) => {
+            eprintln!("warning: Ctrl-C will not write a checkpoint ({e})");
+            None
+        }
+    }
+}
+
 fn run(a: RunArgs) -> Result<ExitCode> {
     let name = a.case.as_deref().unwrap_or(builtin::DEFAULT_CASE);
     // Everything is validated before the output folder is touched.
     let (case, validation) = case::load(name, &a.set, a.dx, a.t_end)?;
+    check_run_flags(a.checkpoint_every, a.stop_at)?;
     for w in &validation.warnings {
         eprintln!("warning: {w}");
     }
     let out_dir = a
         .output
         .unwrap_or_else(|| PathBuf::from("out").join(&case.name));
-    if !a.quiet {
+    guard_output(&out_dir, a.force)?;
+    let opts = RunOptions {
+        threads: a.threads,
+        progress: if a.quiet {
+            Progress::Quiet
+        } else {
+            Progress::Auto
+        },
+        checkpoint_every: a.checkpoint_every,
+        stop_at: a.stop_at,
+        interrupt: interrupt_flag(),
+        ..RunOptions::new(out_dir)
+    };
+    execute(&case, &opts, a.quiet, "")
+}
+
+fn resume(a: ResumeArgs) -> Result<ExitCode> {
+    check_run_flags(a.checkpoint_every, a.stop_at)?;
+    let case_file = a.dir.join("case.toml");
+    if !a.dir.join(rheosph::checkpoint::FILE).exists() {
+        anyhow::bail!(
+            "{} has no {}: nothing to resume (a finished run removes its checkpoint)",
+            a.dir.display(),
+            rheosph::checkpoint::FILE
+        );
+    }
+    let path = case_file.to_string_lossy().into_owned();
+    let (case, _) = case::load(&path, &[], None, None)?;
+    let opts = RunOptions {
+        threads: a.threads,
+        progress: if a.quiet {
+            Progress::Quiet
+        } else {
+            Progress::Auto
+        },
+        checkpoint_every: a.checkpoint_every,
+        stop_at: a.stop_at,
+        interrupt: interrupt_flag(),
+        resume: true,
+        ..RunOptions::new(a.dir.clone())
+    };
+    execute(&case, &opts, a.quiet, "resuming ")
+}
+
+/// Runs and reports; the exit code is 0 for a finished run (or a requested `--stop-at`),
+/// 1 for a run stopped by a guard, 130 for Ctrl-C.
+fn execute(
+    case: &rheosph::case::Case,
+    opts: &RunOptions,
+    quiet: bool,
+    verb: &str,
+) -> Result<ExitCode> {
+    let out_dir = &opts.out_dir;
+    if !quiet {
         eprintln!(
-            "rheosph {}: case `{}` (dx = {} m, t_end = {} s) -> {}",
+            "rheosph {}: {verb}case `{}` (dx = {} m, t_end = {} s) -> {}",
             env!("CARGO_PKG_VERSION"),
             case.name,
             case.numerics.dx,
@@ -150,18 +311,26 @@ fn run(a: RunArgs) -> Result<ExitCode> {
             out_dir.display()
         );
     }
-    let opts = RunOptions {
-        out_dir: out_dir.clone(),
-        threads: a.threads,
-        progress: if a.quiet {
-            Progress::Quiet
-        } else {
-            Progress::Auto
-        },
-    };
-    let r = run_case(&case, &opts)?;
+    let r = run_case(case, opts)?;
     let s = &r.summary;
-    if !a.quiet || !r.ok() {
+    if r.interrupted() {
+        eprintln!(
+            "{}: checkpoint {} written; `rheosph resume {}` continues",
+            s.status,
+            out_dir.join(rheosph::checkpoint::FILE).display(),
+            out_dir.display()
+        );
+        let ctrl_c = opts
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst));
+        return Ok(if ctrl_c {
+            ExitCode::from(130)
+        } else {
+            ExitCode::SUCCESS
+        });
+    }
+    if !quiet || !r.ok() {
         eprintln!(
             "{}: {} particles, {} steps to t = {:.4e} s in {:.1} s ({:.2} M particle-steps/s, {} threads)",
             s.status,

@@ -4,7 +4,7 @@ use crate::dim::{Tensor, Vector};
 
 /// The fluid particles: state, the state at the start of the step, and the time
 /// derivatives of the last force evaluation. Every array has one entry per particle.
-#[derive(Debug, Default, Clone)]
+#[derive(Debug, Default, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Fluid {
     /// Stable particle id (its index at creation); survives reordering.
     pub id: Vec<u32>,

@@ -15,9 +15,45 @@ use crate::rheology::magnitude;
 use crate::sim::{Instability, Simulation};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+
+/// Status prefix of a run stopped on request (Ctrl-C or `--stop-at`) with a checkpoint.
+pub const INTERRUPTED: &str = "interrupted";
+
+/// The time loop's own state: what it has collected and when it next writes. Stored in
+/// checkpoints with the simulation state.
+#[derive(Serialize, Deserialize)]
+struct LoopState {
+    series: Vec<SeriesRow>,
+    reflections: usize,
+    front: Vec<FrontRow>,
+    channel: Option<ChannelProbe>,
+    body: Option<BodyProbe>,
+    pvd: Vec<(f64, String)>,
+    next_out: f64,
+    next_vtk: f64,
+}
+
+/// A checkpoint: program version, the hash of the resolved case it belongs to, the wall
+/// time spent so far (s), and the states.
+#[derive(Serialize, Deserialize)]
+struct Checkpoint<S, L> {
+    version: String,
+    case_hash: u64,
+    wall_s: f64,
+    sim: S,
+    run: L,
+}
+
+/// Hash of the resolved case text (what `case.toml` holds).
+fn case_hash(case: &Case) -> u64 {
+    crate::checkpoint::fnv1a64(case.to_toml().as_bytes())
+}
 
 /// How progress is shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -37,6 +73,32 @@ pub struct RunOptions {
     pub threads: usize,
     /// Progress display.
     pub progress: Progress,
+    /// Write `checkpoint.bin` every this much simulated time (s); `None`: only when the run
+    /// is interrupted.
+    pub checkpoint_every: Option<f64>,
+    /// Stop, as if interrupted (checkpoint written, status `interrupted`), at the end of
+    /// the first step that reaches this simulated time (s).
+    pub stop_at: Option<f64>,
+    /// When set (by the Ctrl-C handler), the run stops at the end of the current step
+    /// with a checkpoint.
+    pub interrupt: Option<Arc<AtomicBool>>,
+    /// Continue from `out_dir/checkpoint.bin` instead of starting afresh.
+    pub resume: bool,
+}
+
+impl RunOptions {
+    /// A fresh run into `out_dir` on all cores, without progress output or checkpoints.
+    pub fn new(out_dir: impl Into<PathBuf>) -> Self {
+        Self {
+            out_dir: out_dir.into(),
+            threads: 0,
+            progress: Progress::Quiet,
+            checkpoint_every: None,
+            stop_at: None,
+            interrupt: None,
+            resume: false,
+        }
+    }
 }
 
 /// What a run produced.
@@ -56,6 +118,11 @@ impl RunResult {
     /// True if the run reached its end time.
     pub fn ok(&self) -> bool {
         self.summary.status == "ok"
+    }
+
+    /// True if the run stopped on request with a checkpoint (`rheosph resume` continues).
+    pub fn interrupted(&self) -> bool {
+        self.summary.status.starts_with(INTERRUPTED)
     }
 }
 
@@ -94,6 +161,7 @@ fn series_row(sim: &Simulation, wall_reflections: usize) -> SeriesRow {
 }
 
 /// Channel-flow probe: the exact solution and the profiles taken so far.
+#[derive(Serialize, Deserialize)]
 struct ChannelProbe {
     exact: ChannelSolution,
     times: Vec<f64>,
@@ -278,33 +346,90 @@ impl Reporter {
     }
 }
 
+/// Starts the loop state and simulation of a fresh run, or loads them from the checkpoint.
+fn start(case: &Case, opts: &RunOptions, dir: &Path) -> Result<(Simulation, LoopState, f64)> {
+    let mut sim = Simulation::new(case);
+    if opts.resume {
+        let path = dir.join(crate::checkpoint::FILE);
+        let ck: Checkpoint<crate::sim::SimState, LoopState> = crate::checkpoint::read(&path)?;
+        let version = env!("CARGO_PKG_VERSION");
+        if ck.version != version {
+            anyhow::bail!(
+                "{} was written by rheosph {}, this is {version}; rerun the case instead",
+                path.display(),
+                ck.version
+            );
+        }
+        if ck.case_hash != case_hash(case) {
+            anyhow::bail!(
+                "{} belongs to another case than {} (the case file changed since the checkpoint)",
+                path.display(),
+                dir.join("case.toml").display()
+            );
+        }
+        sim.restore(ck.sim)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        return Ok((sim, ck.run, ck.wall_s));
+    }
+    write_atomic(&dir.join("case.toml"), case.to_toml().as_bytes())?;
+    let mut st = LoopState {
+        series: vec![series_row(&sim, 0)],
+        reflections: 0,
+        front: front_row(&sim).into_iter().collect(),
+        channel: ChannelProbe::new(case)?,
+        body: BodyProbe::new(case),
+        pvd: Vec::new(),
+        next_out: case.time.output_every,
+        next_vtk: 0.0,
+    };
+    if let Some(b) = &mut st.body {
+        b.row(&sim);
+    }
+    if case.time.vtk_every > 0.0 {
+        write_snapshot(&sim, dir, &mut st.pvd)?;
+        st.next_vtk = case.time.vtk_every;
+    }
+    Ok((sim, st, 0.0))
+}
+
+/// The small `summary.json` of a run that has not finished: `running` while it runs (a
+/// killed run keeps it), `interrupted: …` when it stopped with a checkpoint.
+fn write_progress_summary(sim: &Simulation, dir: &Path, status: &str, wall_s: f64) -> Result<()> {
+    let s = serde_json::json!({
+        "case": sim.case.name,
+        "status": status,
+        "t": sim.t,
+        "t_end_requested": sim.case.time.t_end,
+        "steps": sim.step,
+        "particles": sim.fluid.len(),
+        "wall_s": wall_s,
+        "version": env!("CARGO_PKG_VERSION"),
+        "dx": sim.case.numerics.dx,
+        "checkpoint": dir.join(crate::checkpoint::FILE).exists().then_some(crate::checkpoint::FILE),
+    });
+    write_atomic(
+        &dir.join("summary.json"),
+        serde_json::to_string_pretty(&s)?.as_bytes(),
+    )
+}
+
 fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResult> {
     let dir = &opts.out_dir;
     std::fs::create_dir_all(dir)
         .with_context(|| format!("creating the output folder {}", dir.display()))?;
-    write_atomic(&dir.join("case.toml"), case.to_toml().as_bytes())?;
-
-    let mut sim = Simulation::new(case);
+    let (mut sim, mut st, wall_before) = start(case, opts, dir)?;
+    write_progress_summary(&sim, dir, "running", wall_before)?;
     let t_end = case.time.t_end;
-    let mut series = vec![series_row(&sim, 0)];
-    let mut reflections = 0usize;
-    let mut front: Vec<FrontRow> = front_row(&sim).into_iter().collect();
-    let mut channel = ChannelProbe::new(case)?;
-    let mut body = BodyProbe::new(case);
-    if let Some(b) = &mut body {
-        b.row(&sim);
-    }
-    let mut pvd: Vec<(f64, String)> = Vec::new();
     let vtk_every = case.time.vtk_every;
-    let mut next_out = case.time.output_every;
-    let mut next_vtk = 0.0;
-    if vtk_every > 0.0 {
-        write_snapshot(&sim, dir, &mut pvd)?;
-        next_vtk = vtk_every;
-    }
+    let mut next_checkpoint = match opts.checkpoint_every {
+        Some(e) => ((sim.t / e).floor() + 1.0) * e,
+        None => f64::INFINITY,
+    };
     let mut reporter = Reporter::new(opts.progress);
-    let start = Instant::now();
+    let clock = Instant::now();
+    let steps_before = sim.step;
     let mut failure: Option<Instability> = None;
+    let mut interrupted: Option<String> = None;
     // Times are compared with a small relative slack so that steps landing a rounding
     // error short of an output time do not shift the row by a whole step.
     let slack = 1e-12 * t_end;
@@ -313,9 +438,9 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         // Body runs also land on every output time: `body.csv` rows exactly
         // `time.output_every` apart.
         let stop = [
-            channel.as_ref().and_then(ChannelProbe::next_time),
-            body.as_ref().and_then(BodyProbe::next_time),
-            body.as_ref().map(|_| next_out),
+            st.channel.as_ref().and_then(ChannelProbe::next_time),
+            st.body.as_ref().and_then(BodyProbe::next_time),
+            st.body.as_ref().map(|_| st.next_out),
         ]
         .into_iter()
         .flatten()
@@ -324,39 +449,100 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
             failure = Some(e);
             break;
         }
-        reflections += sim.last.wall_reflections;
-        if let Some(c) = &mut channel {
+        st.reflections += sim.last.wall_reflections;
+        if let Some(c) = &mut st.channel {
             c.sample(&sim, slack);
         }
-        if let Some(b) = &mut body {
+        if let Some(b) = &mut st.body {
             b.sample(&sim, dir, slack)?;
         }
-        if sim.t >= next_out - slack || sim.t >= t_end - slack {
-            series.push(series_row(&sim, reflections));
-            if let Some(b) = &mut body {
+        if sim.t >= st.next_out - slack || sim.t >= t_end - slack {
+            st.series.push(series_row(&sim, st.reflections));
+            if let Some(b) = &mut st.body {
                 b.row(&sim);
             }
-            reflections = 0;
-            front.extend(front_row(&sim));
-            while next_out <= sim.t + slack {
-                next_out += case.time.output_every;
+            st.reflections = 0;
+            st.front.extend(front_row(&sim));
+            while st.next_out <= sim.t + slack {
+                st.next_out += case.time.output_every;
             }
         }
-        if vtk_every > 0.0 && sim.t >= next_vtk - slack {
-            write_snapshot(&sim, dir, &mut pvd)?;
-            while next_vtk <= sim.t + slack {
-                next_vtk += vtk_every;
+        if vtk_every > 0.0 && sim.t >= st.next_vtk - slack {
+            write_snapshot(&sim, dir, &mut st.pvd)?;
+            while st.next_vtk <= sim.t + slack {
+                st.next_vtk += vtk_every;
             }
         }
-        let wall = start.elapsed().as_secs_f64();
+        let wall = clock.elapsed().as_secs_f64();
+        let ctrl_c = opts
+            .interrupt
+            .as_ref()
+            .is_some_and(|f| f.load(Ordering::SeqCst));
+        let stop_at = opts.stop_at.is_some_and(|ts| sim.t >= ts - slack);
+        let halt = (ctrl_c || stop_at) && sim.t < t_end - slack;
+        if halt || sim.t >= next_checkpoint - slack {
+            let ck = Checkpoint {
+                version: env!("CARGO_PKG_VERSION").to_string(),
+                case_hash: case_hash(case),
+                wall_s: wall_before + wall,
+                sim: sim.state(),
+                run: &st,
+            };
+            crate::checkpoint::write(&dir.join(crate::checkpoint::FILE), &ck)?;
+            if let Some(e) = opts.checkpoint_every {
+                while next_checkpoint <= sim.t + slack {
+                    next_checkpoint += e;
+                }
+            }
+        }
+        if halt {
+            interrupted = Some(if ctrl_c {
+                format!("{INTERRUPTED} by Ctrl-C at t = {:.6e} s", sim.t)
+            } else {
+                format!("{INTERRUPTED} at t = {:.6e} s (--stop-at)", sim.t)
+            });
+            break;
+        }
         reporter.update(
             &sim,
             t_end,
-            sim.fluid.len() as f64 * sim.step as f64 / wall.max(1e-9),
+            sim.fluid.len() as f64 * (sim.step - steps_before) as f64 / wall.max(1e-9),
         );
     }
     reporter.finish();
-    let wall_s = start.elapsed().as_secs_f64();
+    let wall_s = wall_before + clock.elapsed().as_secs_f64();
+    if let Some(status) = interrupted {
+        write_atomic(&dir.join("series.csv"), &csv_text(&st.series)?)?;
+        write_progress_summary(&sim, dir, &status, wall_s)?;
+        let summary = Summary {
+            case: case.name.clone(),
+            particles: sim.fluid.len(),
+            steps: sim.step,
+            t_end: sim.t,
+            t_end_requested: t_end,
+            wall_s,
+            threads,
+            status,
+            version: env!("CARGO_PKG_VERSION").to_string(),
+            dx: case.numerics.dx,
+            ..Summary::default()
+        };
+        return Ok(RunResult {
+            summary,
+            series: st.series,
+            front: st.front,
+            front_errors: Vec::new(),
+        });
+    }
+    let LoopState {
+        mut series,
+        reflections,
+        mut front,
+        channel,
+        mut body,
+        mut pvd,
+        ..
+    } = st;
 
     let status = match &failure {
         None => "ok".to_string(),
@@ -442,6 +628,11 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         &dir.join("summary.json"),
         serde_json::to_string_pretty(&summary)?.as_bytes(),
     )?;
+    // A finished run (or one stopped by a guard) has nothing to resume.
+    let ck = dir.join(crate::checkpoint::FILE);
+    if ck.exists() {
+        std::fs::remove_file(&ck).with_context(|| format!("removing {}", ck.display()))?;
+    }
     Ok(RunResult {
         summary,
         series,
@@ -485,6 +676,34 @@ fn write_diagnosis(sim: &Simulation, e: &Instability, path: &Path) -> Result<()>
             f.p[i],
             sim.neighbours_of(f.pos[i])
         )?;
+    }
+    // The neighbourhood of the first offenders, from the current positions.
+    let (radius, dx) = (sim.radius(), sim.case.numerics.dx);
+    for &i in e.particles.iter().take(3) {
+        let mut near: Vec<(usize, f64)> = (0..f.len())
+            .filter(|&j| j != i)
+            .map(|j| (j, (f.pos[j] - f.pos[i]).length()))
+            .filter(|&(_, r)| r < radius)
+            .collect();
+        near.sort_by(|a, b| a.1.total_cmp(&b.1));
+        writeln!(
+            s,
+            "\nneighbourhood of particle {i} (id {}): {} fluid particles within the support {radius:.4e} m; nearest:",
+            f.id[i],
+            near.len()
+        )?;
+        for &(j, r) in near.iter().take(8) {
+            writeln!(
+                s,
+                "  {j}: id {}, r = {:.3} dx, u = ({:.4e}, {:.4e}) m/s, rho = {:.6e} kg/m3, p = {:.4e} Pa",
+                f.id[j],
+                r / dx,
+                f.vel[j].x,
+                f.vel[j].y,
+                f.rho[j],
+                f.p[j]
+            )?;
+        }
     }
     writeln!(
         s,

@@ -27,7 +27,7 @@ pub struct Instability {
 }
 
 /// Figures of the last step.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, serde::Serialize, serde::Deserialize)]
 pub struct StepInfo {
     /// Time step used (s).
     pub dt: f64,
@@ -37,6 +37,27 @@ pub struct StepInfo {
     pub images: usize,
     /// Particles put back across a mirror wall in this step.
     pub wall_reflections: usize,
+}
+
+/// What a checkpoint stores of a simulation: every value a step reads that it does not
+/// recompute (the fluid in its current order, so sums run in the same order after a
+/// restart; the body's position and velocity; the counters).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
+pub struct SimState {
+    /// Simulated time (s).
+    pub t: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Figures of the last step.
+    pub last: StepInfo,
+    /// Viscous extremes of the last evaluation.
+    pub viscous: ViscousExtremes,
+    /// Total fluid mass at the start (kg/m).
+    pub initial_mass: f64,
+    /// The fluid particles.
+    pub fluid: Fluid,
+    /// Body position and velocity of the reference point (m, m/s).
+    pub body: Option<(Vector, Vector)>,
 }
 
 /// The simulation state.
@@ -111,6 +132,43 @@ impl Simulation {
         };
         sim.reorder();
         sim
+    }
+
+    /// The state a checkpoint stores.
+    pub fn state(&self) -> SimState {
+        SimState {
+            t: self.t,
+            step: self.step,
+            last: self.last,
+            viscous: self.viscous,
+            initial_mass: self.initial_mass,
+            fluid: self.fluid.clone(),
+            body: self.body.as_ref().map(|b| (b.pos, b.vel)),
+        }
+    }
+
+    /// Puts back a state taken by [`Simulation::state`] from a simulation of the same case;
+    /// `Err` says why it does not fit.
+    pub fn restore(&mut self, s: SimState) -> Result<(), String> {
+        if s.fluid.len() != self.fluid.len() {
+            return Err(format!(
+                "the checkpoint holds {} fluid particles, the case builds {}",
+                s.fluid.len(),
+                self.fluid.len()
+            ));
+        }
+        match (&mut self.body, s.body) {
+            (Some(b), Some((pos, vel))) => b.set_state(pos, vel),
+            (None, None) => {}
+            _ => return Err("the checkpoint and the case disagree on the body".into()),
+        }
+        self.t = s.t;
+        self.step = s.step;
+        self.last = s.last;
+        self.viscous = s.viscous;
+        self.initial_mass = s.initial_mass;
+        self.fluid = s.fluid;
+        Ok(())
     }
 
     /// Smoothing length (m).
@@ -245,6 +303,9 @@ impl Simulation {
 
     /// The SPEC §2 time step for the current derivatives.
     pub fn stable_dt(&self) -> f64 {
+        if let Some(dt) = self.case.numerics.fixed_dt {
+            return dt;
+        }
         let (c_max, u_max, f_max) = extremes(&self.fluid, &self.eos);
         time_step(
             self.case.numerics.cfl,

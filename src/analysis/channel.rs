@@ -13,7 +13,7 @@ use std::f64::consts::PI;
 pub const SERIES_TERMS: usize = 200;
 
 /// An exact solution u(y, t).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum ChannelSolution {
     /// Newtonian start-up from rest (Morris, Fox & Zhu 1997):
     /// u = F y(L − y)/(2ν) − Σ_n 4FL²/(νπ³(2n+1)³) sin((2n+1)πy/L) e^{−(2n+1)²π²νt/L²}.
@@ -122,7 +122,7 @@ impl ChannelSolution {
 }
 
 /// One bin of an SPH velocity profile.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ProfileBin {
     /// Bin centre above the lower plate (m).
     pub y: f64,

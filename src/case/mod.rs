@@ -83,6 +83,11 @@ pub fn load_raw(name_or_path: &str) -> Result<RawCase, CaseError> {
         })?;
         (path.display().to_string(), text)
     };
+    parse_raw(origin, &text)
+}
+
+/// Parses case text (TOML) that came from `origin` (used in messages).
+pub fn parse_raw(origin: String, text: &str) -> Result<RawCase, CaseError> {
     let table: toml::Table = text
         .parse()
         .map_err(|e: toml::de::Error| CaseError::Syntax {
@@ -107,7 +112,12 @@ impl RawCase {
             // The TOML error repeats the path on a line "in `a.b`"; the message already has it.
             let inner: Vec<&str> = inner.lines().filter(|l| !l.starts_with("in `")).collect();
             let inner = inner.join("\n");
-            let inner = inner.trim_end();
+            let inner = inner
+                .trim_end()
+                .replace("expected f64", "expected a number")
+                .replace("expected u64", "expected a whole number ≥ 0")
+                .replace("expected usize", "expected a whole number ≥ 0");
+            let inner = inner.as_str();
             let message = if path == "." || path.is_empty() {
                 inner.to_string()
             } else {
@@ -171,7 +181,24 @@ pub fn load(
     dx: Option<f64>,
     t_end: Option<f64>,
 ) -> Result<(Case, Validation), CaseError> {
-    let mut raw = load_raw(name_or_path)?;
+    finish_load(load_raw(name_or_path)?, sets, dx, t_end)
+}
+
+/// [`load`] for case text that is already in memory (`origin` names it in messages).
+pub fn load_str(
+    origin: &str,
+    text: &str,
+    sets: &[String],
+) -> Result<(Case, Validation), CaseError> {
+    finish_load(parse_raw(origin.to_string(), text)?, sets, None, None)
+}
+
+fn finish_load(
+    mut raw: RawCase,
+    sets: &[String],
+    dx: Option<f64>,
+    t_end: Option<f64>,
+) -> Result<(Case, Validation), CaseError> {
     for s in sets {
         raw.set(s)?;
     }

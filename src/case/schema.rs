@@ -187,6 +187,11 @@ pub struct Numerics {
     /// CFL number of the SPEC §2 time step, in [0.1, 0.25).
     #[serde(default = "default_cfl")]
     pub cfl: f64,
+    /// A fixed time step (s) instead of the SPEC §2 criterion; none (the default) uses the
+    /// criterion. Meant for comparisons at equal steps; a step above the criterion's
+    /// start-up value is warned about and may go unstable.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fixed_dt: Option<f64>,
     /// XSPH ε (–), SPEC §2.
     #[serde(default = "default_xsph")]
     pub xsph_eps: f64,

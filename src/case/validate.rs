@@ -1,7 +1,7 @@
 //! Range and consistency checks of a typed case. All problems are collected and reported
 //! together; each names the key, the value and what is allowed.
 
-use super::schema::{BodyShape, Case, WallModel};
+use super::schema::{BodyMotion, BodyShape, Case, WallModel};
 use std::fmt;
 
 /// One problem with a case.
@@ -30,6 +30,16 @@ pub struct Validation {
     pub warnings: Vec<Problem>,
 }
 
+/// A value as shown in a message: numbers whose plain decimal form is long (1e-300 prints
+/// 300 digits) in scientific notation.
+fn shown(value: impl fmt::Display) -> String {
+    let v = value.to_string();
+    match v.parse::<f64>() {
+        Ok(x) if v.len() > 12 => format!("{x:e}"),
+        _ => v,
+    }
+}
+
 struct Checker<'a> {
     v: &'a mut Validation,
 }
@@ -43,7 +53,7 @@ impl Checker<'_> {
     ) {
         self.v.errors.push(Problem {
             key: key.into(),
-            value: value.to_string(),
+            value: shown(value),
             allowed: allowed.into(),
         });
     }
@@ -55,7 +65,7 @@ impl Checker<'_> {
     ) {
         self.v.warnings.push(Problem {
             key: key.into(),
-            value: value.to_string(),
+            value: shown(value),
             allowed: allowed.into(),
         });
     }
@@ -184,7 +194,8 @@ pub fn validate(case: &Case) -> Validation {
     c.non_negative("viscosity.balsara_eps", av.balsara_eps, "–");
 
     let b = &case.boundary;
-    if let Some(d0) = b.d0 {
+    // Without fluid the resolved default 5 g H is zero; the missing blocks are the error.
+    if let Some(d0) = b.d0.filter(|_| !case.fluid.blocks.is_empty()) {
         c.positive("boundary.d0", d0, "m²/s²");
     }
     c.positive("boundary.r0_over_dx", b.r0_over_dx, "–");
@@ -228,6 +239,24 @@ pub fn validate(case: &Case) -> Validation {
     }
     c.positive("guards.dt_min", g.dt_min, "s");
 
+    if let Some(dt) = n.fixed_dt
+        && c.positive("numerics.fixed_dt", dt, "s")
+        && dx_ok
+        && f.c0.is_finite()
+        && f.c0 > 0.0
+    {
+        // The acoustic part of SPEC §2 at rest: the largest step the criterion would take.
+        let acoustic = n.cfl * n.h_over_dx * n.dx / f.c0;
+        if dt > acoustic {
+            c.warn(
+                "numerics.fixed_dt",
+                dt,
+                format!(
+                    "exceeds the SPEC §2 acoustic limit cfl·h/c0 = {acoustic:.3e} s: the run may go unstable"
+                ),
+            );
+        }
+    }
     if f.blocks.is_empty() {
         c.err("fluid.blocks", "[]", "needs at least one block of fluid");
     }
@@ -601,7 +630,33 @@ fn check_body(c: &mut Checker, case: &Case) {
     let zs = b.free_surface.unwrap_or_else(|| case.fluid_height());
     let x0 = b.x.unwrap_or(0.5 * case.tank.length);
     let (len, hgt) = (case.tank.length, case.tank.height);
-    for v in crate::body::outline(b) {
+    let outline = crate::body::outline(b);
+    // The smallest feature must span a few particle spacings.
+    let shortest = outline
+        .iter()
+        .zip(outline.iter().cycle().skip(1))
+        .map(|(a, c)| (*c - *a).length())
+        .fold(f64::INFINITY, f64::min);
+    if shortest.is_finite() && shortest < 2.0 * dx {
+        c.warn(
+            "body",
+            format!("shortest edge {shortest:.4e} m"),
+            format!(
+                "is under 2 particle spacings (dx = {dx} m): that part of the body is not resolved"
+            ),
+        );
+    }
+    // Fluid covering the body at the start is removed; a free body started in the fluid
+    // therefore starts out of equilibrium.
+    let lowest = outline.iter().map(|v| v.y).fold(f64::INFINITY, f64::min);
+    if b.motion == BodyMotion::Free && lowest + zs + b.keel_height < zs - dx {
+        c.warn(
+            "body.keel_height",
+            b.keel_height,
+            "puts a free body into the fluid at the start: the fluid it covers is removed and the body starts out of equilibrium",
+        );
+    }
+    for v in outline {
         let (x, z) = (v.x + x0, v.y + zs + b.keel_height);
         if !(x > 0.0 && x < len && z > 0.0 && z < hgt) {
             c.err(

@@ -10,11 +10,11 @@ use crate::analysis::wedge::WedgeEntry;
 use crate::case::{BodyMotion, BodyShape, Case};
 use crate::sim::Simulation;
 use anyhow::Result;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// One row of `body.csv`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BodyRow {
     /// Time from the start of the simulation (s).
     pub t: f64,
@@ -118,6 +118,7 @@ pub struct BodySummary {
 }
 
 /// What a run with a body collects while it runs.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BodyProbe {
     /// `body.csv` rows.
     pub rows: Vec<BodyRow>,

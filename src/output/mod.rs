@@ -7,7 +7,7 @@ pub mod plot;
 pub mod vtk;
 
 use anyhow::{Context, Result};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Writes `contents` to `path` through a temporary file in the same folder.
@@ -23,7 +23,7 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
 }
 
 /// One row of `series.csv`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SeriesRow {
     /// Time (s).
     pub t: f64,
@@ -85,7 +85,7 @@ pub struct ChannelSummary {
 }
 
 /// One row of `front.csv` (SPEC §9).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FrontRow {
     /// Time (s).
     pub t: f64,
@@ -142,7 +142,7 @@ pub fn csv_text<T: Serialize>(rows: &[T]) -> Result<Vec<u8>> {
 }
 
 /// `summary.json`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Default)]
 pub struct Summary {
     /// Case name.
     pub case: String,

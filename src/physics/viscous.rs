@@ -7,7 +7,7 @@ use crate::rheology::{Law, PairMean, Rheology, StressForm, deformation, magnitud
 use rayon::prelude::*;
 
 /// Largest effective viscosity and kinematic viscosity of one evaluation.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ViscousExtremes {
     /// max μ (Pa·s).
     pub mu_max: f64,

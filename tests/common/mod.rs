@@ -3,7 +3,7 @@
 
 use rheosph::analysis::reference::{Table, validation_dir};
 use rheosph::case;
-use rheosph::run::{Progress, RunOptions, RunResult, run_case};
+use rheosph::run::{RunOptions, RunResult, run_case};
 use std::path::PathBuf;
 
 /// Runs a built-in case (with `--set`-style overrides, `--dx`, `--t-end`) on 2 threads into
@@ -23,9 +23,8 @@ pub fn run_builtin(
     let r = run_case(
         &c,
         &RunOptions {
-            out_dir: dir.clone(),
             threads: 2,
-            progress: Progress::Quiet,
+            ..RunOptions::new(dir.clone())
         },
     )
     .unwrap();
