@@ -21,6 +21,8 @@ pub mod neighbors;
 pub mod output;
 pub mod particles;
 pub mod physics;
+pub mod report;
+pub mod reproduce;
 pub mod rheology;
 pub mod run;
 pub mod sim;

@@ -33,6 +33,15 @@ enum Command {
     },
     /// Continue an interrupted run from the checkpoint in its output folder.
     Resume(ResumeArgs),
+    /// Run every case of SPEC §10 (skipping finished ones, resuming interrupted ones) and
+    /// write the paper-reproduction report.
+    Reproduce(ReproduceArgs),
+    /// Regenerate the reproduction report and its figures from finished results.
+    Plot {
+        /// Folder of a reproduction (default out/reproduce).
+        #[arg(default_value = "out/reproduce")]
+        dir: PathBuf,
+    },
     /// Measure throughput (particle-steps and pair interactions per second).
     Bench(BenchArgs),
     /// Plot X* and V* against T* of finished dam-break runs together.
@@ -84,6 +93,26 @@ struct RunArgs {
 }
 
 #[derive(clap::Args, Debug)]
+struct ReproduceArgs {
+    /// Output folder: one sub-folder per case, report.md at the top.
+    #[arg(short, long, default_value = "out/reproduce")]
+    output: PathBuf,
+    /// Wedge particle spacing (m); the dam breaks keep their ratio to it [default: each
+    /// case's own: wedge 6 mm, dam breaks 2.5 mm].
+    #[arg(long, allow_negative_numbers = true)]
+    dx: Option<f64>,
+    /// Cases run at the same time (the threads are shared out between them).
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Worker threads in all [default: all cores].
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// No progress bar (one line per case still).
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(clap::Args, Debug)]
 struct ResumeArgs {
     /// Output folder of the interrupted run (holds case.toml and checkpoint.bin).
     dir: PathBuf,
@@ -127,6 +156,11 @@ fn main() -> ExitCode {
         None => run(RunArgs::default()),
         Some(Command::Run(a)) => run(a),
         Some(Command::Resume(a)) => resume(a),
+        Some(Command::Reproduce(a)) => reproduce_cmd(a),
+        Some(Command::Plot { dir }) => rheosph::report::write(&dir).map(|p| {
+            eprintln!("report: {}", p.display());
+            ExitCode::SUCCESS
+        }),
         Some(Command::Cases) => {
             for (name, summary, _) in builtin::CASES {
                 let mark = if *name == builtin::DEFAULT_CASE {
@@ -262,6 +296,42 @@ fn run(a: RunArgs) -> Result<ExitCode> {
         ..RunOptions::new(out_dir)
     };
     execute(&case, &opts, a.quiet, "")
+}
+
+fn reproduce_cmd(a: ReproduceArgs) -> Result<ExitCode> {
+    use rheosph::reproduce::{CaseOutcome, ReproduceOptions, reproduce};
+    if let Some(dx) = a.dx
+        && !(dx.is_finite() && dx > 0.0)
+    {
+        anyhow::bail!("--dx = {dx}: must be a positive spacing (m)");
+    }
+    if a.jobs == 0 {
+        anyhow::bail!("--jobs = 0: must be at least 1");
+    }
+    let opts = ReproduceOptions {
+        dir: a.output,
+        dx: a.dx,
+        jobs: a.jobs,
+        threads: a.threads,
+        interrupt: interrupt_flag(),
+        progress: if a.quiet {
+            Progress::Quiet
+        } else {
+            Progress::Auto
+        },
+    };
+    let outcomes = reproduce(&opts)?;
+    if outcomes.iter().any(|o| o.1 == CaseOutcome::Interrupted) {
+        eprintln!(
+            "interrupted: `rheosph reproduce -o {}` (same --dx) resumes",
+            opts.dir.display()
+        );
+        return Ok(ExitCode::from(130));
+    }
+    if outcomes.iter().any(|o| o.1 == CaseOutcome::Unstable) {
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn resume(a: ResumeArgs) -> Result<ExitCode> {

@@ -521,6 +521,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
             t_end: sim.t,
             t_end_requested: t_end,
             wall_s,
+            particle_steps_per_s: sim.fluid.len() as f64 * sim.step as f64 / wall_s.max(1e-9),
             threads,
             status,
             version: env!("CARGO_PKG_VERSION").to_string(),

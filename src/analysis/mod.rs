@@ -3,4 +3,5 @@
 pub mod channel;
 pub mod front;
 pub mod reference;
+pub mod trends;
 pub mod wedge;

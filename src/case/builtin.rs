@@ -13,6 +13,31 @@ pub const CASES: &[(&str, &str, &str)] = &[
         include_str!("../../cases/wedge-constant.toml"),
     ),
     (
+        "wedge-hb1",
+        "SPEC §10.3 wedge drop into Herschel–Bulkley fluid 1 (τ_y = 10 Pa, N = 1.6)",
+        include_str!("../../cases/wedge-hb1.toml"),
+    ),
+    (
+        "wedge-hb2",
+        "SPEC §10.3 wedge drop into Herschel–Bulkley fluid 2 (τ_y = 200 Pa, N = 1.6)",
+        include_str!("../../cases/wedge-hb2.toml"),
+    ),
+    (
+        "wedge-hb3",
+        "SPEC §10.3 wedge drop into Herschel–Bulkley fluid 3 (τ_y = 200 Pa, N = 1.35)",
+        include_str!("../../cases/wedge-hb3.toml"),
+    ),
+    (
+        "wedge-hb4",
+        "SPEC §10.3 wedge drop into Herschel–Bulkley fluid 4 (τ_y = 10 Pa, N = 1.6)",
+        include_str!("../../cases/wedge-hb4.toml"),
+    ),
+    (
+        "wedge-newtonian-viscous",
+        "SPEC §10.3 fluid 5: the wedge drop into a Newtonian fluid with μ = 0.001 Pa·s",
+        include_str!("../../cases/wedge-newtonian-viscous.toml"),
+    ),
+    (
         "dambreak",
         "Martin & Moyce (1952) water column collapse, n² = 2",
         include_str!("../../cases/dambreak.toml"),

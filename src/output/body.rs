@@ -49,7 +49,7 @@ pub struct BodyRow {
 }
 
 /// One row of `cp_t<time>.csv`: a wetted body wall particle (SPEC §9).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CpRow {
     /// Horizontal distance from the keel (m).
     pub x: f64,
