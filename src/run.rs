@@ -1,7 +1,8 @@
 //! Running a case end to end: the time loop with its probes, progress and output files.
 
 use crate::analysis::channel::{
-    ChannelSolution, ProfileBin, l2_error, plug_half_width, profile, unyielded_half_width,
+    ChannelSolution, ModelProfile, ProfileBin, l2_error, plug_half_width, profile,
+    unyielded_half_width,
 };
 use crate::analysis::front::{FrontError, front_error, to_martin_moyce};
 use crate::analysis::reference::{Table, validation_dir};
@@ -227,6 +228,7 @@ fn channel_profile(sim: &Simulation) -> Vec<ProfileBin> {
 fn channel_outputs(case: &Case, probe: &ChannelProbe, dir: &Path) -> Result<ChannelSummary> {
     let ex = &probe.exact;
     let u_ref = ex.reference_speed();
+    let model = ModelProfile::for_case(case);
     let mut rows = Vec::new();
     let mut plot = Plot {
         title: format!(
@@ -246,6 +248,7 @@ fn channel_outputs(case: &Case, probe: &ChannelProbe, dir: &Path) -> Result<Chan
                 y: b.y,
                 u_sph: b.u,
                 u_exact: ex.velocity(b.y, *t),
+                u_model: model.as_ref().map(|m| m.velocity(b.y)),
             });
         }
         l2.push(l2_error(bins, ex, *t, u_ref));
@@ -257,6 +260,22 @@ fn channel_outputs(case: &Case, probe: &ChannelProbe, dir: &Path) -> Result<Chan
             .collect();
         plot.series
             .push(Series::new(format!("exact, t = {t:.4} s"), fine, Style::Line).color(k));
+        if let (Some(m), true) = (&model, k + 1 == probe.profiles.len()) {
+            let pts = (0..=200)
+                .map(|j| {
+                    let y = l * j as f64 / 200.0;
+                    (m.velocity(y), y)
+                })
+                .collect();
+            plot.series.push(
+                Series::new(
+                    "exact for the law as run (bilinear α, cap)",
+                    pts,
+                    Style::Line,
+                )
+                .color(7),
+            );
+        }
         plot.series.push(
             Series::new(
                 format!("rheosph, t = {t:.4} s"),
@@ -271,9 +290,28 @@ fn channel_outputs(case: &Case, probe: &ChannelProbe, dir: &Path) -> Result<Chan
     let last = probe.profiles.last().map(|p| p.1.as_slice()).unwrap_or(&[]);
     let plug_exact = ex.plug_half_width();
     let tol = case.channel.as_ref().map_or(0.01, |c| c.plug_tolerance);
+    let l2_model = model.as_ref().map(|m| {
+        probe
+            .profiles
+            .iter()
+            .map(|(_, bins)| m.l2_error(bins, u_ref))
+            .collect()
+    });
+    let model_gap = model.as_ref().map(|m| {
+        let exact_bins: Vec<ProfileBin> = last
+            .iter()
+            .map(|b| ProfileBin {
+                u: ex.velocity(b.y, f64::INFINITY),
+                ..*b
+            })
+            .collect();
+        m.l2_error(&exact_bins, u_ref)
+    });
     Ok(ChannelSummary {
         times: probe.profiles.iter().map(|p| p.0).collect(),
         l2_error: l2,
+        l2_error_model: l2_model,
+        model_vs_exact_l2: model_gap,
         u_ref,
         plug_half_width_sph: plug_exact.map(|_| plug_half_width(last, tol)),
         unyielded_half_width_sph: plug_exact.map(|_| unyielded_half_width(last, case.numerics.dx)),

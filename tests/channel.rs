@@ -7,7 +7,7 @@
 
 mod common;
 
-use rheosph::analysis::channel::ChannelSolution;
+use rheosph::analysis::channel::{ChannelSolution, ModelProfile};
 use rheosph::output::ChannelSummary;
 
 fn run_channel(name: &str, sets: &[&str], tag: &str) -> ChannelSummary {
@@ -17,6 +17,47 @@ fn run_channel(name: &str, sets: &[&str], tag: &str) -> ChannelSummary {
     println!("{name} {sets:?}: {s:?}");
     let _ = std::fs::remove_dir_all(&dir);
     s
+}
+
+/// The model profile (the law as run, inverted and integrated numerically) against the
+/// closed forms: equal to the Newtonian parabola, to the ideal Herschel–Bulkley profile
+/// when the bilinear α is huge; and with the paper's α = 100 the plug creeps by
+/// G y0²/(2 α μ_H) relative to the ideal plug.
+#[test]
+fn model_profile_matches_the_closed_forms() {
+    let sets = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let check = |name: &str, extra: &[&str], tol: f64| {
+        let (c, _) = rheosph::case::load(name, &sets(extra), None, None).unwrap();
+        let ex = ChannelSolution::for_case(&c).unwrap();
+        let m = ModelProfile::for_case(&c).unwrap();
+        let u_ref = ex.reference_speed();
+        let worst = (0..=100)
+            .map(|j| {
+                let y = c.tank.height * j as f64 / 100.0;
+                (m.velocity(y) - ex.velocity(y, f64::INFINITY)).abs() / u_ref
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < tol, "{name} {extra:?}: worst {worst:e}");
+        (c, ex, m)
+    };
+    check("poiseuille-newtonian", &["channel.exact=\"steady\""], 1e-6);
+    check("poiseuille-hb", &["rheology.alpha=1e7"], 2e-4);
+    check("poiseuille-bingham", &["rheology.alpha=1e7"], 2e-4);
+    // α = 100: the plug speed exceeds the ideal one by the creep G y0²/(2 α μ_H).
+    let (c, ex, m) = check("poiseuille-bingham", &["rheology.tau_y=0.5"], 0.05);
+    let (g, mu, alpha, h) = (
+        c.fluid.rho0 * c.fluid.gravity[0],
+        c.rheology.mu.unwrap(),
+        c.rheology.alpha.unwrap_or(100.0),
+        0.5 * c.tank.height,
+    );
+    let y0 = ex.plug_half_width().unwrap();
+    let creep = g * y0 * y0 / (2.0 * alpha * mu);
+    let extra = m.velocity(h) - ex.velocity(h, f64::INFINITY);
+    assert!(
+        (extra / creep - 1.0).abs() < 0.02,
+        "plug excess {extra:e} vs creep {creep:e}"
+    );
 }
 
 #[test]

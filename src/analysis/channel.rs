@@ -198,3 +198,78 @@ pub fn plug_half_width(bins: &[ProfileBin], tol: f64) -> f64 {
     let lo = crossing(&mut (0..k_max).rev());
     0.5 * (hi - lo)
 }
+
+/// The exact steady slit flow of the law *as the run uses it* (the bilinear switch with its
+/// α, the viscosity cap), where [`ChannelSolution::Steady`] is the ideal Herschel–Bulkley
+/// law: the difference between the two is the regularisation's own error, the rest of the
+/// SPH error is discretisation. Built by inverting τ(γ̇) = μ(γ̇) γ̇ = G|s| for γ̇ at each
+/// distance s from the centre line (bisection; τ is non-decreasing in γ̇, with a jump at
+/// the bilinear switch, where γ̇ stays at the switch rate) and integrating γ̇ from the wall.
+#[derive(Debug, Clone)]
+pub struct ModelProfile {
+    h: f64,
+    /// u at s = k·h/n, k = 0..=n.
+    u: Vec<f64>,
+}
+
+impl ModelProfile {
+    /// Intervals of the tabulated profile.
+    const INTERVALS: usize = 4000;
+
+    /// The model profile of a steady channel case; `None` for transient ones.
+    pub fn for_case(case: &Case) -> Option<Self> {
+        let ChannelSolution::Steady { g, h, .. } = ChannelSolution::for_case(case).ok()? else {
+            return None;
+        };
+        let rheology = &case.rheology;
+        let law = rheology.law();
+        let stress = |d: f64| rheology.viscosity(&law, d) * d;
+        // γ̇ with τ(γ̇) = σ: the smallest rate whose stress reaches σ.
+        let rate = |sigma: f64| -> f64 {
+            if sigma <= 0.0 {
+                return 0.0;
+            }
+            let mut hi = 1.0;
+            while stress(hi) < sigma && hi < 1e12 {
+                hi *= 2.0;
+            }
+            let mut lo = 0.0;
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if stress(mid) < sigma {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            0.5 * (lo + hi)
+        };
+        let n = Self::INTERVALS;
+        let ds = h / n as f64;
+        let gd: Vec<f64> = (0..=n).map(|k| rate(g * k as f64 * ds)).collect();
+        // u(s) = ∫_s^h γ̇ ds', trapezoidal from the wall inwards.
+        let mut u = vec![0.0; n + 1];
+        for k in (0..n).rev() {
+            u[k] = u[k + 1] + 0.5 * (gd[k] + gd[k + 1]) * ds;
+        }
+        Some(Self { h, u })
+    }
+
+    /// Velocity at height `y` above the lower plate (m/s).
+    pub fn velocity(&self, y: f64) -> f64 {
+        let s = ((y - self.h).abs() / self.h).min(1.0) * Self::INTERVALS as f64;
+        let k = (s.floor() as usize).min(Self::INTERVALS - 1);
+        let w = s - k as f64;
+        (1.0 - w) * self.u[k] + w * self.u[k + 1]
+    }
+
+    /// L2 error of a profile against this one, over `u_ref` (–).
+    pub fn l2_error(&self, bins: &[ProfileBin], u_ref: f64) -> f64 {
+        let n = bins.len().max(1) as f64;
+        let s: f64 = bins
+            .iter()
+            .map(|b| (b.u - self.velocity(b.y)).powi(2))
+            .sum();
+        (s / n).sqrt() / u_ref
+    }
+}

@@ -61,6 +61,9 @@ pub struct ProfileRow {
     pub u_sph: f64,
     /// Exact velocity (m/s).
     pub u_exact: f64,
+    /// Steady cases: the exact velocity of the law as the run uses it (bilinear switch, cap),
+    /// `analysis::channel::ModelProfile`; empty for transient ones (m/s).
+    pub u_model: Option<f64>,
 }
 
 /// Channel-flow errors in `summary.json`.
@@ -70,6 +73,14 @@ pub struct ChannelSummary {
     pub times: Vec<f64>,
     /// L2 error of each profile over `u_ref` (–).
     pub l2_error: Vec<f64>,
+    /// Steady cases: L2 error of each profile against the exact profile of the law as run
+    /// (the discretisation error alone) (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub l2_error_model: Option<Vec<f64>>,
+    /// Steady cases: L2 difference, on the same layers, between the law as run and the ideal
+    /// law (the regularisation's own error) (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_vs_exact_l2: Option<f64>,
     /// Reference speed: steady centre-line or plug speed (m/s).
     pub u_ref: f64,
     /// Plug half-width of the last profile, SPH: where u falls to (1 − plug_tolerance) of
