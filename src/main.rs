@@ -4,7 +4,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use rheosph::bench::{self, BenchRow};
 use rheosph::case::{self, builtin};
-use rheosph::run::{Progress, RunOptions, run_case};
+use rheosph::run::{Progress, RunOptions, interrupt_requested, run_case};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -71,7 +71,17 @@ struct RunArgs {
     /// Override any case key by its dotted path, e.g. --set fluid.rho0=1200 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Worker threads [default: all cores].
+    #[command(flatten)]
+    control: RunControl,
+    /// Overwrite a finished or resumable run in the output folder.
+    #[arg(long)]
+    force: bool,
+}
+
+/// The options `run` and `resume` share: threads, progress, checkpoints.
+#[derive(clap::Args, Debug, Default)]
+struct RunControl {
+    /// Worker threads [default: all cores]; results do not depend on it.
     #[arg(long, default_value_t = 0)]
     threads: usize,
     /// No progress output.
@@ -87,9 +97,39 @@ struct RunArgs {
     /// Stop with a checkpoint at the first step that reaches simulated time T (resume later).
     #[arg(long = "stop-at", value_name = "T", allow_negative_numbers = true)]
     stop_at: Option<f64>,
-    /// Overwrite a finished or resumable run in the output folder.
-    #[arg(long)]
-    force: bool,
+}
+
+impl RunControl {
+    /// Checks the flags and makes the run options for `out_dir`, with the Ctrl-C handler.
+    fn options(&self, out_dir: PathBuf) -> Result<RunOptions> {
+        for (flag, t) in [
+            ("--checkpoint-every", self.checkpoint_every),
+            ("--stop-at", self.stop_at),
+        ] {
+            if let Some(t) = t
+                && !(t.is_finite() && t > 0.0)
+            {
+                anyhow::bail!("{flag} = {t}: must be a positive simulated time (s)");
+            }
+        }
+        Ok(RunOptions {
+            threads: self.threads,
+            progress: progress(self.quiet),
+            checkpoint_every: self.checkpoint_every,
+            stop_at: self.stop_at,
+            interrupt: interrupt_flag(),
+            ..RunOptions::new(out_dir)
+        })
+    }
+}
+
+/// A progress bar on a terminal unless `quiet`.
+fn progress(quiet: bool) -> Progress {
+    if quiet {
+        Progress::Quiet
+    } else {
+        Progress::Auto
+    }
 }
 
 #[derive(clap::Args, Debug)]
@@ -116,22 +156,8 @@ struct ReproduceArgs {
 struct ResumeArgs {
     /// Output folder of the interrupted run (holds case.toml and checkpoint.bin).
     dir: PathBuf,
-    /// Worker threads [default: all cores]; results do not depend on it.
-    #[arg(long, default_value_t = 0)]
-    threads: usize,
-    /// No progress output.
-    #[arg(short, long)]
-    quiet: bool,
-    /// Write a checkpoint every T seconds of simulated time.
-    #[arg(
-        long = "checkpoint-every",
-        value_name = "T",
-        allow_negative_numbers = true
-    )]
-    checkpoint_every: Option<f64>,
-    /// Stop again with a checkpoint at simulated time T.
-    #[arg(long = "stop-at", value_name = "T", allow_negative_numbers = true)]
-    stop_at: Option<f64>,
+    #[command(flatten)]
+    control: RunControl,
 }
 
 #[derive(clap::Args, Debug)]
@@ -204,29 +230,11 @@ fn fronts_cmd(dirs: &[PathBuf], output: &std::path::Path) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Checks the run-control flags shared by `run` and `resume`.
-fn check_run_flags(checkpoint_every: Option<f64>, stop_at: Option<f64>) -> Result<()> {
-    if let Some(t) = checkpoint_every
-        && !(t.is_finite() && t > 0.0)
-    {
-        anyhow::bail!("--checkpoint-every = {t}: must be a positive simulated time (s)");
-    }
-    if let Some(t) = stop_at
-        && !(t.is_finite() && t > 0.0)
-    {
-        anyhow::bail!("--stop-at = {t}: must be a positive simulated time (s)");
-    }
-    Ok(())
-}
-
 /// Refuses to start a fresh run over a finished or resumable one unless `force`; with
 /// `force`, drops the old checkpoint so it cannot be resumed by mistake.
 fn guard_output(dir: &std::path::Path, force: bool) -> Result<()> {
     let ck = dir.join(rheosph::checkpoint::FILE);
-    let status = std::fs::read_to_string(dir.join("summary.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-        .and_then(|v| v.get("status").and_then(|s| s.as_str()).map(str::to_string));
+    let status = rheosph::output::read_status(dir);
     if !force {
         if status.as_deref() == Some("ok") {
             anyhow::bail!(
@@ -275,27 +283,15 @@ fn run(a: RunArgs) -> Result<ExitCode> {
     let name = a.case.as_deref().unwrap_or(builtin::DEFAULT_CASE);
     // Everything is validated before the output folder is touched.
     let (case, validation) = case::load(name, &a.set, a.dx, a.t_end)?;
-    check_run_flags(a.checkpoint_every, a.stop_at)?;
-    for w in &validation.warnings {
-        eprintln!("warning: {w}");
-    }
     let out_dir = a
         .output
         .unwrap_or_else(|| PathBuf::from("out").join(&case.name));
-    guard_output(&out_dir, a.force)?;
-    let opts = RunOptions {
-        threads: a.threads,
-        progress: if a.quiet {
-            Progress::Quiet
-        } else {
-            Progress::Auto
-        },
-        checkpoint_every: a.checkpoint_every,
-        stop_at: a.stop_at,
-        interrupt: interrupt_flag(),
-        ..RunOptions::new(out_dir)
-    };
-    execute(&case, &opts, a.quiet, "")
+    let opts = a.control.options(out_dir)?;
+    for w in &validation.warnings {
+        eprintln!("warning: {w}");
+    }
+    guard_output(&opts.out_dir, a.force)?;
+    execute(&case, &opts, a.control.quiet, "")
 }
 
 fn reproduce_cmd(a: ReproduceArgs) -> Result<ExitCode> {
@@ -314,11 +310,7 @@ fn reproduce_cmd(a: ReproduceArgs) -> Result<ExitCode> {
         jobs: a.jobs,
         threads: a.threads,
         interrupt: interrupt_flag(),
-        progress: if a.quiet {
-            Progress::Quiet
-        } else {
-            Progress::Auto
-        },
+        progress: progress(a.quiet),
     };
     let outcomes = reproduce(&opts)?;
     if outcomes.iter().any(|o| o.1 == CaseOutcome::Interrupted) {
@@ -335,7 +327,10 @@ fn reproduce_cmd(a: ReproduceArgs) -> Result<ExitCode> {
 }
 
 fn resume(a: ResumeArgs) -> Result<ExitCode> {
-    check_run_flags(a.checkpoint_every, a.stop_at)?;
+    let opts = RunOptions {
+        resume: true,
+        ..a.control.options(a.dir.clone())?
+    };
     let case_file = a.dir.join("case.toml");
     if !a.dir.join(rheosph::checkpoint::FILE).exists() {
         anyhow::bail!(
@@ -346,20 +341,7 @@ fn resume(a: ResumeArgs) -> Result<ExitCode> {
     }
     let path = case_file.to_string_lossy().into_owned();
     let (case, _) = case::load(&path, &[], None, None)?;
-    let opts = RunOptions {
-        threads: a.threads,
-        progress: if a.quiet {
-            Progress::Quiet
-        } else {
-            Progress::Auto
-        },
-        checkpoint_every: a.checkpoint_every,
-        stop_at: a.stop_at,
-        interrupt: interrupt_flag(),
-        resume: true,
-        ..RunOptions::new(a.dir.clone())
-    };
-    execute(&case, &opts, a.quiet, "resuming ")
+    execute(&case, &opts, a.control.quiet, "resuming ")
 }
 
 /// Runs and reports; the exit code is 0 for a finished run (or a requested `--stop-at`),
@@ -390,11 +372,7 @@ fn execute(
             out_dir.join(rheosph::checkpoint::FILE).display(),
             out_dir.display()
         );
-        let ctrl_c = opts
-            .interrupt
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::SeqCst));
-        return Ok(if ctrl_c {
+        return Ok(if interrupt_requested(&opts.interrupt) {
             ExitCode::from(130)
         } else {
             ExitCode::SUCCESS

@@ -4,7 +4,7 @@
 
 use crate::analysis::trends::{self, Trend};
 use crate::analysis::wedge::WedgeEntry;
-use crate::case::{self, Case};
+use crate::case::Case;
 use crate::output::body::{BodyRow, CpRow, time_tag};
 use crate::output::plot::{Plot, Series, Style, particle_field_png};
 use crate::output::{FrontRow, write_atomic};
@@ -45,13 +45,8 @@ struct Run {
 impl Run {
     fn read(root: &Path, name: &str) -> Self {
         let dir = root.join(name);
-        let summary = std::fs::read_to_string(dir.join("summary.json"))
-            .ok()
-            .and_then(|t| serde_json::from_str::<Value>(&t).ok());
-        let case = std::fs::read_to_string(dir.join("case.toml"))
-            .ok()
-            .and_then(|t| case::load_str("case.toml", &t, &[]).ok())
-            .map(|c| c.0);
+        let summary = crate::output::read_summary(&dir);
+        let case = crate::output::read_case(&dir);
         Self {
             name: name.to_string(),
             dir,
@@ -78,6 +73,16 @@ impl Run {
             v = v.get(p)?;
         }
         v.as_f64()
+    }
+
+    /// The body's measuring-section length (m).
+    fn section_length(&self) -> Option<f64> {
+        Some(self.case.as_ref()?.body.as_ref()?.section_length)
+    }
+
+    /// A per-metre `body` summary value times the section length (e.g. N on the section).
+    fn on_section(&self, key: &str) -> Option<f64> {
+        Some(self.num(&["body", key])? * self.section_length()?)
     }
 
     /// Cp max of `cp_t<time>.csv` from the summary's `body.cp_max` list.
@@ -275,19 +280,7 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
         writeln!(
             md,
             "Against the drop test: filtered peak force {} N on the section (error {} N), peak time error {} ms, largest velocity error until 20 ms after contact {} m/s; max |fx| / max fz = {}.\n",
-            fmt_opt(
-                wedge
-                    .num(&["body", "peak_fz_filtered"])
-                    .zip(
-                        wedge
-                            .case
-                            .as_ref()
-                            .and_then(|c| c.body.as_ref())
-                            .map(|b| b.section_length)
-                    )
-                    .map(|(f, l)| f * l),
-                0
-            ),
+            fmt_opt(wedge.on_section("peak_fz_filtered"), 0),
             fmt_opt(wedge.num(&["body", "peak_force_error"]), 0),
             fmt_opt(wedge.num(&["body", "peak_time_error"]).map(|t| 1e3 * t), 2),
             fmt_opt(wedge.num(&["body", "velocity_max_error_20ms"]), 3),
@@ -347,18 +340,8 @@ pub fn write(dir: &Path) -> Result<PathBuf> {
             fmt_opt(rh.map(|x| x.tau_y.unwrap_or(0.0)), 0),
             fmt_opt(rh.map(|x| x.n.unwrap_or(1.0)), 2),
             fmt_opt(r.cp_max_at(FLUID_CP_TIME), 2),
-            fmt_opt(section_peak(r), 0),
-            fmt_opt(
-                r.num(&["body", "impulse_z"])
-                    .zip(
-                        r.case
-                            .as_ref()
-                            .and_then(|c| c.body.as_ref())
-                            .map(|b| b.section_length)
-                    )
-                    .map(|(i, l)| i * l),
-                2
-            ),
+            fmt_opt(r.on_section("peak_fz_filtered"), 0),
+            fmt_opt(r.on_section("impulse_z"), 2),
             fmt_opt(r.num(&["body", "final_speed"]), 3),
         )?;
     }
@@ -424,12 +407,6 @@ fn viscous_scale(fluids: &[&Run]) -> String {
     }
     s.push_str("\nWhere these ratios are far below the differences the paper reports, the fluids cannot differ by more than that in this model: the force is set by the pressure.\n\n");
     s
-}
-
-/// Peak of the filtered vertical force on the measuring section (N).
-fn section_peak(r: &Run) -> Option<f64> {
-    let l = r.case.as_ref()?.body.as_ref()?.section_length;
-    Some(r.num(&["body", "peak_fz_filtered"])? * l)
 }
 
 /// The SPEC §5 start of the water wedge: p against depth, and the field.
@@ -504,11 +481,7 @@ fn fluid_plots(fluids: &[&Run], figs: &Path) -> Result<()> {
             continue;
         }
         let label = format!("fluid {} ({})", k + 1, r.name);
-        let l = r
-            .case
-            .as_ref()
-            .and_then(|c| c.body.as_ref())
-            .map_or(1.0, |b| b.section_length);
+        let l = r.section_length().unwrap_or(1.0);
         if let Some(rows) = r.rows::<BodyRow>("body.csv") {
             force.series.push(
                 Series::new(
@@ -556,7 +529,7 @@ fn fluid_trends(f: &[&Run]) -> Vec<Trend> {
     if !f.iter().all(|r| r.ok()) {
         return out;
     }
-    let peak = |k: usize| section_peak(f[k]).unwrap_or(f64::NAN);
+    let peak = |k: usize| f[k].on_section("peak_fz_filtered").unwrap_or(f64::NAN);
     let cp = |k: usize| f[k].cp_max_at(FLUID_CP_TIME).unwrap_or(f64::NAN);
     let v = |k: usize| f[k].num(&["body", "final_speed"]).unwrap_or(f64::NAN);
     for (claim, hi, lo) in [

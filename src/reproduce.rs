@@ -2,7 +2,7 @@
 //! ([`crate::report`]).
 
 use crate::case::{self, Case};
-use crate::run::{Progress, RunOptions, run_case};
+use crate::run::{Progress, RunOptions, interrupt_requested, run_case};
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -80,16 +80,11 @@ enum Found {
 }
 
 fn state_of(dir: &Path, case: &Case) -> Option<Found> {
-    let same_case = std::fs::read_to_string(dir.join("case.toml"))
-        .ok()
-        .and_then(|t| case::load_str("case.toml", &t, &[]).ok())
-        .is_some_and(|(c, _)| c.to_toml() == case.to_toml());
+    let same_case = crate::output::read_case(dir).is_some_and(|c| c.to_toml() == case.to_toml());
     if !same_case {
         return None;
     }
-    let summary = std::fs::read_to_string(dir.join("summary.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok());
+    let summary = crate::output::read_summary(dir);
     let field = |k: &str| {
         summary
             .as_ref()
@@ -131,10 +126,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Vec<(String, CaseOutcome)>> 
             s.spawn(|| {
                 loop {
                     let k = next.fetch_add(1, Ordering::SeqCst);
-                    let stop = opts
-                        .interrupt
-                        .as_ref()
-                        .is_some_and(|f| f.load(Ordering::SeqCst));
+                    let stop = interrupt_requested(&opts.interrupt);
                     if k >= cases.len() || stop || first_error.lock().unwrap().is_some() {
                         break;
                     }

@@ -87,6 +87,11 @@ pub struct RunOptions {
     pub resume: bool,
 }
 
+/// True once the Ctrl-C handler has set `flag`.
+pub fn interrupt_requested(flag: &Option<Arc<AtomicBool>>) -> bool {
+    flag.as_ref().is_some_and(|f| f.load(Ordering::SeqCst))
+}
+
 impl RunOptions {
     /// A fresh run into `out_dir` on all cores, without progress output or checkpoints.
     pub fn new(out_dir: impl Into<PathBuf>) -> Self {
@@ -512,10 +517,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
             }
         }
         let wall = clock.elapsed().as_secs_f64();
-        let ctrl_c = opts
-            .interrupt
-            .as_ref()
-            .is_some_and(|f| f.load(Ordering::SeqCst));
+        let ctrl_c = interrupt_requested(&opts.interrupt);
         let stop_at = opts.stop_at.is_some_and(|ts| sim.t >= ts - slack);
         let halt = (ctrl_c || stop_at) && sim.t < t_end - slack;
         if halt || sim.t >= next_checkpoint - slack {
@@ -552,22 +554,8 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
     if let Some(status) = interrupted {
         write_atomic(&dir.join("series.csv"), &csv_text(&st.series)?)?;
         write_progress_summary(&sim, dir, &status, wall_s)?;
-        let summary = Summary {
-            case: case.name.clone(),
-            particles: sim.fluid.len(),
-            steps: sim.step,
-            t_end: sim.t,
-            t_end_requested: t_end,
-            wall_s,
-            particle_steps_per_s: sim.fluid.len() as f64 * sim.step as f64 / wall_s.max(1e-9),
-            threads,
-            status,
-            version: env!("CARGO_PKG_VERSION").to_string(),
-            dx: case.numerics.dx,
-            ..Summary::default()
-        };
         return Ok(RunResult {
-            summary,
+            summary: base_summary(&sim, wall_s, threads, status),
             series: st.series,
             front: st.front,
             front_errors: Vec::new(),
@@ -633,19 +621,8 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
     };
     let first = front_errors.first().and_then(|e| e.1);
     let summary = Summary {
-        case: case.name.clone(),
-        particles: sim.fluid.len(),
         boundary_particles: sim.repulsive.as_ref().map_or(0, |w| w.pos.len())
             + sim.body.as_ref().map_or(0, |b| b.local.len()),
-        steps: sim.step,
-        t_end: sim.t,
-        t_end_requested: t_end,
-        wall_s,
-        particle_steps_per_s: sim.fluid.len() as f64 * sim.step as f64 / wall_s.max(1e-9),
-        threads,
-        status,
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        dx: case.numerics.dx,
         mass_change: (sim.fluid.total_mass() - sim.initial_mass()) / sim.initial_mass(),
         front_max_rel_error: first.map(|e| e.max_rel),
         front_rms_rel_error: first.map(|e| e.rms_rel),
@@ -662,6 +639,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         rest_profile_rms: rest.map(|r| r.0),
         rest_profile_max: rest.map(|r| r.1),
         rest_profile_rms_front: rest.map(|r| r.2),
+        ..base_summary(&sim, wall_s, threads, status)
     };
     write_atomic(
         &dir.join("summary.json"),
@@ -678,6 +656,24 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         front,
         front_errors,
     })
+}
+
+/// The summary fields every run has, finished or not.
+fn base_summary(sim: &Simulation, wall_s: f64, threads: usize, status: String) -> Summary {
+    Summary {
+        case: sim.case.name.clone(),
+        particles: sim.fluid.len(),
+        steps: sim.step,
+        t_end: sim.t,
+        t_end_requested: sim.case.time.t_end,
+        wall_s,
+        particle_steps_per_s: sim.fluid.len() as f64 * sim.step as f64 / wall_s.max(1e-9),
+        threads,
+        status,
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        dx: sim.case.numerics.dx,
+        ..Summary::default()
+    }
 }
 
 fn write_snapshot(sim: &Simulation, dir: &Path, pvd: &mut Vec<(f64, String)>) -> Result<()> {

@@ -2,26 +2,10 @@
 //! bad input must exit non-zero with a message naming the key or path, the value and what
 //! is allowed, and leave an existing output folder untouched.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn rheosph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rheosph"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rheosph-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{rheosph, stderr, temp_dir};
+use std::path::Path;
 
 #[test]
 fn cases_lists_every_builtin_case() {

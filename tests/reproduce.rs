@@ -2,31 +2,13 @@
 //! dx = 30 mm, dam breaks 12.5 mm): every case runs, the report lists every figure, a
 //! second call skips the finished cases and resumes an interrupted one.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn rheosph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rheosph"))
-        .args(args)
-        .output()
-        .expect("the rheosph binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rheosph-repro-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{rheosph, stderr, summary, temp_dir};
+use std::path::Path;
 
 fn status(dir: &Path) -> String {
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
-    s["status"].as_str().unwrap().to_string()
+    summary(dir)["status"].as_str().unwrap().to_string()
 }
 
 #[test]

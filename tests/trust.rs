@@ -4,7 +4,11 @@
 use proptest::prelude::*;
 use rheosph::case;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+mod common;
+
+use common::{rheosph, stderr, summary, temp_dir};
 
 /// The bad inputs of the issue-7 table: (built-in case, `--set` overrides, what the message
 /// must contain). Each names the key, the value and what is allowed.
@@ -398,32 +402,10 @@ proptest! {
     }
 }
 
-fn rheosph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rheosph"))
-        .args(args)
-        .output()
-        .expect("the rheosph binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rheosph-trust-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
 fn run_ok(args: &[&str]) -> Output {
     let o = rheosph(args);
     assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
     o
-}
-
-fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
 }
 
 /// The summary without what may differ between identical runs (wall time, speed, threads).

@@ -22,6 +22,25 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// The `summary.json` in `dir`, if there is a readable one (finished or not).
+pub fn read_summary(dir: &Path) -> Option<serde_json::Value> {
+    let text = std::fs::read_to_string(dir.join("summary.json")).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+/// The resolved case a run wrote to `dir/case.toml`, if it is there and valid.
+pub fn read_case(dir: &Path) -> Option<crate::case::Case> {
+    let text = std::fs::read_to_string(dir.join("case.toml")).ok()?;
+    crate::case::load_str("case.toml", &text, &[])
+        .ok()
+        .map(|c| c.0)
+}
+
+/// The `status` of the `summary.json` in `dir`.
+pub fn read_status(dir: &Path) -> Option<String> {
+    read_summary(dir)?["status"].as_str().map(str::to_string)
+}
+
 /// One row of `series.csv`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SeriesRow {

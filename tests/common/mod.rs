@@ -4,7 +4,34 @@
 use rheosph::analysis::reference::{Table, validation_dir};
 use rheosph::case;
 use rheosph::run::{RunOptions, RunResult, run_case};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// Runs the `rheosph` binary with `args`.
+pub fn rheosph(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rheosph"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// The standard error of a finished command, as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A fresh, empty temporary folder for the test `name` of this test process.
+pub fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rheosph-it-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// `dir/summary.json`, parsed.
+pub fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
 
 /// Runs a built-in case (with `--set`-style overrides, `--dx`, `--t-end`) on 2 threads into
 /// a fresh temporary folder named by `tag`, asserts it reached its end time, and returns
