@@ -1,10 +1,14 @@
-//! Throughput benchmark: fixed dam-break set-ups, particle-steps and pair interactions per
-//! second, for each requested thread count. Timings are reported, never asserted.
+//! Throughput benchmark: fixed, deterministic set-ups (the built-in cases at chosen
+//! spacings), particle-steps and pair interactions per second, the time of each stage of a
+//! step, and the memory per particle, for each requested thread count. Timings are
+//! reported, never asserted.
 
 use crate::case::{self, Case};
-use crate::sim::Simulation;
+use crate::kernel::KernelKind;
+use crate::sim::{Simulation, StageTimes};
 use anyhow::{Context, Result};
 use serde::Serialize;
+use std::path::Path;
 use std::time::Instant;
 
 /// One measured configuration.
@@ -12,10 +16,14 @@ use std::time::Instant;
 pub struct BenchRow {
     /// Case and size label.
     pub label: String,
+    /// Built-in case the set-up starts from.
+    pub case: String,
     /// Kernel name.
     pub kernel: String,
     /// h/dx.
     pub h_over_dx: f64,
+    /// Particle spacing (m).
+    pub dx: f64,
     /// Fluid particles.
     pub particles: usize,
     /// Worker threads.
@@ -24,79 +32,195 @@ pub struct BenchRow {
     pub steps: u64,
     /// Force evaluations per step (predictor–corrector: 2).
     pub evaluations_per_step: u32,
-    /// Mean neighbours within the support per particle (self excluded).
+    /// Mean neighbours within the support per particle (self and nothing beyond the
+    /// support counted; images included).
     pub mean_neighbours: f64,
-    /// Wall time of the timed steps (s).
+    /// Wall time of the fastest block of `steps` steps (s); the figures below are from it.
     pub wall_s: f64,
+    /// Wall time of every timed block (s), in order.
+    pub block_walls_s: Vec<f64>,
     /// Particles × steps / wall time.
     pub particle_steps_per_s: f64,
     /// particle_steps_per_s × mean_neighbours (the figure DualSPHysics reports per step).
     pub pair_interactions_per_s: f64,
     /// Wall time per particle-step (ns).
     pub ns_per_particle_step: f64,
+    /// Time of each stage per particle-step (ns), in step order.
+    pub stage_ns_per_particle_step: Vec<(String, f64)>,
+    /// Writing one VTU snapshot, per particle (ns); measured once per set-up, on the first
+    /// thread count.
+    pub output_ns_per_particle: Option<f64>,
+    /// Heap bytes of the simulation's per-particle arrays, per fluid particle.
+    pub bytes_per_particle: f64,
 }
 
-/// The dam-break case at column resolution `a/cells_per_width`.
-pub fn dambreak_case(cells_per_width: f64) -> Result<Case> {
+/// A set-up to measure: a label and the case.
+#[derive(Debug, Clone)]
+pub struct BenchCase {
+    /// Label in the table and in `bench.json`.
+    pub label: String,
+    /// The case, resolved.
+    pub case: Case,
+}
+
+/// Loads built-in `name` and sets its spacing to `dx`.
+fn builtin_at(name: &str, dx: f64) -> Result<Case> {
     let (mut c, _) =
-        case::load("dambreak", &[], None, None).context("loading the built-in dam break")?;
-    let l0 = c
-        .dambreak
-        .as_ref()
-        .context("the built-in dam break has a [dambreak] section")?
-        .l0;
-    c.numerics.dx = l0 / cells_per_width;
+        case::load(name, &[], None, None).with_context(|| format!("loading built-in {name}"))?;
+    c.numerics.dx = dx;
     Ok(c)
 }
 
-/// The Herschel–Bulkley mud dam break (`dambreak-hb`) at column resolution
-/// `H0/cells_per_height`; with `viscous = false` the same case without the physical
-/// viscous term (`rheology.model = "none"`, artificial viscosity still off), so the two
-/// rows give the cost of SPEC §7.
-pub fn mud_case(cells_per_height: f64, viscous: bool) -> Result<Case> {
-    let (mut c, _) =
-        case::load("dambreak-hb", &[], None, None).context("loading the built-in dambreak-hb")?;
-    let h0 = c
+/// The Newtonian dam break (`dambreak`) with about `particles` particles; with
+/// `wendland`, the DualSPHysics set-up: Wendland C2 at h/dx = 1.41 (otherwise the case's own
+/// SPEC §2 Gaussian at h/dx = 1.3).
+pub fn dambreak_case(particles: f64, wendland: bool) -> Result<Case> {
+    let (c, _) = case::load("dambreak", &[], None, None).context("loading the dam break")?;
+    let d = c
         .dambreak
         .as_ref()
-        .context("dambreak-hb has a [dambreak] section")?
-        .h0;
-    c.numerics.dx = h0 / cells_per_height;
+        .context("the built-in dam break has a [dambreak] section")?;
+    let dx = (d.l0 * d.h0 / particles).sqrt();
+    let mut c = builtin_at("dambreak", dx)?;
+    if wendland {
+        c.numerics.kernel = KernelKind::WendlandC2;
+        c.numerics.h_over_dx = 1.41;
+    }
+    Ok(c)
+}
+
+/// The free-falling wedge (`wedge`, SPEC §10.2) with about `particles` fluid particles.
+pub fn wedge_case(particles: f64) -> Result<Case> {
+    let (c, _) = case::load("wedge", &[], None, None).context("loading the wedge")?;
+    let area: f64 = c
+        .fluid
+        .blocks
+        .iter()
+        .map(|b| (b.x[1] - b.x[0]) * (b.z[1] - b.z[0]))
+        .sum();
+    builtin_at("wedge", (area / particles).sqrt())
+}
+
+/// The Herschel–Bulkley mud dam break (`dambreak-hb`) with about `particles` particles;
+/// with `viscous = false` the same case without the physical viscous term
+/// (`rheology.model = "none"`, artificial viscosity still off), so the two rows give the
+/// cost of SPEC §7.
+pub fn mud_case(particles: f64, viscous: bool) -> Result<Case> {
+    let (c, _) = case::load("dambreak-hb", &[], None, None).context("loading dambreak-hb")?;
+    let d = c
+        .dambreak
+        .as_ref()
+        .context("dambreak-hb has a [dambreak] section")?;
+    let mut c = builtin_at("dambreak-hb", (d.l0 * d.h0 / particles).sqrt())?;
     if !viscous {
         c.rheology = crate::rheology::Rheology::default();
     }
     Ok(c)
 }
 
-/// Times `steps` steps (after `warmup` untimed ones) of `case` on `threads` threads.
+/// The set-ups of `rheosph bench` (`quick`: about 50 k particles each, so that the whole
+/// run stays under a minute here).
+pub fn cases(quick: bool) -> Result<Vec<BenchCase>> {
+    let mut v = Vec::new();
+    let mut add = |label: String, case: Case| v.push(BenchCase { label, case });
+    let k = |n: f64| format!("{:.0}k", n / 1e3);
+    let dam_sizes: &[f64] = if quick {
+        &[51_200.0]
+    } else {
+        &[51_200.0, 204_800.0, 1_000_000.0]
+    };
+    for &n in dam_sizes {
+        add(
+            format!("dambreak-wendland-{}", k(n)),
+            dambreak_case(n, true)?,
+        );
+    }
+    for &n in dam_sizes {
+        add(
+            format!("dambreak-gaussian-{}", k(n)),
+            dambreak_case(n, false)?,
+        );
+    }
+    let big = if quick { 51_200.0 } else { 204_800.0 };
+    add(format!("wedge-{}", k(big)), wedge_case(big)?);
+    add(format!("mud-hb-{}", k(big)), mud_case(big, true)?);
+    add(format!("mud-hb-inviscid-{}", k(big)), mud_case(big, false)?);
+    Ok(v)
+}
+
+/// Default timed steps for `particles` particles: about 10 M particle-steps (quick: 0.25 M),
+/// at least 3 and at most 50 steps.
+pub fn default_steps(particles: usize, quick: bool) -> u64 {
+    let budget = if quick { 2.5e5 } else { 1e7 };
+    ((budget / particles.max(1) as f64).round() as u64).clamp(3, 50)
+}
+
+/// Per-particle-step nanoseconds of each stage.
+fn stage_ns(t: &StageTimes, particle_steps: f64) -> Vec<(String, f64)> {
+    t.named()
+        .iter()
+        .map(|(n, s)| (n.to_string(), s * 1e9 / particle_steps))
+        .collect()
+}
+
+/// Times `repeats` blocks of `steps` steps (after `warmup` untimed ones) of `case` on
+/// `threads` threads and keeps the fastest block; with `vtu_dir`, also times writing one
+/// snapshot there.
+#[allow(clippy::too_many_arguments)]
 pub fn measure(
-    label: &str,
-    case: &Case,
+    bc: &BenchCase,
     threads: usize,
     warmup: u64,
-    steps: u64,
+    steps: Option<u64>,
+    repeats: usize,
+    quick: bool,
+    vtu_dir: Option<&Path>,
 ) -> Result<BenchRow> {
+    let case = &bc.case;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
     pool.install(|| {
         let mut sim = Simulation::new(case);
+        let n = sim.fluid.len();
+        let steps = steps.unwrap_or_else(|| default_steps(n, quick));
         let t_stop = f64::INFINITY;
         for _ in 0..warmup {
             sim.step(t_stop).map_err(|e| anyhow::anyhow!(e.reason))?;
         }
-        let start = Instant::now();
-        for _ in 0..steps {
-            sim.step(t_stop).map_err(|e| anyhow::anyhow!(e.reason))?;
+        // The best of `repeats` blocks: this machine's other load only ever slows a block.
+        let mut blocks: Vec<(f64, StageTimes)> = Vec::with_capacity(repeats);
+        for _ in 0..repeats.max(1) {
+            sim.times = StageTimes::default();
+            let start = Instant::now();
+            for _ in 0..steps {
+                sim.step(t_stop).map_err(|e| anyhow::anyhow!(e.reason))?;
+            }
+            blocks.push((start.elapsed().as_secs_f64(), sim.times));
         }
-        let wall = start.elapsed().as_secs_f64();
+        let walls: Vec<f64> = blocks.iter().map(|b| b.0).collect();
+        let (wall, times) = blocks
+            .into_iter()
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .expect("at least one block");
+        let output = match vtu_dir {
+            Some(dir) => {
+                let t0 = Instant::now();
+                crate::output::vtk::write_vtu(&sim, &dir.join("bench.vtu"))?;
+                Some(t0.elapsed().as_secs_f64() * 1e9 / n as f64)
+            }
+            None => None,
+        };
+        let bytes = sim.heap_bytes() as f64 / n as f64;
         let nb = sim.mean_neighbours();
-        let n = sim.fluid.len();
-        let psps = n as f64 * steps as f64 / wall;
+        let particle_steps = n as f64 * steps as f64;
+        let psps = particle_steps / wall;
         Ok(BenchRow {
-            label: label.to_string(),
+            label: bc.label.clone(),
+            case: case.name.clone(),
             kernel: format!("{:?}", case.numerics.kernel),
             h_over_dx: case.numerics.h_over_dx,
+            dx: case.numerics.dx,
             particles: n,
             threads: pool.current_num_threads(),
             steps,
@@ -106,6 +230,49 @@ pub fn measure(
             particle_steps_per_s: psps,
             pair_interactions_per_s: psps * nb,
             ns_per_particle_step: 1e9 / psps,
+            block_walls_s: walls,
+            stage_ns_per_particle_step: stage_ns(&times, particle_steps),
+            output_ns_per_particle: output,
+            bytes_per_particle: bytes,
         })
     })
+}
+
+/// Peak resident memory of this process so far (bytes), from `/proc/self/status` (Linux).
+pub fn peak_rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_ups_have_the_sizes_they_are_named_for() {
+        for bc in cases(false).unwrap() {
+            let sim = Simulation::new(&bc.case);
+            let n = sim.fluid.len() as f64;
+            let named: f64 = bc
+                .label
+                .rsplit('-')
+                .next()
+                .unwrap()
+                .trim_end_matches('k')
+                .parse::<f64>()
+                .unwrap()
+                * 1e3;
+            assert!(
+                (n / named - 1.0).abs() < 0.05,
+                "{}: {n} particles",
+                bc.label
+            );
+            if bc.label.contains("wendland") {
+                assert_eq!(bc.case.numerics.kernel, KernelKind::WendlandC2);
+                assert_eq!(bc.case.numerics.h_over_dx, 1.41);
+            }
+        }
+    }
 }

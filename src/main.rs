@@ -168,9 +168,18 @@ struct BenchArgs {
     /// Thread counts to measure.
     #[arg(long, value_delimiter = ',', default_values_t = vec![1, 2])]
     threads: Vec<usize>,
-    /// Timed steps per configuration [default: 50, quick: 5].
+    /// Timed steps per set-up [default: about 10 M particle-steps, quick 0.25 M; 3 to 50].
     #[arg(long)]
     steps: Option<u64>,
+    /// Only the set-ups whose label contains this text (e.g. `wendland-1000k`).
+    #[arg(long)]
+    only: Option<String>,
+    /// Timed blocks of `--steps` steps per set-up; the fastest is reported.
+    #[arg(long, default_value_t = 3)]
+    repeat: usize,
+    /// List the set-ups and exit.
+    #[arg(long)]
+    list: bool,
     /// Where to write bench.json.
     #[arg(short, long, default_value = "out/bench")]
     output: PathBuf,
@@ -410,61 +419,107 @@ fn execute(
     }
 }
 
-/// Measures `case` on each thread count, printing a table row and keeping it.
-fn measure_rows(
-    label: &str,
-    case: &rheosph::case::Case,
-    threads: &[usize],
-    steps: u64,
-    rows: &mut Vec<BenchRow>,
-) -> Result<()> {
-    for &t in threads {
-        let r = bench::measure(label, case, t, 2, steps)?;
-        println!(
-            "{:<18} {:>9} {:>7} {:>10.1} {:>14.3} {:>16.1} {:>12.1}",
-            r.label,
-            r.particles,
-            r.threads,
-            r.mean_neighbours,
-            r.particle_steps_per_s / 1e6,
-            r.pair_interactions_per_s / 1e6,
-            r.ns_per_particle_step
-        );
-        rows.push(r);
-    }
-    Ok(())
-}
-
 fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
-    // Column resolutions a/n: 3.2 k, 51 k and 205 k particles (quick: 3.2 k and 51 k).
-    let sizes: &[(&str, f64)] = if a.quick {
-        &[("dambreak-3k", 40.0), ("dambreak-51k", 160.0)]
-    } else {
-        &[("dambreak-51k", 160.0), ("dambreak-205k", 320.0)]
-    };
-    let steps = a.steps.unwrap_or(if a.quick { 5 } else { 50 });
-    let mut rows: Vec<BenchRow> = Vec::new();
-    println!(
-        "{:<18} {:>9} {:>7} {:>10} {:>14} {:>16} {:>12}",
-        "case", "particles", "threads", "neighbours", "M p-steps/s", "M pair-inter/s", "ns/p-step"
-    );
-    for &(label, n) in sizes {
-        let case = bench::dambreak_case(n)?;
-        measure_rows(label, &case, &a.threads, steps, &mut rows)?;
+    let started = std::time::Instant::now();
+    let mut cases = bench::cases(a.quick)?;
+    if let Some(filter) = &a.only {
+        cases.retain(|c| c.label.contains(filter.as_str()));
+        if cases.is_empty() {
+            anyhow::bail!("--only {filter:?} matches no set-up (try `rheosph bench --list`)");
+        }
     }
-    // The cost of the SPEC §7 viscous term: the HB mud dam break with and without it.
-    let mud_n = if a.quick { 60.0 } else { 200.0 };
-    for (label, viscous) in [("mud-hb-viscous", true), ("mud-hb-no-viscous", false)] {
-        let case = bench::mud_case(mud_n, viscous)?;
-        measure_rows(label, &case, &a.threads, steps, &mut rows)?;
+    if a.list {
+        for c in &cases {
+            println!(
+                "{:<26} {} dx = {:.4e} m",
+                c.label, c.case.name, c.case.numerics.dx
+            );
+        }
+        return Ok(ExitCode::SUCCESS);
+    }
+    if let Some(t) = a.threads.iter().find(|&&t| t == 0) {
+        anyhow::bail!("--threads {t}: thread counts must be at least 1");
     }
     std::fs::create_dir_all(&a.output)
         .with_context(|| format!("creating {}", a.output.display()))?;
-    let path = a.output.join("bench.json");
-    rheosph::output::write_atomic(&path, serde_json::to_string_pretty(&rows)?.as_bytes())?;
+    let mut rows: Vec<BenchRow> = Vec::new();
     println!(
-        "(each step is two force evaluations of the SPEC §8 predictor–corrector)\nwritten {}",
-        path.display()
+        "{:<26} {:>9} {:>3} {:>6} {:>11} {:>13} {:>9} {:>6}  stages (ns per particle-step)",
+        "set-up", "particles", "thr", "neigh", "M p-steps/s", "M pair-int/s", "ns/p-step", "B/part"
+    );
+    for bc in &cases {
+        for (k, &t) in a.threads.iter().enumerate() {
+            let vtu = (k == 0).then_some(a.output.as_path());
+            let r = bench::measure(bc, t, 2, a.steps, a.repeat, a.quick, vtu)?;
+            let stages: Vec<String> = r
+                .stage_ns_per_particle_step
+                .iter()
+                .filter(|(_, ns)| *ns >= 0.5)
+                .map(|(n, ns)| format!("{n} {ns:.0}"))
+                .collect();
+            println!(
+                "{:<26} {:>9} {:>3} {:>6.1} {:>11.3} {:>13.1} {:>9.0} {:>6.0}  {}",
+                r.label,
+                r.particles,
+                r.threads,
+                r.mean_neighbours,
+                r.particle_steps_per_s / 1e6,
+                r.pair_interactions_per_s / 1e6,
+                r.ns_per_particle_step,
+                r.bytes_per_particle,
+                stages.join(", ")
+            );
+            rows.push(r);
+        }
+        if let Some(o) = rows.last().and_then(|r| r.output_ns_per_particle) {
+            println!("{:<26} one VTU snapshot: {o:.0} ns per particle", "");
+        }
+    }
+    // Speed-up of the largest thread count over one thread, per set-up.
+    let mut speedups = Vec::new();
+    for bc in &cases {
+        let of = |t: usize| {
+            rows.iter()
+                .find(|r| r.label == bc.label && r.threads == t)
+                .map(|r| r.particle_steps_per_s)
+        };
+        let tmax = a.threads.iter().copied().max().unwrap_or(1);
+        if let (Some(one), Some(many)) = (of(1), of(tmax))
+            && tmax > 1
+        {
+            speedups.push(serde_json::json!({
+                "label": bc.label, "threads": tmax, "speedup": many / one,
+            }));
+            println!(
+                "{:<26} {tmax} threads / 1 thread: {:.2}x",
+                bc.label,
+                many / one
+            );
+        }
+    }
+    let _ = std::fs::remove_file(a.output.join("bench.vtu"));
+    let peak = bench::peak_rss_bytes();
+    let path = a.output.join("bench.json");
+    let doc = serde_json::json!({
+        "version": env!("CARGO_PKG_VERSION"),
+        "quick": a.quick,
+        "rows": rows,
+        "speedups": speedups,
+        "peak_rss_bytes": peak,
+        "wall_s": started.elapsed().as_secs_f64(),
+    });
+    rheosph::output::write_atomic(&path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
+    if let Some(b) = peak {
+        println!(
+            "peak resident memory of the benchmark process: {:.0} MB",
+            b as f64 / 1e6
+        );
+    }
+    println!(
+        "(each step is two force evaluations of the SPEC §8 predictor–corrector; pair \
+         interactions = particle-steps × neighbours)\nwritten {} in {:.0} s",
+        path.display(),
+        started.elapsed().as_secs_f64()
     );
     Ok(ExitCode::SUCCESS)
 }

@@ -71,6 +71,12 @@ impl CellGrid {
         }
     }
 
+    /// Heap bytes of the grid's arrays.
+    pub fn heap_bytes(&self) -> usize {
+        use crate::particles::vec_bytes;
+        vec_bytes(&self.cell_start) + vec_bytes(&self.order) + vec_bytes(&self.keys)
+    }
+
     /// Sorted order: `order()[slot]` is the input index of the point in `slot`.
     pub fn order(&self) -> &[u32] {
         &self.order

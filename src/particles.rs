@@ -121,6 +121,45 @@ impl Fluid {
     }
 }
 
+/// Heap bytes a vector holds (its capacity, not its length).
+pub fn vec_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}
+
+impl Fluid {
+    /// Heap bytes of all per-particle arrays.
+    pub fn heap_bytes(&self) -> usize {
+        vec_bytes(&self.id)
+            + vec_bytes(&self.block)
+            + vec_bytes(&self.pos)
+            + vec_bytes(&self.vel)
+            + vec_bytes(&self.rho)
+            + vec_bytes(&self.p)
+            + vec_bytes(&self.mass)
+            + vec_bytes(&self.pos_n)
+            + vec_bytes(&self.vel_n)
+            + vec_bytes(&self.rho_n)
+            + vec_bytes(&self.acc)
+            + vec_bytes(&self.drho)
+            + vec_bytes(&self.drdt)
+            + vec_bytes(&self.vel_grad)
+            + vec_bytes(&self.switch)
+            + vec_bytes(&self.mu)
+            + vec_bytes(&self.tau)
+    }
+}
+
+impl PermuteScratch {
+    /// Heap bytes of the buffers.
+    pub fn heap_bytes(&self) -> usize {
+        vec_bytes(&self.u32s)
+            + vec_bytes(&self.u16s)
+            + vec_bytes(&self.scalars)
+            + vec_bytes(&self.vectors)
+            + vec_bytes(&self.tensors)
+    }
+}
+
 /// Reusable buffers for [`Fluid::permute`].
 #[derive(Debug, Default, Clone)]
 pub struct PermuteScratch {

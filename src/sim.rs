@@ -16,6 +16,7 @@ use crate::physics::{ImageParams, MomentumParams, RatesParams, SourceSet};
 use crate::rheology::Law;
 use crate::with_kernel;
 use rayon::prelude::*;
+use std::time::Instant;
 
 /// Why a run stopped early.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,6 +38,67 @@ pub struct StepInfo {
     pub images: usize,
     /// Particles put back across a mirror wall in this step.
     pub wall_reflections: usize,
+}
+
+/// Wall time spent in each stage of [`Simulation::step`] since the simulation was built or
+/// the times were last reset (s). Stages follow the order of a step; `rates` stays zero when
+/// the fused pass computes continuity and forces in one sweep (it is then in `forces`).
+#[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+pub struct StageTimes {
+    /// Sorting the particles by neighbour cell (every `numerics.reorder_every` steps).
+    pub reorder: f64,
+    /// Mirror images, the neighbour grid and the cell-ordered source copy (twice a step).
+    pub neighbours: f64,
+    /// SPEC §3 density re-initialisation (MLS or Shepard).
+    pub reinit: f64,
+    /// Pass 1 alone: continuity, XSPH, ∇u (when the passes are not fused).
+    pub rates: f64,
+    /// SPEC §7 effective viscosity and stress, and their copy to the sources.
+    pub viscous: f64,
+    /// Pass 2 (pressure, artificial and physical viscosity, repulsive walls), or the fused
+    /// pass.
+    pub forces: f64,
+    /// SPEC §4/§6 body coupling: repulsion on the fluid and pressure sensing (the body's own
+    /// motion is a few operations, counted in `integrate`).
+    pub bodies: f64,
+    /// Time step, predictor and corrector updates, wall crossings and guards.
+    pub integrate: f64,
+}
+
+impl StageTimes {
+    /// Sum of all stages (s).
+    pub fn total(&self) -> f64 {
+        self.reorder
+            + self.neighbours
+            + self.reinit
+            + self.rates
+            + self.viscous
+            + self.forces
+            + self.bodies
+            + self.integrate
+    }
+
+    /// The stages as (name, seconds), in step order.
+    pub fn named(&self) -> [(&'static str, f64); 8] {
+        [
+            ("reorder", self.reorder),
+            ("neighbours", self.neighbours),
+            ("reinit", self.reinit),
+            ("rates", self.rates),
+            ("viscous", self.viscous),
+            ("forces", self.forces),
+            ("bodies", self.bodies),
+            ("integrate", self.integrate),
+        ]
+    }
+}
+
+/// Adds the time since `t0` to `slot` and returns now.
+#[inline]
+fn lap(slot: &mut f64, t0: Instant) -> Instant {
+    let now = Instant::now();
+    *slot += (now - t0).as_secs_f64();
+    now
 }
 
 /// What a checkpoint stores of a simulation: every value a step reads that it does not
@@ -82,6 +144,8 @@ pub struct Simulation {
     pub viscous: ViscousExtremes,
     /// The rigid body, if the case has one (SPEC §6).
     pub body: Option<Body>,
+    /// Wall time per stage of the steps taken (not stored in checkpoints).
+    pub times: StageTimes,
     law: Law,
     gravity: Vector,
     images: Images,
@@ -120,6 +184,7 @@ impl Simulation {
             last: StepInfo::default(),
             viscous: ViscousExtremes::default(),
             body,
+            times: StageTimes::default(),
             law: case.rheology.law(),
             gravity: Vector::new(f.gravity[0], f.gravity[1]),
             images: Images::default(),
@@ -280,24 +345,30 @@ impl Simulation {
         let kind = n.kernel;
         let needs_switch = rp.av.balsara && mp.use_av;
         let viscous = mp.viscous.is_some();
+        let times = &mut self.times;
+        let mut t0 = Instant::now();
         with_kernel!(kind, h, k => {
             if needs_switch || viscous {
                 rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);
                 if needs_switch {
                     self.sources.refresh_switch(&self.fluid);
                 }
+                t0 = lap(&mut times.rates, t0);
                 if viscous {
                     self.viscous = viscous_state(rheology, &self.law, &mut self.fluid);
                     self.sources.refresh_viscous(&self.fluid);
+                    t0 = lap(&mut times.viscous, t0);
                 }
                 momentum(&k, &self.sources, &self.eos, &mp, self.repulsive.as_ref(), &mut self.fluid);
             } else {
                 fused(&k, &self.sources, &self.eos, &rp, &mp, self.repulsive.as_ref(), &mut self.fluid);
             }
         });
+        t0 = lap(&mut times.forces, t0);
         if let Some(b) = &mut self.body {
             b.repel(&mut self.fluid);
             b.sense(&self.sources);
+            lap(&mut times.bodies, t0);
         }
     }
 
@@ -323,24 +394,30 @@ impl Simulation {
             self.case.numerics.reorder_every,
             self.case.numerics.reinit_every,
         );
+        let mut t0 = Instant::now();
         if self.step > 0 && self.step.is_multiple_of(reorder_every) {
             self.reorder();
+            t0 = lap(&mut self.times.reorder, t0);
         }
         let reinit = self.step > 0 && self.step.is_multiple_of(reinit_every);
         self.fluid.save_step_start();
         if let Some(b) = &mut self.body {
             b.save_step_start();
         }
+        t0 = lap(&mut self.times.integrate, t0);
         self.prepare();
+        t0 = lap(&mut self.times.neighbours, t0);
         let shepard = if reinit {
             let s = self.reinit_density();
             // The re-initialised density is the new start-of-step density.
             self.fluid.rho_n.copy_from_slice(&self.fluid.rho);
+            lap(&mut self.times.reinit, t0);
             s
         } else {
             0
         };
         self.derivatives();
+        t0 = Instant::now();
         let mut dt = self.stable_dt();
         if !dt.is_finite() || dt < self.case.guards.dt_min {
             return Err(Instability {
@@ -361,8 +438,11 @@ impl Simulation {
             b.advance(0.5 * dt);
         }
         let mut reflections = self.enforce_walls();
+        t0 = lap(&mut self.times.integrate, t0);
         self.prepare();
+        lap(&mut self.times.neighbours, t0);
         self.derivatives();
+        t0 = Instant::now();
         // Corrector and advance: r^{n+1} = r^n + Δt V^{½}.
         advance(&mut self.fluid, &self.eos, dt);
         if let Some(b) = &mut self.body {
@@ -377,7 +457,9 @@ impl Simulation {
             images: self.sources.n_images(),
             wall_reflections: reflections,
         };
-        self.check()?;
+        let checked = self.check();
+        lap(&mut self.times.integrate, t0);
+        checked?;
         Ok(self.last)
     }
 
@@ -474,6 +556,18 @@ impl Simulation {
                 particles: Vec::new(),
             }),
         }
+    }
+
+    /// Heap bytes held by the simulation's per-particle data: the fluid arrays, the images,
+    /// the neighbour set, the sort grid and the scratch buffers (the body's and the walls'
+    /// few arrays are left out).
+    pub fn heap_bytes(&self) -> usize {
+        self.fluid.heap_bytes()
+            + self.images.heap_bytes()
+            + self.sources.heap_bytes()
+            + self.sort_grid.heap_bytes()
+            + self.scratch.heap_bytes()
+            + crate::particles::vec_bytes(&self.rho_buf)
     }
 
     /// Mean number of neighbours within the support per fluid particle (self excluded), on

@@ -105,6 +105,15 @@ impl Images {
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
     }
+    /// Heap bytes of the image arrays.
+    pub fn heap_bytes(&self) -> usize {
+        use crate::particles::vec_bytes;
+        vec_bytes(&self.source)
+            + vec_bytes(&self.pos)
+            + vec_bytes(&self.vel)
+            + vec_bytes(&self.sign_pos)
+            + vec_bytes(&self.sign_vel)
+    }
     fn clear(&mut self) {
         self.source.clear();
         self.pos.clear();

@@ -243,6 +243,16 @@ impl SourceSet {
             });
     }
 
+    /// Heap bytes of the set (grid, packed sources, maps).
+    pub fn heap_bytes(&self) -> usize {
+        use crate::particles::vec_bytes;
+        self.grid.heap_bytes()
+            + vec_bytes(&self.pts)
+            + vec_bytes(&self.fluid_of)
+            + vec_bytes(&self.signs)
+            + vec_bytes(&self.positions)
+    }
+
     /// Number of sources (fluid and images).
     pub fn len(&self) -> usize {
         self.pts.len()
