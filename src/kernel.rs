@@ -117,6 +117,13 @@ pub struct Gaussian {
     ca: f64,
 }
 
+impl Gaussian {
+    /// (α/(1 − C_b), 1/h, C_a) of the SPEC §2 formula, for the lane-wise evaluation.
+    pub fn coefficients(&self) -> (f64, f64, f64) {
+        (self.norm, self.inv_h, self.ca)
+    }
+}
+
 impl Kernel for Gaussian {
     const NAME: &'static str = "gaussian";
     const SUPPORT: f64 = 3.0;
@@ -181,6 +188,13 @@ pub struct WendlandC2 {
     h: f64,
     inv_h: f64,
     norm: f64,
+}
+
+impl WendlandC2 {
+    /// (α_d, 1/h), for the lane-wise evaluation.
+    pub fn coefficients(&self) -> (f64, f64) {
+        (self.norm, self.inv_h)
+    }
 }
 
 impl Kernel for WendlandC2 {

@@ -92,6 +92,29 @@ impl CellGrid {
         &self.keys
     }
 
+    /// Calls `f(range)` for each row of cells within the query radius of `x`'s cell, with
+    /// the range of sorted slots the row's cells hold (a row's cells are contiguous in the
+    /// sorted order). Candidates only: the caller tests the distance.
+    #[inline(always)]
+    pub fn for_each_candidate_row(&self, x: Vector, mut f: impl FnMut(std::ops::Range<usize>)) {
+        let rel = (x - self.origin) * self.inv_cell;
+        let nx = self.dims[0] as isize;
+        let nz = self.dims[1] as isize;
+        let ix = (rel.x.floor() as isize).clamp(0, nx - 1);
+        let iz = (rel.y.floor() as isize).clamp(0, nz - 1);
+        let r = self.reach;
+        let x0 = (ix - r).max(0) as usize;
+        let x1 = (ix + r).min(nx - 1) as usize;
+        let z0 = (iz - r).max(0);
+        let z1 = (iz + r).min(nz - 1);
+        for cz in z0..=z1 {
+            let row = cz as usize * self.dims[0];
+            let start = self.cell_start[row + x0] as usize;
+            let end = self.cell_start[row + x1 + 1] as usize;
+            f(start..end);
+        }
+    }
+
     /// Calls `f(slot)` for every sorted slot in the cells within the query radius of `x`'s
     /// cell. Candidates only:
     /// the caller tests the distance. `x` need not be one of the binned points.

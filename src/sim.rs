@@ -10,6 +10,7 @@ use crate::eos::Tait;
 use crate::integrate::{advance, extremes, time_step};
 use crate::neighbors::CellGrid;
 use crate::particles::{Fluid, PermuteScratch};
+use crate::physics::fast::fused_fast;
 use crate::physics::passes::{count_pairs, fused, momentum, rates};
 use crate::physics::viscous::{ViscousExtremes, viscous_state};
 use crate::physics::{ImageParams, MomentumParams, RatesParams, SourceSet};
@@ -93,6 +94,20 @@ impl StageTimes {
     }
 }
 
+/// Which code computes the fused pass (continuity, XSPH, ∇u, diffusion, pressure and
+/// artificial viscosity in one sweep). All give the same physics; they differ in the order
+/// of the additions (and the Gaussian's exp), bounded by the tests.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FusedImpl {
+    /// The lane-wise pass, in its AVX2 copy where the processor has AVX2.
+    #[default]
+    Auto,
+    /// The lane-wise pass, x86-64 baseline instructions only.
+    Baseline,
+    /// The scalar reference pass ([`crate::physics::passes::fused`]).
+    Scalar,
+}
+
 /// Adds the time since `t0` to `slot` and returns now.
 #[inline]
 fn lap(slot: &mut f64, t0: Instant) -> Instant {
@@ -146,6 +161,8 @@ pub struct Simulation {
     pub body: Option<Body>,
     /// Wall time per stage of the steps taken (not stored in checkpoints).
     pub times: StageTimes,
+    /// Which code computes the fused pass.
+    pub fused_impl: FusedImpl,
     law: Law,
     gravity: Vector,
     images: Images,
@@ -185,6 +202,7 @@ impl Simulation {
             viscous: ViscousExtremes::default(),
             body,
             times: StageTimes::default(),
+            fused_impl: FusedImpl::Auto,
             law: case.rheology.law(),
             gravity: Vector::new(f.gravity[0], f.gravity[1]),
             images: Images::default(),
@@ -361,7 +379,14 @@ impl Simulation {
                 }
                 momentum(&k, &self.sources, &self.eos, &mp, self.repulsive.as_ref(), &mut self.fluid);
             } else {
-                fused(&k, &self.sources, &self.eos, &rp, &mp, self.repulsive.as_ref(), &mut self.fluid);
+                let walls = self.repulsive.as_ref();
+                match self.fused_impl {
+                    FusedImpl::Scalar => fused(&k, &self.sources, &self.eos, &rp, &mp, walls, &mut self.fluid),
+                    FusedImpl::Auto | FusedImpl::Baseline => {
+                        let avx2 = self.fused_impl == FusedImpl::Auto;
+                        fused_fast(&k, &self.sources, &self.eos, &rp, &mp, walls, &mut self.fluid, avx2)
+                    }
+                }
             }
         });
         t0 = lap(&mut times.forces, t0);
@@ -370,6 +395,13 @@ impl Simulation {
             b.sense(&self.sources);
             lap(&mut times.bodies, t0);
         }
+    }
+
+    /// One force evaluation at the current positions (images, neighbour set, passes), as a
+    /// step's predictor does it, without advancing: for benchmarks of the passes.
+    pub fn evaluate(&mut self) {
+        self.prepare();
+        self.derivatives();
     }
 
     /// The SPEC §2 time step for the current derivatives.

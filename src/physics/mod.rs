@@ -6,6 +6,7 @@
 pub mod artificial_viscosity;
 pub mod continuity;
 pub mod density_diffusion;
+pub mod fast;
 pub mod momentum;
 pub mod passes;
 pub mod sources;

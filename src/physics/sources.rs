@@ -62,6 +62,41 @@ impl Default for Source {
     }
 }
 
+/// The fields of a source that the fused pass reads, packed in one cache line (64 bytes).
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+pub struct Hot {
+    /// Velocity (m/s).
+    pub vel: Vector,
+    /// Density (kg/m³).
+    pub rho: f64,
+    /// Mass (kg/m).
+    pub m: f64,
+    /// Volume m/ρ.
+    pub vol: f64,
+    /// p/ρ².
+    pub p_rho2: f64,
+    /// Sound speed (m/s).
+    pub c: f64,
+    /// Lower bound of the pressure sum (see [`Source::p_sum_floor`]).
+    pub p_sum_floor: f64,
+}
+
+impl Hot {
+    #[inline(always)]
+    fn of(s: &Source) -> Self {
+        Self {
+            vel: s.vel,
+            rho: s.rho,
+            m: s.m,
+            vol: s.vol,
+            p_rho2: s.p_rho2,
+            c: s.c,
+            p_sum_floor: s.p_sum_floor,
+        }
+    }
+}
+
 /// How mirror images are given their pressure.
 #[derive(Debug, Clone, Copy)]
 pub struct ImageParams {
@@ -134,6 +169,10 @@ pub struct SourceSet {
     /// Diagonals of the image maps R and V (see [`Images`]); ones for fluid particles.
     signs: Vec<[Vector; 2]>,
     positions: Vec<Vector>,
+    /// Positions in sorted order (the candidate scan of the fast pass).
+    spos: Vec<Vector>,
+    /// The fast pass's fields in sorted order.
+    hot: Vec<Hot>,
     n_fluid: usize,
 }
 
@@ -193,6 +232,44 @@ impl SourceSet {
                 };
                 s.set_image_density(fluid.rho[src], fluid.p[src], dp, eos);
             });
+        self.refresh_hot();
+    }
+
+    /// Copies the sorted positions and the hot fields out of `pts`; `hot` gets one more
+    /// entry, the null source (no mass, no volume; finite density and sound speed) that
+    /// pads the fast pass's lanes.
+    fn refresh_hot(&mut self) {
+        let n = self.pts.len();
+        self.spos.resize(n, Vector::ZERO);
+        self.hot.resize(n + 1, Hot::default());
+        self.hot[n] = Hot {
+            vel: Vector::ZERO,
+            rho: 1.0,
+            m: 0.0,
+            vol: 0.0,
+            p_rho2: 0.0,
+            c: 1.0,
+            p_sum_floor: f64::NEG_INFINITY,
+        };
+        self.pts
+            .par_iter()
+            .zip(self.spos.par_iter_mut())
+            .zip(self.hot[..n].par_iter_mut())
+            .with_min_len(4096)
+            .for_each(|((s, x), h)| {
+                *x = s.pos;
+                *h = Hot::of(s);
+            });
+    }
+
+    /// Source positions in sorted order.
+    pub fn sorted_positions(&self) -> &[Vector] {
+        &self.spos
+    }
+
+    /// The fused pass's fields in sorted order, followed by the null source.
+    pub fn hot_padded(&self) -> &[Hot] {
+        &self.hot
     }
 
     /// Copies density and pressure from the fluid again (after a density
@@ -207,6 +284,7 @@ impl SourceSet {
                 let dp = img.pressure_offset(fluid.rho[i], s.pos - fluid.pos[i]);
                 s.set_image_density(fluid.rho[i], fluid.p[i], dp, eos);
             });
+        self.refresh_hot();
     }
 
     /// Copies the switch k from the fluid (after the first pass computed it).
@@ -251,6 +329,8 @@ impl SourceSet {
             + vec_bytes(&self.fluid_of)
             + vec_bytes(&self.signs)
             + vec_bytes(&self.positions)
+            + vec_bytes(&self.spos)
+            + vec_bytes(&self.hot)
     }
 
     /// Number of sources (fluid and images).

@@ -1,0 +1,74 @@
+//! Criterion benchmarks of the hot kernels: one force evaluation (images, neighbour set and
+//! the fused pass) of the 51 k dam break with each implementation of the fused pass, on one
+//! thread, and the kernel functions alone. `cargo bench` runs them; figures in
+//! `target/criterion`.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use rheosph::bench::dambreak_case;
+use rheosph::kernel::{Gaussian, Kernel, WendlandC2};
+use rheosph::physics::fast::{LANES, LaneKernel};
+use rheosph::sim::{FusedImpl, Simulation};
+use std::hint::black_box;
+
+fn evaluation(c: &mut Criterion) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for (label, wendland) in [("wendland-1.41", true), ("gaussian-1.3", false)] {
+        let case = dambreak_case(51_200.0, wendland).unwrap();
+        let mut sim = Simulation::new(&case);
+        pool.install(|| {
+            for _ in 0..5 {
+                sim.step(f64::INFINITY).unwrap();
+            }
+        });
+        let mut g = c.benchmark_group(format!("evaluation-51k-{label}"));
+        g.throughput(Throughput::Elements(sim.fluid.len() as u64));
+        g.sample_size(20);
+        for (name, imp) in [
+            ("scalar", FusedImpl::Scalar),
+            ("lanes-baseline", FusedImpl::Baseline),
+            ("lanes-auto", FusedImpl::Auto),
+        ] {
+            sim.fused_impl = imp;
+            g.bench_function(name, |b| b.iter(|| pool.install(|| sim.evaluate())));
+        }
+        g.finish();
+    }
+}
+
+fn kernels(c: &mut Criterion) {
+    let h = 1e-3;
+    let r2: Vec<f64> = (0..1024)
+        .map(|i| (i as f64 / 1024.0 * 2.0 * h).powi(2))
+        .collect();
+    let mut g = c.benchmark_group("kernel-w-and-f-1024");
+    g.throughput(Throughput::Elements(1024));
+    let wk = WendlandC2::new(h);
+    let gk = Gaussian::new(h / 1.5);
+    g.bench_function("wendland-scalar", |b| {
+        b.iter(|| r2.iter().map(|&x| wk.w_and_f(black_box(x)).1).sum::<f64>())
+    });
+    g.bench_function("wendland-lanes", |b| {
+        b.iter(|| {
+            r2.chunks_exact(LANES)
+                .map(|x| wk.w_and_f_lanes(black_box(x.try_into().unwrap())).1[0])
+                .sum::<f64>()
+        })
+    });
+    g.bench_function("gaussian-scalar", |b| {
+        b.iter(|| r2.iter().map(|&x| gk.w_and_f(black_box(x)).1).sum::<f64>())
+    });
+    g.bench_function("gaussian-lanes", |b| {
+        b.iter(|| {
+            r2.chunks_exact(LANES)
+                .map(|x| gk.w_and_f_lanes(black_box(x.try_into().unwrap())).1[0])
+                .sum::<f64>()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, evaluation, kernels);
+criterion_main!(benches);

@@ -1,0 +1,132 @@
+//! The lane-wise fused pass (`physics::fast`) against the scalar reference pass
+//! (`physics::passes::fused`): one evaluation field by field, and whole runs.
+
+use rheosph::bench::{dambreak_case, wedge_case};
+use rheosph::case::Case;
+use rheosph::dim::Vector;
+use rheosph::kernel::KernelKind;
+use rheosph::physics::fast::uses_avx2;
+use rheosph::sim::{FusedImpl, Simulation};
+
+/// Largest |a − b| over the largest |a|, over all particles.
+fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+        / scale
+}
+
+fn flat(v: &[Vector]) -> Vec<f64> {
+    v.iter().flat_map(|x| [x.x, x.y]).collect()
+}
+
+/// The derivatives of one evaluation at the state reached after `steps` steps.
+fn derivatives(case: &Case, steps: usize, imp: FusedImpl) -> Vec<Vec<f64>> {
+    let mut sim = Simulation::new(case);
+    for _ in 0..steps {
+        sim.step(f64::INFINITY).unwrap();
+    }
+    sim.fused_impl = imp;
+    sim.evaluate();
+    let f = &sim.fluid;
+    vec![
+        flat(&f.acc),
+        f.drho.clone(),
+        flat(&f.drdt),
+        f.vel_grad.iter().flat_map(|g| g.to_cols_array()).collect(),
+    ]
+}
+
+fn cases() -> Vec<(String, Case)> {
+    let mut v = Vec::new();
+    for kernel in [
+        KernelKind::Gaussian,
+        KernelKind::WendlandC2,
+        KernelKind::CubicSpline,
+    ] {
+        let mut c = dambreak_case(3_200.0, false).unwrap();
+        c.numerics.kernel = kernel;
+        c.numerics.h_over_dx = if kernel == KernelKind::WendlandC2 {
+            1.41
+        } else {
+            1.3
+        };
+        v.push((format!("dambreak {kernel:?}"), c));
+    }
+    v.push(("wedge".into(), wedge_case(8_000.0).unwrap()));
+    v
+}
+
+/// Tolerance: the two passes differ in the order of the additions (and, for the
+/// Gaussian, in exp, relative error < 1e-14), so each sum agrees to a few ulps of its
+/// largest term; 1e-11 of the field's largest value leaves room for cancellation.
+#[test]
+fn fast_pass_matches_the_scalar_pass() {
+    let names = ["acceleration", "drho/dt", "dr/dt", "grad u"];
+    for (label, case) in cases() {
+        // 20 steps: moving fluid, images on both walls, a body in the wedge.
+        let reference = derivatives(&case, 20, FusedImpl::Scalar);
+        let baseline = derivatives(&case, 20, FusedImpl::Baseline);
+        let auto = derivatives(&case, 20, FusedImpl::Auto);
+        for k in 0..names.len() {
+            let d = rel_diff(&reference[k], &baseline[k]);
+            assert!(
+                d < 1e-11,
+                "{label}, {}: relative difference {d:e}",
+                names[k]
+            );
+            assert!(
+                reference[k].iter().any(|x| *x != 0.0),
+                "{label}: {} is all zero",
+                names[k]
+            );
+            // The AVX2 copy does the same IEEE operations in the same order.
+            assert!(
+                baseline[k] == auto[k],
+                "{label}, {}: AVX2 (in use: {}) and baseline copies differ",
+                names[k],
+                uses_avx2()
+            );
+        }
+    }
+}
+
+/// Whole runs: the rounding differences grow as a chaotic flow amplifies them, but stay
+/// far below the spacing. Measured over 800 steps of the 3 200-particle dam break
+/// (t = 0.012 s): positions within about 1e-13 dx (1e-13 dx at 1 500 steps); the
+/// tolerance, 1e-6 dx, leaves room for the growth a longer chaotic run would bring.
+#[test]
+fn fast_and_scalar_runs_agree() {
+    let case = dambreak_case(3_200.0, false).unwrap();
+    let dx = case.numerics.dx;
+    let run = |imp: FusedImpl| {
+        let mut sim = Simulation::new(&case);
+        sim.fused_impl = imp;
+        for _ in 0..800 {
+            sim.step(f64::INFINITY).unwrap();
+        }
+        let mut by_id = vec![Vector::ZERO; sim.fluid.len()];
+        for (i, &id) in sim.fluid.id.iter().enumerate() {
+            by_id[id as usize] = sim.fluid.pos[i];
+        }
+        (sim.t, by_id)
+    };
+    let (ta, a) = run(FusedImpl::Scalar);
+    let (tb, b) = run(FusedImpl::Auto);
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (*x - *y).length())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "800 steps, t = {ta:.5} s: largest position difference {:.3e} dx",
+        worst / dx
+    );
+    assert!((ta - tb).abs() <= 1e-9 * ta, "times {ta} and {tb}");
+    assert!(
+        worst < 1e-6 * dx,
+        "positions differ by {:.3e} dx",
+        worst / dx
+    );
+}
