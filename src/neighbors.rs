@@ -28,12 +28,23 @@ impl CellGrid {
     /// Bins `points` for queries of radius `radius` (m), in cells of side `radius/per_radius`.
     /// Reuses the buffers of earlier builds.
     pub fn build(&mut self, points: &[Vector], radius: f64, per_radius: usize) {
+        self.build_parts(&[points], radius, per_radius);
+    }
+
+    /// [`CellGrid::build`] over the concatenation of `parts` (input index runs through the
+    /// parts in order), without copying them into one array.
+    pub fn build_parts(&mut self, parts: &[&[Vector]], radius: f64, per_radius: usize) {
         assert!(radius > 0.0 && radius.is_finite() && per_radius >= 1);
         let cell_size = radius / per_radius as f64;
         self.reach = per_radius as isize;
         self.cell_size = cell_size;
         self.inv_cell = 1.0 / cell_size;
-        let (lo, hi) = bounding_box(points);
+        let (lo, hi) = parts
+            .iter()
+            .filter(|p| !p.is_empty())
+            .map(|p| bounding_box(p))
+            .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
+            .unwrap_or((Vector::ZERO, Vector::ONE));
         // A margin of empty cells on each side keeps queries near the edges in range.
         self.origin = lo - Vector::splat(cell_size * per_radius as f64);
         let extent = hi - self.origin;
@@ -46,12 +57,17 @@ impl CellGrid {
             "neighbour grid would need {ncell} cells: the particles spread over too large a region"
         );
         let (origin, inv, dims) = (self.origin, self.inv_cell, self.dims);
-        self.keys.resize(points.len(), 0);
-        points
-            .par_iter()
-            .zip(self.keys.par_iter_mut())
-            .with_min_len(4096)
-            .for_each(|(p, k)| *k = cell_key(*p, origin, inv, dims));
+        let total: usize = parts.iter().map(|p| p.len()).sum();
+        self.keys.resize(total, 0);
+        let mut rest = &mut self.keys[..];
+        for part in parts {
+            let (keys, tail) = rest.split_at_mut(part.len());
+            part.par_iter()
+                .zip(keys.par_iter_mut())
+                .with_min_len(4096)
+                .for_each(|(p, k)| *k = cell_key(*p, origin, inv, dims));
+            rest = tail;
+        }
 
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
@@ -61,7 +77,7 @@ impl CellGrid {
         for c in 0..ncell {
             self.cell_start[c + 1] += self.cell_start[c];
         }
-        self.order.resize(points.len(), 0);
+        self.order.resize(total, 0);
         // Stable fill: within a cell, points keep their input order (determinism).
         let mut next: Vec<u32> = self.cell_start[..ncell].to_vec();
         for (i, &k) in self.keys.iter().enumerate() {

@@ -88,20 +88,21 @@ impl Fluid {
     /// to it in memory.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
         assert_eq!(order.len(), self.len());
-        permute_vec(&mut self.id, order, &mut scratch.u32s);
-        permute_vec(&mut self.block, order, &mut scratch.u16s);
-        permute_vec(&mut self.pos, order, &mut scratch.vectors);
-        permute_vec(&mut self.vel, order, &mut scratch.vectors);
-        permute_vec(&mut self.rho, order, &mut scratch.scalars);
-        permute_vec(&mut self.p, order, &mut scratch.scalars);
-        permute_vec(&mut self.mass, order, &mut scratch.scalars);
-        permute_vec(&mut self.acc, order, &mut scratch.vectors);
-        permute_vec(&mut self.drho, order, &mut scratch.scalars);
-        permute_vec(&mut self.drdt, order, &mut scratch.vectors);
-        permute_vec(&mut self.vel_grad, order, &mut scratch.tensors);
-        permute_vec(&mut self.switch, order, &mut scratch.scalars);
-        permute_vec(&mut self.mu, order, &mut scratch.scalars);
-        permute_vec(&mut self.tau, order, &mut scratch.tensors);
+        let seen = &mut scratch.seen;
+        permute_in_place(&mut self.id, order, seen);
+        permute_in_place(&mut self.block, order, seen);
+        permute_in_place(&mut self.pos, order, seen);
+        permute_in_place(&mut self.vel, order, seen);
+        permute_in_place(&mut self.rho, order, seen);
+        permute_in_place(&mut self.p, order, seen);
+        permute_in_place(&mut self.mass, order, seen);
+        permute_in_place(&mut self.acc, order, seen);
+        permute_in_place(&mut self.drho, order, seen);
+        permute_in_place(&mut self.drdt, order, seen);
+        permute_in_place(&mut self.vel_grad, order, seen);
+        permute_in_place(&mut self.switch, order, seen);
+        permute_in_place(&mut self.mu, order, seen);
+        permute_in_place(&mut self.tau, order, seen);
         // The start-of-step copies are rewritten at the start of every step.
         self.save_step_start();
     }
@@ -149,29 +150,62 @@ impl Fluid {
     }
 }
 
+/// Reusable buffer for [`Fluid::permute`]: one bit per particle.
+#[derive(Debug, Default, Clone)]
+pub struct PermuteScratch {
+    seen: Vec<u64>,
+}
+
 impl PermuteScratch {
-    /// Heap bytes of the buffers.
+    /// Heap bytes of the buffer.
     pub fn heap_bytes(&self) -> usize {
-        vec_bytes(&self.u32s)
-            + vec_bytes(&self.u16s)
-            + vec_bytes(&self.scalars)
-            + vec_bytes(&self.vectors)
-            + vec_bytes(&self.tensors)
+        vec_bytes(&self.seen)
     }
 }
 
-/// Reusable buffers for [`Fluid::permute`].
-#[derive(Debug, Default, Clone)]
-pub struct PermuteScratch {
-    u32s: Vec<u32>,
-    u16s: Vec<u16>,
-    scalars: Vec<f64>,
-    vectors: Vec<Vector>,
-    tensors: Vec<Tensor>,
+/// Reorders `v` in place so that new index `k` holds old index `order[k]`, following the
+/// permutation's cycles (one element held aside per cycle, a bit per element to mark the
+/// done ones): no second copy of the array.
+fn permute_in_place<T: Copy>(v: &mut [T], order: &[u32], seen: &mut Vec<u64>) {
+    let n = v.len();
+    seen.clear();
+    seen.resize(n.div_ceil(64), 0);
+    for start in 0..n {
+        if seen[start / 64] >> (start % 64) & 1 == 1 {
+            continue;
+        }
+        let held = v[start];
+        let mut j = start;
+        loop {
+            seen[j / 64] |= 1 << (j % 64);
+            let k = order[j] as usize;
+            if k == start {
+                v[j] = held;
+                break;
+            }
+            v[j] = v[k];
+            j = k;
+        }
+    }
 }
 
-fn permute_vec<T: Copy>(v: &mut Vec<T>, order: &[u32], scratch: &mut Vec<T>) {
-    scratch.clear();
-    scratch.extend(order.iter().map(|&i| v[i as usize]));
-    std::mem::swap(v, scratch);
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn in_place_permutation_equals_the_gather() {
+        // A permutation with long and short cycles and fixed points.
+        let n = 1000u32;
+        let order: Vec<u32> = (0..n).map(|k| (k * 7 + 3) % n).collect();
+        let v: Vec<f64> = (0..n).map(|k| k as f64 * 1.5).collect();
+        let gathered: Vec<f64> = order.iter().map(|&i| v[i as usize]).collect();
+        let mut w = v.clone();
+        let mut seen = Vec::new();
+        permute_in_place(&mut w, &order, &mut seen);
+        assert_eq!(w, gathered);
+        let identity: Vec<u32> = (0..n).collect();
+        permute_in_place(&mut w, &identity, &mut seen);
+        assert_eq!(w, gathered);
+    }
 }

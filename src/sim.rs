@@ -276,8 +276,8 @@ impl Simulation {
             self.radius(),
             self.case.numerics.cells_per_support,
         );
-        let order = self.sort_grid.order().to_vec();
-        self.fluid.permute(&order, &mut self.scratch);
+        self.fluid
+            .permute(self.sort_grid.order(), &mut self.scratch);
     }
 
     /// How images get their pressure (`tank.image_pressure`, `tank.wall_tension`).
@@ -374,7 +374,7 @@ impl Simulation {
                 t0 = lap(&mut times.rates, t0);
                 if viscous {
                     self.viscous = viscous_state(rheology, &self.law, &mut self.fluid);
-                    self.sources.refresh_viscous(&self.fluid);
+                    self.sources.refresh_viscous(&self.fluid, &self.images);
                     t0 = lap(&mut times.viscous, t0);
                 }
                 momentum(&k, &self.sources, &self.eos, &mp, self.repulsive.as_ref(), &mut self.fluid);

@@ -166,9 +166,6 @@ pub struct SourceSet {
     pub pts: Vec<Source>,
     /// Fluid particle each sorted source stands for (itself, or the image's source).
     pub fluid_of: Vec<u32>,
-    /// Diagonals of the image maps R and V (see [`Images`]); ones for fluid particles.
-    signs: Vec<[Vector; 2]>,
-    positions: Vec<Vector>,
     /// Positions in sorted order (the candidate scan of the fast pass).
     spos: Vec<Vector>,
     /// The fast pass's fields in sorted order.
@@ -190,31 +187,25 @@ impl SourceSet {
     ) {
         let nf = fluid.len();
         self.n_fluid = nf;
-        self.positions.clear();
-        self.positions.extend_from_slice(&fluid.pos);
-        self.positions.extend_from_slice(&images.pos);
-        self.grid.build(&self.positions, radius, cells_per_radius);
-        let n = self.positions.len();
+        self.grid
+            .build_parts(&[&fluid.pos, &images.pos], radius, cells_per_radius);
+        let n = nf + images.len();
         self.pts.resize(n, Source::default());
         self.fluid_of.resize(n, 0);
-        self.signs.resize(n, [Vector::ONE; 2]);
         let order = self.grid.order();
         self.pts
             .par_iter_mut()
             .zip(self.fluid_of.par_iter_mut())
-            .zip(self.signs.par_iter_mut())
             .zip(order.par_iter())
             .with_min_len(2048)
-            .for_each(|(((s, f), sg), &idx)| {
+            .for_each(|((s, f), &idx)| {
                 let idx = idx as usize;
                 let (src, pos, vel, dp) = if idx < nf {
-                    *sg = [Vector::ONE; 2];
                     (idx, fluid.pos[idx], fluid.vel[idx], 0.0)
                 } else {
                     let k = idx - nf;
                     let src = images.source[k] as usize;
                     let dp = img.pressure_offset(fluid.rho[src], images.pos[k] - fluid.pos[src]);
-                    *sg = [images.sign_pos[k], images.sign_vel[k]];
                     (src, images.pos[k], images.vel[k], dp)
                 };
                 *f = src as u32;
@@ -300,14 +291,22 @@ impl SourceSet {
     /// pass computed them). An image with maps R, V has the velocity gradient V (∇u) R of
     /// its source, so its deformation tensor is D' = V G R + (V G R)ᵀ and its stress μ D'
     /// (μ the source's); for a no-slip wall this keeps the wall shear stress of the fluid.
-    pub fn refresh_viscous(&mut self, fluid: &Fluid) {
+    /// `images` must be those the set was built with.
+    pub fn refresh_viscous(&mut self, fluid: &Fluid, images: &Images) {
+        let (order, nf) = (self.grid.order(), self.n_fluid);
         self.pts
             .par_iter_mut()
             .zip(self.fluid_of.par_iter())
-            .zip(self.signs.par_iter())
+            .zip(order.par_iter())
             .with_min_len(2048)
-            .for_each(|((s, &i), &[r, v])| {
+            .for_each(|((s, &i), &idx)| {
                 let i = i as usize;
+                let idx = idx as usize;
+                let (r, v) = if idx < nf {
+                    (Vector::ONE, Vector::ONE)
+                } else {
+                    (images.sign_pos[idx - nf], images.sign_vel[idx - nf])
+                };
                 let mu = fluid.mu[i];
                 s.mu = mu;
                 let inv_rho2 = 1.0 / (s.rho * s.rho);
@@ -327,8 +326,6 @@ impl SourceSet {
         self.grid.heap_bytes()
             + vec_bytes(&self.pts)
             + vec_bytes(&self.fluid_of)
-            + vec_bytes(&self.signs)
-            + vec_bytes(&self.positions)
             + vec_bytes(&self.spos)
             + vec_bytes(&self.hot)
     }
