@@ -354,7 +354,7 @@ impl Body {
     /// along the wall and depth d on the fluid side of wall particle M is projected onto the
     /// wall (i'), corrected hydrostatically, p_i' = p_i + ρ_i g·(x_i' − x_i), and averaged
     /// with its projected length dS_i' = sqrt(m_i/ρ_i); then F = −Σ_M (p_M − P0) n_M dS_M.
-    pub fn sense(&mut self, sources: &SourceSet) {
+    pub fn sense(&mut self, sources: &SourceSet, fluid: &Fluid) {
         let (hl, d, g) = (self.sensor_half_length, self.sensor_depth, self.gravity);
         let reach = (hl * hl + 0.25 * d * d).sqrt();
         let p0 = self.p0;
@@ -368,12 +368,14 @@ impl Body {
                 let (xm, n) = (local[k] + pos, normal[k]);
                 let t = Vector::new(-n.y, n.x);
                 let (mut sum, mut wsum, mut c) = (0.0, 0.0, 0u32);
-                sources.for_each_fluid_neighbor(xm + n * (0.5 * d), reach, |s, _| {
-                    let rel = s.pos - xm;
+                sources.for_each_fluid_neighbor(xm + n * (0.5 * d), reach, |x, i| {
+                    let rel = x - xm;
                     let dn = rel.dot(n);
                     if dn > 0.0 && dn <= d && rel.dot(t).abs() <= hl {
-                        let p = s.p - s.rho * dn * g.dot(n);
-                        let w = s.vol.sqrt();
+                        let (rho, p) = (fluid.rho[i], fluid.p[i]);
+                        let p = p - rho * dn * g.dot(n);
+                        // The source's volume m/ρ, as the neighbour set computes it.
+                        let w = (fluid.mass[i] / rho).sqrt();
                         sum += p * w;
                         wsum += w;
                         c += 1;

@@ -53,7 +53,7 @@ pub fn reinit_density<K: Kernel>(
             // A = Σ W V Ã (symmetric, six entries), b = Σ m W (1, x̂, ẑ).
             let mut a = [0.0f64; 6]; // a00 a01 a02 a11 a12 a22
             let mut b = [0.0f64; 3];
-            src.for_each_neighbor(xi, radius, |s, rij, r2| {
+            src.for_each_hot_neighbor(xi, radius, |s, rij, r2| {
                 let w = kernel.w(r2.sqrt());
                 let (x, z) = (rij.x * inv_h, rij.y * inv_h);
                 let vw = w * s.m / s.rho;

@@ -309,7 +309,16 @@ impl Simulation {
             radius,
             self.case.numerics.cells_per_support,
             self.image_params(),
+            self.needs_separate_passes() || self.fused_impl == FusedImpl::Scalar,
         );
+    }
+
+    /// Whether a force evaluation runs pass 1 and pass 2 apart (the SPEC §2 switch with
+    /// artificial viscosity, or physical viscosity), which read the packed sources (as the
+    /// scalar fused pass does).
+    fn needs_separate_passes(&self) -> bool {
+        let needs_switch = self.case.viscosity.balsara && self.case.uses_artificial_viscosity();
+        needs_switch || self.case.rheology.is_viscous()
     }
 
     /// SPEC §3 re-initialisation of the density (and pressure) on the current neighbour set.
@@ -392,7 +401,7 @@ impl Simulation {
         t0 = lap(&mut times.forces, t0);
         if let Some(b) = &mut self.body {
             b.repel(&mut self.fluid);
-            b.sense(&self.sources);
+            b.sense(&self.sources, &self.fluid);
             lap(&mut times.bodies, t0);
         }
     }
@@ -626,9 +635,6 @@ impl Simulation {
 
     /// Neighbour-set figures for diagnosis: the sources near `x` within the support.
     pub fn neighbours_of(&self, x: Vector) -> usize {
-        let mut n = 0;
-        self.sources
-            .for_each_neighbor(x, self.radius(), |_, _, _| n += 1);
-        n
+        self.sources.count_within(x, self.radius(), true) as usize
     }
 }

@@ -75,6 +75,7 @@ fn mls_reproduces_linear_field() {
         k.radius(),
         2,
         Default::default(),
+        true,
     );
     let mut out = vec![0.0; fluid.len()];
     let stats = reinit_density(&k, DensityReinit::Mls, 1e12, &src, &fluid, &mut out);
@@ -120,6 +121,7 @@ fn mls_falls_back_to_shepard_for_isolated_particles() {
         k.radius(),
         2,
         Default::default(),
+        true,
     );
     let mut out = vec![0.0; 3];
     let stats = reinit_density(&k, DensityReinit::Mls, 1e3, &src, &fluid, &mut out);

@@ -366,11 +366,7 @@ pub fn count_pairs(src: &SourceSet, fluid: &Fluid, radius: f64) -> u64 {
     fluid
         .pos
         .par_iter()
-        .map(|&x| {
-            let mut n = 0u64;
-            src.for_each_neighbor(x, radius, |_, _, r2| n += u64::from(r2 > 0.0));
-            n
-        })
+        .map(|&x| src.count_within(x, radius, false))
         .sum()
 }
 
@@ -439,6 +435,7 @@ mod tests {
             k.radius(),
             2,
             Default::default(),
+            true,
         );
         let mut a = base.clone();
         rates(&k, &src, &eos, &rp, &mut a);

@@ -162,8 +162,10 @@ impl Source {
 pub struct SourceSet {
     /// The grid over all sources.
     pub grid: CellGrid,
-    /// Sources in sorted (cell) order.
+    /// Sources in sorted (cell) order; empty unless built `full`.
     pub pts: Vec<Source>,
+    /// Whether `pts` was filled by the last build.
+    full: bool,
     /// Fluid particle each sorted source stands for (itself, or the image's source).
     pub fluid_of: Vec<u32>,
     /// Positions in sorted order (the candidate scan of the fast pass).
@@ -176,6 +178,12 @@ pub struct SourceSet {
 impl SourceSet {
     /// Bins fluid and images for neighbour queries of radius `radius` (m) and gathers them in
     /// cell order, images treated as `img` says.
+    ///
+    /// With `full`, the packed [`Source`] array that the separate passes (and the viscous
+    /// and switch refreshes) read is filled too; without it only the sorted positions and
+    /// the [`Hot`] fields are (what the fused pass, the density re-initialisation and the
+    /// body's pressure sensing read), which saves 136 bytes per source.
+    #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,
         fluid: &Fluid,
@@ -184,53 +192,73 @@ impl SourceSet {
         radius: f64,
         cells_per_radius: usize,
         img: ImageParams,
+        full: bool,
     ) {
+        self.full = full;
         let nf = fluid.len();
         self.n_fluid = nf;
         self.grid
             .build_parts(&[&fluid.pos, &images.pos], radius, cells_per_radius);
         let n = nf + images.len();
-        self.pts.resize(n, Source::default());
         self.fluid_of.resize(n, 0);
+        if !full {
+            self.pts = Vec::new();
+            self.size_hot(n);
+        }
         let order = self.grid.order();
-        self.pts
-            .par_iter_mut()
-            .zip(self.fluid_of.par_iter_mut())
-            .zip(order.par_iter())
-            .with_min_len(2048)
-            .for_each(|((s, f), &idx)| {
-                let idx = idx as usize;
-                let (src, pos, vel, dp) = if idx < nf {
-                    (idx, fluid.pos[idx], fluid.vel[idx], 0.0)
+        // Source `slot` of the sorted order (and the fluid particle it stands for).
+        let source_at = |idx: u32| -> (u32, Source) {
+            let idx = idx as usize;
+            let (src, pos, vel, dp) = if idx < nf {
+                (idx, fluid.pos[idx], fluid.vel[idx], 0.0)
+            } else {
+                let k = idx - nf;
+                let src = images.source[k] as usize;
+                let dp = img.pressure_offset(fluid.rho[src], images.pos[k] - fluid.pos[src]);
+                (src, images.pos[k], images.vel[k], dp)
+            };
+            let mut s = Source {
+                pos,
+                vel,
+                m: fluid.mass[src],
+                k: fluid.switch[src],
+                p_sum_floor: if idx < nf {
+                    f64::NEG_INFINITY
                 } else {
-                    let k = idx - nf;
-                    let src = images.source[k] as usize;
-                    let dp = img.pressure_offset(fluid.rho[src], images.pos[k] - fluid.pos[src]);
-                    (src, images.pos[k], images.vel[k], dp)
-                };
-                *f = src as u32;
-                *s = Source {
-                    pos,
-                    vel,
-                    m: fluid.mass[src],
-                    k: fluid.switch[src],
-                    p_sum_floor: if idx < nf {
-                        f64::NEG_INFINITY
-                    } else {
-                        img.pressure_floor
-                    },
-                    ..Source::default()
-                };
-                s.set_image_density(fluid.rho[src], fluid.p[src], dp, eos);
-            });
-        self.refresh_hot();
+                    img.pressure_floor
+                },
+                ..Source::default()
+            };
+            s.set_image_density(fluid.rho[src], fluid.p[src], dp, eos);
+            (src as u32, s)
+        };
+        if full {
+            self.pts.resize(n, Source::default());
+            self.pts
+                .par_iter_mut()
+                .zip(self.fluid_of.par_iter_mut())
+                .zip(order.par_iter())
+                .with_min_len(2048)
+                .for_each(|((s, f), &idx)| (*f, *s) = source_at(idx));
+            self.refresh_hot();
+        } else {
+            self.spos
+                .par_iter_mut()
+                .zip(self.hot[..n].par_iter_mut())
+                .zip(self.fluid_of.par_iter_mut())
+                .zip(order.par_iter())
+                .with_min_len(2048)
+                .for_each(|(((x, h), f), &idx)| {
+                    let (src, s) = source_at(idx);
+                    *f = src;
+                    *x = s.pos;
+                    *h = Hot::of(&s);
+                });
+        }
     }
 
-    /// Copies the sorted positions and the hot fields out of `pts`; `hot` gets one more
-    /// entry, the null source (no mass, no volume; finite density and sound speed) that
-    /// pads the fast pass's lanes.
-    fn refresh_hot(&mut self) {
-        let n = self.pts.len();
+    /// Sizes `spos` and `hot` for `n` sources and sets the null source after them.
+    fn size_hot(&mut self, n: usize) {
         self.spos.resize(n, Vector::ZERO);
         self.hot.resize(n + 1, Hot::default());
         self.hot[n] = Hot {
@@ -242,6 +270,14 @@ impl SourceSet {
             c: 1.0,
             p_sum_floor: f64::NEG_INFINITY,
         };
+    }
+
+    /// Copies the sorted positions and the hot fields out of `pts`; `hot` gets one more
+    /// entry, the null source (no mass, no volume; finite density and sound speed) that
+    /// pads the fast pass's lanes.
+    fn refresh_hot(&mut self) {
+        let n = self.pts.len();
+        self.size_hot(n);
         self.pts
             .par_iter()
             .zip(self.spos.par_iter_mut())
@@ -266,16 +302,38 @@ impl SourceSet {
     /// Copies density and pressure from the fluid again (after a density
     /// re-initialisation changed them), with the same image pressure correction as `build`.
     pub fn refresh_density(&mut self, fluid: &Fluid, eos: &Tait, img: ImageParams) {
-        self.pts
+        if self.full {
+            self.pts
+                .par_iter_mut()
+                .zip(self.fluid_of.par_iter())
+                .with_min_len(2048)
+                .for_each(|(s, &i)| {
+                    let i = i as usize;
+                    let dp = img.pressure_offset(fluid.rho[i], s.pos - fluid.pos[i]);
+                    s.set_image_density(fluid.rho[i], fluid.p[i], dp, eos);
+                });
+            self.refresh_hot();
+            return;
+        }
+        let n = self.spos.len();
+        self.hot[..n]
             .par_iter_mut()
+            .zip(self.spos.par_iter())
             .zip(self.fluid_of.par_iter())
             .with_min_len(2048)
-            .for_each(|(s, &i)| {
+            .for_each(|((h, &x), &i)| {
                 let i = i as usize;
-                let dp = img.pressure_offset(fluid.rho[i], s.pos - fluid.pos[i]);
+                let dp = img.pressure_offset(fluid.rho[i], x - fluid.pos[i]);
+                let mut s = Source {
+                    pos: x,
+                    vel: h.vel,
+                    m: h.m,
+                    p_sum_floor: h.p_sum_floor,
+                    ..Source::default()
+                };
                 s.set_image_density(fluid.rho[i], fluid.p[i], dp, eos);
+                *h = Hot::of(&s);
             });
-        self.refresh_hot();
     }
 
     /// Copies the switch k from the fluid (after the first pass computed it).
@@ -332,17 +390,17 @@ impl SourceSet {
 
     /// Number of sources (fluid and images).
     pub fn len(&self) -> usize {
-        self.pts.len()
+        self.spos.len()
     }
 
     /// True when empty.
     pub fn is_empty(&self) -> bool {
-        self.pts.is_empty()
+        self.spos.is_empty()
     }
 
     /// Number of images among the sources.
     pub fn n_images(&self) -> usize {
-        self.pts.len() - self.n_fluid
+        self.spos.len() - self.n_fluid
     }
 
     /// Calls `f(source, r_ij, r²)` for every source within `radius` of `x`
@@ -354,6 +412,7 @@ impl SourceSet {
         radius: f64,
         mut f: impl FnMut(&Source, Vector, f64),
     ) {
+        debug_assert!(self.full, "the packed sources were not built");
         let r2max = radius * radius;
         let pts = &self.pts;
         self.grid.for_each_candidate(x, |slot| {
@@ -367,21 +426,52 @@ impl SourceSet {
         });
     }
 
-    /// Calls `f(source, fluid index)` for every fluid particle (images left out) within
+    /// Calls `f(hot fields, r_ij, r²)` for every source within `radius` of `x`
+    /// (r_ij = x − x_j), the particle itself included if it is a source (r = 0).
+    #[inline(always)]
+    pub fn for_each_hot_neighbor(
+        &self,
+        x: Vector,
+        radius: f64,
+        mut f: impl FnMut(&Hot, Vector, f64),
+    ) {
+        let r2max = radius * radius;
+        let (spos, hot) = (&self.spos, &self.hot);
+        self.grid.for_each_candidate(x, |slot| {
+            let rij = x - spos[slot];
+            let r2 = rij.length_squared();
+            if r2 < r2max {
+                f(&hot[slot], rij, r2);
+            }
+        });
+    }
+
+    /// Calls `f(position, fluid index)` for every fluid particle (images left out) within
     /// `radius` of `x`.
     pub fn for_each_fluid_neighbor(
         &self,
         x: Vector,
         radius: f64,
-        mut f: impl FnMut(&Source, usize),
+        mut f: impl FnMut(Vector, usize),
     ) {
         let r2max = radius * radius;
-        let (pts, order, nf) = (&self.pts, self.grid.order(), self.n_fluid);
+        let (spos, order, nf) = (&self.spos, self.grid.order(), self.n_fluid);
         self.grid.for_each_candidate(x, |slot| {
             let idx = order[slot] as usize;
-            if idx < nf && (x - pts[slot].pos).length_squared() < r2max {
-                f(&pts[slot], idx);
+            if idx < nf && (x - spos[slot]).length_squared() < r2max {
+                f(spos[slot], idx);
             }
         });
+    }
+
+    /// Number of sources within `radius` of `x`, `x` itself included if it is one.
+    pub fn count_within(&self, x: Vector, radius: f64, include_zero: bool) -> u64 {
+        let r2max = radius * radius;
+        let mut n = 0u64;
+        self.grid.for_each_candidate(x, |slot| {
+            let r2 = (x - self.spos[slot]).length_squared();
+            n += u64::from(r2 < r2max && (include_zero || r2 > 0.0));
+        });
+        n
     }
 }
