@@ -63,25 +63,29 @@ pub struct BenchCase {
     pub case: Case,
 }
 
-/// Loads built-in `name` and sets its spacing to `dx`.
-fn builtin_at(name: &str, dx: f64) -> Result<Case> {
-    let (mut c, _) =
+/// Loads built-in `name`.
+fn builtin(name: &str) -> Result<Case> {
+    let (c, _) =
         case::load(name, &[], None, None).with_context(|| format!("loading built-in {name}"))?;
-    c.numerics.dx = dx;
     Ok(c)
+}
+
+/// The spacing that fills the dam-break column L0 × H0 of `c` with about `particles`
+/// particles.
+fn column_dx(c: &Case, particles: f64) -> Result<f64> {
+    let d = c
+        .dambreak
+        .as_ref()
+        .with_context(|| format!("{} has no [dambreak] section", c.name))?;
+    Ok((d.l0 * d.h0 / particles).sqrt())
 }
 
 /// The Newtonian dam break (`dambreak`) with about `particles` particles; with
 /// `wendland`, the DualSPHysics set-up: Wendland C2 at h/dx = 1.41 (otherwise the case's own
 /// SPEC §2 Gaussian at h/dx = 1.3).
 pub fn dambreak_case(particles: f64, wendland: bool) -> Result<Case> {
-    let (c, _) = case::load("dambreak", &[], None, None).context("loading the dam break")?;
-    let d = c
-        .dambreak
-        .as_ref()
-        .context("the built-in dam break has a [dambreak] section")?;
-    let dx = (d.l0 * d.h0 / particles).sqrt();
-    let mut c = builtin_at("dambreak", dx)?;
+    let mut c = builtin("dambreak")?;
+    c.numerics.dx = column_dx(&c, particles)?;
     if wendland {
         c.numerics.kernel = KernelKind::WendlandC2;
         c.numerics.h_over_dx = 1.41;
@@ -91,14 +95,15 @@ pub fn dambreak_case(particles: f64, wendland: bool) -> Result<Case> {
 
 /// The free-falling wedge (`wedge`, SPEC §10.2) with about `particles` fluid particles.
 pub fn wedge_case(particles: f64) -> Result<Case> {
-    let (c, _) = case::load("wedge", &[], None, None).context("loading the wedge")?;
+    let mut c = builtin("wedge")?;
     let area: f64 = c
         .fluid
         .blocks
         .iter()
         .map(|b| (b.x[1] - b.x[0]) * (b.z[1] - b.z[0]))
         .sum();
-    builtin_at("wedge", (area / particles).sqrt())
+    c.numerics.dx = (area / particles).sqrt();
+    Ok(c)
 }
 
 /// The Herschel–Bulkley mud dam break (`dambreak-hb`) with about `particles` particles;
@@ -106,12 +111,8 @@ pub fn wedge_case(particles: f64) -> Result<Case> {
 /// (`rheology.model = "none"`, artificial viscosity still off), so the two rows give the
 /// cost of SPEC §7.
 pub fn mud_case(particles: f64, viscous: bool) -> Result<Case> {
-    let (c, _) = case::load("dambreak-hb", &[], None, None).context("loading dambreak-hb")?;
-    let d = c
-        .dambreak
-        .as_ref()
-        .context("dambreak-hb has a [dambreak] section")?;
-    let mut c = builtin_at("dambreak-hb", (d.l0 * d.h0 / particles).sqrt())?;
+    let mut c = builtin("dambreak-hb")?;
+    c.numerics.dx = column_dx(&c, particles)?;
     if !viscous {
         c.rheology = crate::rheology::Rheology::default();
     }

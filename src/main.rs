@@ -473,13 +473,8 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
         }
         if let Some(o) = rows
             .iter()
-            .rev()
-            .find(|r| r.label == bc.label)
-            .and_then(|r| {
-                rows.iter()
-                    .find(|q| q.label == r.label && q.output_ns_per_particle.is_some())
-            })
-            .and_then(|r| r.output_ns_per_particle)
+            .filter(|r| r.label == bc.label)
+            .find_map(|r| r.output_ns_per_particle)
         {
             println!("{:<26} one VTU snapshot: {o:.0} ns per particle", "");
         }

@@ -136,24 +136,7 @@ impl CellGrid {
     /// the caller tests the distance. `x` need not be one of the binned points.
     #[inline(always)]
     pub fn for_each_candidate(&self, x: Vector, mut f: impl FnMut(usize)) {
-        let rel = (x - self.origin) * self.inv_cell;
-        let nx = self.dims[0] as isize;
-        let nz = self.dims[1] as isize;
-        let ix = (rel.x.floor() as isize).clamp(0, nx - 1);
-        let iz = (rel.y.floor() as isize).clamp(0, nz - 1);
-        let r = self.reach;
-        let x0 = (ix - r).max(0) as usize;
-        let x1 = (ix + r).min(nx - 1) as usize;
-        let z0 = (iz - r).max(0);
-        let z1 = (iz + r).min(nz - 1);
-        for cz in z0..=z1 {
-            let row = cz as usize * self.dims[0];
-            let start = self.cell_start[row + x0] as usize;
-            let end = self.cell_start[row + x1 + 1] as usize;
-            for slot in start..end {
-                f(slot);
-            }
-        }
+        self.for_each_candidate_row(x, |rows| rows.for_each(&mut f));
     }
 }
 

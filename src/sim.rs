@@ -67,18 +67,6 @@ pub struct StageTimes {
 }
 
 impl StageTimes {
-    /// Sum of all stages (s).
-    pub fn total(&self) -> f64 {
-        self.reorder
-            + self.neighbours
-            + self.reinit
-            + self.rates
-            + self.viscous
-            + self.forces
-            + self.bodies
-            + self.integrate
-    }
-
     /// The stages as (name, seconds), in step order.
     pub fn named(&self) -> [(&'static str, f64); 8] {
         [
@@ -317,8 +305,12 @@ impl Simulation {
     /// artificial viscosity, or physical viscosity), which read the packed sources (as the
     /// scalar fused pass does).
     fn needs_separate_passes(&self) -> bool {
-        let needs_switch = self.case.viscosity.balsara && self.case.uses_artificial_viscosity();
-        needs_switch || self.case.rheology.is_viscous()
+        self.needs_switch() || self.case.rheology.is_viscous()
+    }
+
+    /// Whether the momentum pass uses the neighbours' SPEC §2 switch k_j.
+    fn needs_switch(&self) -> bool {
+        self.case.viscosity.balsara && self.case.uses_artificial_viscosity()
     }
 
     /// SPEC §3 re-initialisation of the density (and pressure) on the current neighbour set.
@@ -370,7 +362,7 @@ impl Simulation {
             eta2: (self.case.viscosity.eta_over_h * h).powi(2),
         };
         let kind = n.kernel;
-        let needs_switch = rp.av.balsara && mp.use_av;
+        let needs_switch = self.needs_switch();
         let viscous = mp.viscous.is_some();
         let times = &mut self.times;
         let mut t0 = Instant::now();

@@ -413,25 +413,15 @@ fn run<K: LaneKernel>(
                     p_rho2: p[i] / (rho[i] * rho[i]),
                     c: eos.sound_speed(rho[i]),
                 };
-                let o = match (ctx.diffuse, ctx.use_av, avx2) {
-                    (true, true, false) => particle::<K, true, true>(k, &ctx, src, &me, r2max, buf),
-                    (true, false, false) => {
-                        particle::<K, true, false>(k, &ctx, src, &me, r2max, buf)
-                    }
-                    (false, true, false) => {
-                        particle::<K, false, true>(k, &ctx, src, &me, r2max, buf)
-                    }
-                    (false, false, false) => {
-                        particle::<K, false, false>(k, &ctx, src, &me, r2max, buf)
-                    }
-                    #[cfg(target_arch = "x86_64")]
-                    (d, a, true) => {
-                        // SAFETY: `avx2` is only true where the processor has AVX2.
-                        unsafe { particle_avx2(k, &ctx, src, &me, r2max, buf, d, a) }
-                    }
-                    #[cfg(not(target_arch = "x86_64"))]
-                    _ => unreachable!(),
+                #[cfg(target_arch = "x86_64")]
+                let o = if avx2 {
+                    // SAFETY: `avx2` is only true where the processor has AVX2.
+                    unsafe { particle_avx2(k, &ctx, src, &me, r2max, buf) }
+                } else {
+                    particle_any(k, &ctx, src, &me, r2max, buf)
                 };
+                #[cfg(not(target_arch = "x86_64"))]
+                let o = particle_any(k, &ctx, src, &me, r2max, buf);
                 *drho = o.drho;
                 *drdt = o.drdt;
                 *grad_u = o.grad_u;
@@ -445,10 +435,28 @@ fn run<K: LaneKernel>(
         );
 }
 
-/// [`particle`] compiled for AVX2.
+/// [`particle`] with the diffusion and artificial-viscosity terms of `ctx` chosen at
+/// compile time.
+#[inline(always)]
+fn particle_any<K: LaneKernel>(
+    k: &K,
+    ctx: &Ctx,
+    src: &SourceSet,
+    me: &Me,
+    r2max: f64,
+    buf: &mut Nb,
+) -> Out {
+    match (ctx.diffuse, ctx.use_av) {
+        (true, true) => particle::<K, true, true>(k, ctx, src, me, r2max, buf),
+        (true, false) => particle::<K, true, false>(k, ctx, src, me, r2max, buf),
+        (false, true) => particle::<K, false, true>(k, ctx, src, me, r2max, buf),
+        (false, false) => particle::<K, false, false>(k, ctx, src, me, r2max, buf),
+    }
+}
+
+/// [`particle_any`] compiled for AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
 fn particle_avx2<K: LaneKernel>(
     k: &K,
     ctx: &Ctx,
@@ -456,15 +464,8 @@ fn particle_avx2<K: LaneKernel>(
     me: &Me,
     r2max: f64,
     buf: &mut Nb,
-    diffuse: bool,
-    av: bool,
 ) -> Out {
-    match (diffuse, av) {
-        (true, true) => particle::<K, true, true>(k, ctx, src, me, r2max, buf),
-        (true, false) => particle::<K, true, false>(k, ctx, src, me, r2max, buf),
-        (false, true) => particle::<K, false, true>(k, ctx, src, me, r2max, buf),
-        (false, false) => particle::<K, false, false>(k, ctx, src, me, r2max, buf),
-    }
+    particle_any(k, ctx, src, me, r2max, buf)
 }
 
 /// Whether this processor runs the AVX2 copy of the loop.
