@@ -1,13 +1,17 @@
 //! Rigid bodies (SPEC §6): wall particles on the surface, the SPEC §4 repulsion they exert
-//! on the fluid, the wall pressure by the sampling rectangle, the fluid force by two
-//! methods, and the translation of a free body in the predictor–corrector stages.
+//! on the fluid or kernel-completing dummy particles inside it (Adami et al. 2012), the
+//! wall pressure by the sampling rectangle, the fluid force by two methods, and the
+//! translation of a free body in the predictor–corrector stages.
 
 use crate::boundary::{RepulsiveParams, RepulsiveWall};
-use crate::case::{BodyMotion, BodyShape, BodySpec, Case, ForceMethod};
+use crate::case::{BodyBoundary, BodyMotion, BodyShape, BodySpec, Case, ForceMethod};
 use crate::dim::{Vector, vector_from_slice};
+use crate::eos::Tait;
+use crate::kernel::Kernel;
 use crate::neighbors::bounding_box;
 use crate::particles::Fluid;
 use crate::physics::SourceSet;
+use crate::physics::sources::Dummies;
 use rayon::prelude::*;
 
 /// The closed outline of a body relative to its reference point, counter-clockwise (m).
@@ -130,6 +134,30 @@ pub fn wall_particles(v: &[Vector], spacing: f64) -> (Vec<Vector>, Vec<Vector>, 
     (pos, normal, ds)
 }
 
+/// Dummy particles of a counter-clockwise convex-cornered outline, relative to its
+/// reference point: `layers` rows on the outlines moved (k + ½) dx inwards, k = 0 … layers
+/// − 1, each cut as [`wall_particles`] cuts the surface, with area dS · dx. A row stops the
+/// filling where the inset outline no longer keeps every edge's direction (the body is
+/// thinner than the rows). Returns positions and areas.
+pub fn dummy_particles(v: &[Vector], dx: f64, layers: usize) -> (Vec<Vector>, Vec<f64>) {
+    let (mut pos, mut area) = (Vec::new(), Vec::new());
+    let n = v.len();
+    for k in 0..layers {
+        let inset = inset_outline(v, (k as f64 + 0.5) * dx);
+        let keeps_shape = (0..n).all(|i| {
+            let (a, b) = (v[(i + 1) % n] - v[i], inset[(i + 1) % n] - inset[i]);
+            a.dot(b) > 0.0
+        }) && signed_area(&inset) > 0.0;
+        if !keeps_shape {
+            break;
+        }
+        let (p, _, ds) = wall_particles(&inset, dx);
+        pos.extend(p);
+        area.extend(ds.iter().map(|d| d * dx));
+    }
+    (pos, area)
+}
+
 /// A rigid body and its state.
 #[derive(Debug, Clone)]
 pub struct Body {
@@ -151,6 +179,11 @@ pub struct Body {
     pub motion: BodyMotion,
     /// Force that drives a free body.
     pub method: ForceMethod,
+    /// Repulsion, dummy particles or both.
+    pub boundary: BodyBoundary,
+    /// Dummy particles in world coordinates with their extrapolated state (empty without).
+    pub dummies: Dummies,
+    dummy_local: Vec<Vector>,
     /// SPEC §6 pressure force −Σ (p_M − P0) n_M dS_M of the last evaluation (N/m).
     pub force_pressure: Vector,
     /// Reaction to the repulsion on the fluid, −Σ m_i a_i, of the last evaluation (N/m).
@@ -209,6 +242,23 @@ impl Body {
         let world: Vec<Vector> = repulsive_local.iter().map(|&l| l + pos).collect();
         let nrm = vec![Vector::ZERO; world.len()];
         let n = local.len();
+        // Dummy rows to the depth of the kernel support.
+        let (dummy_local, area) = if spec.boundary.has_dummies() {
+            let support = case.numerics.kernel.support() * case.h();
+            dummy_particles(&outline, dx, (support / dx).ceil() as usize)
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let eos = case.eos();
+        let nd = dummy_local.len();
+        let vel = Vector::new(spec.velocity_x, spec.velocity);
+        let dummies = Dummies {
+            pos: dummy_local.iter().map(|&l| l + pos).collect(),
+            vel: vec![vel; nd],
+            area,
+            rho: vec![eos.density(eos.p0); nd],
+            p: vec![eos.p0; nd],
+        };
         Self {
             outline,
             local,
@@ -219,6 +269,9 @@ impl Body {
             mass: spec.mass,
             motion: spec.motion,
             method: spec.force_method,
+            boundary: spec.boundary,
+            dummies,
+            dummy_local,
             force_pressure: Vector::ZERO,
             force_interaction: Vector::ZERO,
             wall_p: vec![case.fluid.p0; n],
@@ -319,6 +372,61 @@ impl Body {
             *w = *l + p;
         }
         self.wall.rebuild();
+        for ((w, l), v) in self
+            .dummies
+            .pos
+            .iter_mut()
+            .zip(&self.dummy_local)
+            .zip(self.dummies.vel.iter_mut())
+        {
+            *w = *l + p;
+            *v = self.vel;
+        }
+    }
+
+    /// Pressure and density of every dummy particle w from the fluid around it (Adami et
+    /// al. 2012, eq. 27): p_w = [Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f (x_w − x_f) W_wf] / Σ_f
+    /// W_wf, a_w the body's acceleration, and ρ_w from the equation of state. Without fluid
+    /// in its support a dummy carries the background pressure P0. Below, p_w is bounded by
+    /// P0 when walls may not pull (`tank.wall_tension = false`), else by the lowest fluid
+    /// pressure it sees (the equation of state stays invertible).
+    pub fn extrapolate_dummies<K: Kernel>(
+        &mut self,
+        kernel: &K,
+        sources: &SourceSet,
+        fluid: &Fluid,
+        eos: &Tait,
+        may_pull: bool,
+    ) {
+        let radius = kernel.radius();
+        let ga = self.gravity - self.acceleration();
+        let d = &mut self.dummies;
+        d.p.par_iter_mut()
+            .zip(d.rho.par_iter_mut())
+            .zip(d.pos.par_iter())
+            .for_each(|((p, rho), &xw)| {
+                let (mut sp, mut sr, mut sw) = (0.0, Vector::ZERO, 0.0);
+                let mut p_min = f64::INFINITY;
+                sources.for_each_fluid_neighbor(xw, radius, |xf, f| {
+                    let w = kernel.w((xw - xf).length());
+                    sp += fluid.p[f] * w;
+                    sr += (xw - xf) * (fluid.rho[f] * w);
+                    sw += w;
+                    p_min = p_min.min(fluid.p[f]);
+                });
+                let pw = if sw > 0.0 {
+                    let pw = (sp + ga.dot(sr)) / sw;
+                    if may_pull {
+                        pw.max(p_min)
+                    } else {
+                        pw.max(eos.p0)
+                    }
+                } else {
+                    eos.p0
+                };
+                *p = pw;
+                *rho = eos.density(pw);
+            });
     }
 
     /// SPEC §4 repulsion of the body on every fluid particle, added to `fluid.acc`; the
@@ -461,6 +569,31 @@ mod tests {
         ]) {
             assert!((*a - b).length() < 1e-12, "{a:?} vs {b:?}");
         }
+    }
+
+    #[test]
+    fn dummy_rows_fill_the_band_inside_the_surface() {
+        let sq = [
+            Vector::new(0.0, 0.0),
+            Vector::new(1.0, 0.0),
+            Vector::new(1.0, 1.0),
+            Vector::new(0.0, 1.0),
+        ];
+        let (pos, area) = dummy_particles(&sq, 0.1, 3);
+        // Rows at 0.05, 0.15, 0.25 inside: 4 × (9 + 7 + 5) particles; their areas add up
+        // to the band 1 − 0.4².
+        assert_eq!(pos.len(), 84);
+        assert!((area.iter().sum::<f64>() - 0.84).abs() < 1e-12);
+        for p in &pos {
+            let d = distance_to_outline(&sq, *p);
+            assert!(
+                contains(&sq, *p) && d > 0.04 && d < 0.26,
+                "{p:?} at depth {d}"
+            );
+        }
+        // A body thinner than the rows stops filling where the inset collapses.
+        let (pos, _) = dummy_particles(&sq, 0.1, 8);
+        assert_eq!(pos.len(), 4 * (9 + 7 + 5 + 3 + 1));
     }
 
     #[test]

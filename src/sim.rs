@@ -11,7 +11,8 @@ use crate::integrate::{advance, extremes, time_step};
 use crate::neighbors::CellGrid;
 use crate::particles::{Fluid, PermuteScratch};
 use crate::physics::fast::fused_fast;
-use crate::physics::passes::{count_pairs, fused, momentum, rates};
+use crate::physics::passes::{count_pairs, dummy_reaction, fused, momentum, rates};
+use crate::physics::sources::Dummies;
 use crate::physics::viscous::{ViscousExtremes, viscous_state};
 use crate::physics::{ImageParams, MomentumParams, RatesParams, SourceSet};
 use crate::rheology::Law;
@@ -106,7 +107,7 @@ fn lap(slot: &mut f64, t0: Instant) -> Instant {
 
 /// What a checkpoint stores of a simulation: every value a step reads that it does not
 /// recompute (the fluid in its current order, so sums run in the same order after a
-/// restart; the body's position and velocity; the counters).
+/// restart; the body's position, velocity and last forces; the counters).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SimState {
     /// Simulated time (s).
@@ -121,8 +122,10 @@ pub struct SimState {
     pub initial_mass: f64,
     /// The fluid particles.
     pub fluid: Fluid,
-    /// Body position and velocity of the reference point (m, m/s).
-    pub body: Option<(Vector, Vector)>,
+    /// Body position and velocity of the reference point (m, m/s), and its SPEC §6 pressure
+    /// and interaction forces of the last evaluation (N/m; the dummy pressures of the next
+    /// one depend on the acceleration they give).
+    pub body: Option<[Vector; 4]>,
 }
 
 /// The simulation state.
@@ -165,13 +168,7 @@ impl Simulation {
     /// Builds the particles and boundaries of a validated case.
     pub fn new(case: &Case) -> Self {
         let f = &case.fluid;
-        let eos = Tait {
-            rho0: f.rho0,
-            c0: f.c0,
-            gamma: f.gamma,
-            p0: f.p0,
-            d1: f.d1,
-        };
+        let eos = case.eos();
         let mut fluid = geometry::fill_fluid(case, &eos);
         let body = case.body.as_ref().map(|spec| Body::new(case, spec));
         if let (Some(b), Some(spec)) = (&body, &case.body) {
@@ -214,7 +211,10 @@ impl Simulation {
             viscous: self.viscous,
             initial_mass: self.initial_mass,
             fluid: self.fluid.clone(),
-            body: self.body.as_ref().map(|b| (b.pos, b.vel)),
+            body: self
+                .body
+                .as_ref()
+                .map(|b| [b.pos, b.vel, b.force_pressure, b.force_interaction]),
         }
     }
 
@@ -229,7 +229,10 @@ impl Simulation {
             ));
         }
         match (&mut self.body, s.body) {
-            (Some(b), Some((pos, vel))) => b.set_state(pos, vel),
+            (Some(b), Some([pos, vel, fp, fi])) => {
+                b.set_state(pos, vel);
+                (b.force_pressure, b.force_interaction) = (fp, fi);
+            }
             (None, None) => {}
             _ => return Err("the checkpoint and the case disagree on the body".into()),
         }
@@ -245,6 +248,11 @@ impl Simulation {
     /// Smoothing length (m).
     pub fn h(&self) -> f64 {
         self.case.h()
+    }
+
+    /// Magnitude of the gravity vector (m/s²).
+    pub fn gravity_magnitude(&self) -> f64 {
+        self.gravity.length()
     }
 
     /// Kernel support radius (m).
@@ -290,15 +298,35 @@ impl Simulation {
         if let Some(m) = &self.mirror {
             m.generate(&self.fluid.pos, &self.fluid.vel, radius, &mut self.images);
         }
+        let no_dummies = Dummies::default();
+        let dummies = self.body.as_ref().map_or(&no_dummies, |b| &b.dummies);
         self.sources.build(
             &self.fluid,
             &self.images,
+            dummies,
             &self.eos,
             radius,
             self.case.numerics.cells_per_support,
             self.image_params(),
             self.needs_separate_passes() || self.fused_impl == FusedImpl::Scalar,
         );
+        self.extrapolate_dummies();
+    }
+
+    /// The body's dummy pressures from the fluid on the current neighbour set, into the set.
+    fn extrapolate_dummies(&mut self) {
+        let Some(b) = self.body.as_mut().filter(|b| !b.dummies.is_empty()) else {
+            return;
+        };
+        let may_pull = self.case.tank.wall_tension;
+        with_kernel!(self.case.numerics.kernel, self.case.h(), k => {
+            b.extrapolate_dummies(&k, &self.sources, &self.fluid, &self.eos, may_pull)
+        });
+        let img = ImageParams {
+            pressure_floor: if may_pull { f64::NEG_INFINITY } else { 0.0 },
+            ..ImageParams::default()
+        };
+        self.sources.refresh_dummies(&b.dummies, &self.eos, img);
     }
 
     /// Whether a force evaluation runs pass 1 and pass 2 apart (the SPEC §2 switch with
@@ -336,6 +364,7 @@ impl Simulation {
             });
         self.sources
             .refresh_density(&self.fluid, &self.eos, self.image_params());
+        self.extrapolate_dummies();
         stats.shepard_fallbacks
     }
 
@@ -392,7 +421,21 @@ impl Simulation {
         });
         t0 = lap(&mut times.forces, t0);
         if let Some(b) = &mut self.body {
-            b.repel(&mut self.fluid);
+            if b.boundary.repels() {
+                b.repel(&mut self.fluid);
+            } else {
+                b.force_interaction = Vector::ZERO;
+            }
+            if !b.dummies.is_empty() {
+                let floor = if self.case.tank.wall_tension {
+                    f64::NEG_INFINITY
+                } else {
+                    0.0
+                };
+                b.force_interaction += with_kernel!(kind, h, k => {
+                    dummy_reaction(&k, &self.sources, &self.eos, &mp, &self.fluid, &b.dummies, floor)
+                });
+            }
             b.sense(&self.sources, &self.fluid);
             lap(&mut times.bodies, t0);
         }

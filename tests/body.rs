@@ -102,24 +102,15 @@ fn wedge_theory_matches_the_shared_tables() {
     assert!((tk - 0.0149).abs() < 5e-5, "Wagner knuckle time {tk}");
 }
 
-/// Built-in `buoyancy`: a 0.2 m box held with its centre on the surface of water at rest.
-/// Reference: the weight of the water it displaces below the actual free surface (measured
-/// as the mean top-particle height + dx/2 beside the walls), ρ0 g × 0.2 m × depth.
-/// Tolerance 2 % (issue 4), on the force averaged over t = 0.3–0.6 s (the start excites a
-/// heave oscillation of the surrounding water). Checked on the interaction force, the
-/// momentum-exact one. The SPEC §6 sampled pressure reads about 20 % high at rest: next to a
-/// repulsive wall the SPH kernel is cut off and the fluid's pressure rises towards the wall
-/// (printed, not asserted; see docs/bodies.md).
-///
-/// Ignored because it FAILS today (known gap, issue 4): measured at dx = 10 mm, averaged
-/// over 0.3–1.5 s, the interaction force is 183 N/m against 194–196 N/m (−6 %) and the
-/// sampled pressure 230 N/m (+17 %). Not the tank: a 0.4 m tank gives −10 %, a periodic
-/// one without side walls the same 183 N/m, and D0 = 5–60 m²/s² changes nothing; the cause
-/// is open (docs/bodies.md).
-#[test]
-#[ignore = "known gap: −6 % (interaction) / +17 % (pressure) against 2 %; see the doc comment"]
-fn box_held_half_submerged_feels_its_displaced_weight() {
-    let (c, _) = case::load("buoyancy", &[], None, None).unwrap();
+/// Runs the built-in `buoyancy` case (a 0.2 m box held with its centre on the surface of
+/// water at rest) with `sets`, and returns the vertical interaction and SPEC §6 pressure
+/// forces averaged over t = 0.3–0.6 s (the start excites a heave oscillation of the
+/// surrounding water) and the reference: the weight of the water the box displaces below
+/// the actual free surface (the mean top-particle height + dx/2 beside the walls),
+/// ρ0 g × 0.2 m × depth (N/m).
+fn buoyancy(sets: &[&str]) -> (f64, f64, f64) {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let (c, _) = case::load("buoyancy", &sets, None, None).unwrap();
     let dx = c.numerics.dx;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(2)
@@ -152,33 +143,61 @@ fn box_held_half_submerged_feels_its_displaced_weight() {
             })
             .collect();
         let level = 0.5 * (tops[0] + tops[1]) + 0.5 * dx;
-        let b = sim.body.as_ref().unwrap();
-        let bottom = b.keel().y;
+        let bottom = sim.body.as_ref().unwrap().keel().y;
         let expected = c.fluid.rho0 * 9.81 * 0.2 * (level - bottom);
-        let err_i = (fi - expected) / expected;
-        let err_p = (fp - expected) / expected;
         println!(
-            "level {level:.4} m, displaced weight {expected:.2} N/m; interaction {fi:.2} N/m ({:+.2} %), SPEC §6 pressure {fp:.2} N/m ({:+.2} %)",
-            100.0 * err_i,
-            100.0 * err_p
+            "{sets:?}: level {level:.4} m, displaced weight {expected:.2} N/m; interaction {fi:.2} N/m ({:+.2} %), SPEC §6 pressure {fp:.2} N/m ({:+.2} %)",
+            100.0 * (fi / expected - 1.0),
+            100.0 * (fp / expected - 1.0)
         );
-        assert!(err_i.abs() < 0.02, "interaction force {fi} vs {expected}: {:+.2} %", 100.0 * err_i);
-    });
+        (fi, fp, expected)
+    })
 }
 
-/// Built-in `wedge-constant` at dx = 10 mm (30°, 6.15 m/s), 10 ms after contact: the force
-/// grows linearly, F = C ρ V³ τ, with C between von Kármán (3π = 9.42) and generalised
-/// Wagner (16.72) (issue 4), for both force methods; the horizontal force stays below
-/// 1 % of the vertical one (symmetry).
+/// Archimedes with the built-in `buoyancy` case as it ships (dummy particles in the box,
+/// dx = 10 mm): both force methods within 2 % of the displaced weight (issue 4).
+/// Measured: +0.29 % (interaction) and +0.27 % (SPEC §6 pressure); +0.19 % / +0.24 % at
+/// dx = 5 mm.
+#[test]
+fn box_held_half_submerged_feels_its_displaced_weight() {
+    let (fi, fp, expected) = buoyancy(&[]);
+    for (name, f) in [("interaction", fi), ("SPEC §6 pressure", fp)] {
+        let err = f / expected - 1.0;
+        assert!(
+            err.abs() < 0.02,
+            "{name} force {f:.2} N/m against the displaced weight {expected:.2} N/m: {:+.2} %",
+            100.0 * err
+        );
+    }
+}
+
+/// The same with the paper's SPEC §4 repulsive boundary on the box. Ignored because it
+/// FAILS (known gap of that boundary, issue 4): at dx = 10 mm the interaction force is
+/// −3.8 % and the sampled pressure +21 %. Next to a repulsive wall the SPH kernel is cut off,
+/// the fluid's pressure rises towards the wall and the sensor reads it (docs/bodies.md);
+/// the interaction force converges at first order (−1.4 % at dx = 2.5 mm).
+#[test]
+#[ignore = "known gap of the SPEC §4 repulsive boundary: −3.8 % / +21 % against 2 %"]
+fn box_with_the_repulsive_boundary_feels_its_displaced_weight() {
+    let (fi, fp, expected) = buoyancy(&["body.boundary=\"repulsive\""]);
+    for (name, f) in [("interaction", fi), ("SPEC §6 pressure", fp)] {
+        let err = f / expected - 1.0;
+        assert!(err.abs() < 0.02, "{name}: {:+.2} %", 100.0 * err);
+    }
+}
+
+/// Built-in `wedge-constant` as it ships (30°, 6.15 m/s, dx = 6 mm), from contact until the
+/// Wagner wetted width reaches the knuckles (14.9 ms): the force grows linearly,
+/// F = C ρ V³ τ, with C (least squares through the origin) between von Kármán (3π = 9.42)
+/// and generalised Wagner (16.72) (issue 4); the horizontal force stays below 1 % of the
+/// vertical one (symmetry) and no fluid enters the wedge. Measured: C = 12.28.
+///
+/// The default spacing, not a coarser one: with the dummy particles the force is too high
+/// while the wetted width spans only a few kernel supports, and at dx = 10 mm C = 19.1
+/// (17.8 at 8 mm, both fitted over the first 10 ms), outside the band.
 #[test]
 fn constant_speed_wedge_force_lies_between_von_karman_and_generalised_wagner() {
-    let (r, _) = common::run_builtin(
-        "wedge-constant",
-        &["body.cp_times=[0.01]"],
-        Some(0.01),
-        Some(0.012),
-        "c10",
-    );
+    let (r, _) = common::run_builtin("wedge-constant", &["body.cp_times=[]"], None, None, "c6");
     assert!(r.ok(), "{}", r.summary.status);
     let b = r.summary.body.as_ref().unwrap();
     let c = b.force_coefficient.unwrap();
@@ -197,11 +216,15 @@ fn constant_speed_wedge_force_lies_between_von_karman_and_generalised_wagner() {
 /// measured 5.15 kN (on the 1 ms moving average), velocity within 0.15 m/s until 20 ms
 /// after contact, horizontal force below 1 % of the peak vertical force.
 ///
-/// Measured: the peak force (+0.88 kN) and the horizontal force (4e-8) pass at the default
-/// spacing; the peak time (−1.6 ms; +1.5 ms at dx = 3 mm) and the velocity (0.22 m/s;
-/// 0.19 m/s at dx = 3 mm) do not yet, so this test fails today (issue 4 note).
+/// Measured at the default spacing (dummy particles and repulsion): the peak force
+/// (+0.65 kN), the peak time (+0.87 ms) and the horizontal force (1e-10) pass; the velocity
+/// (0.244 m/s) does not, so this test fails today (issue 4 note). The experiment is not
+/// consistent with itself here: the measured section force alone slows a rigid 241 kg/m
+/// body 0.115 m/s more than the measured velocity by 20 ms (`summary.json`'s
+/// `velocity_from_measured_force_max_error_20ms`), and the Zhao et al. nonlinear 2-D force
+/// 0.42 m/s more.
 #[test]
-#[ignore = "3 min, and fails today on peak time and velocity: cargo test --release --test body -- --ignored"]
+#[ignore = "3 min, and fails today on the velocity: cargo test --release --test body -- --ignored"]
 fn free_drop_matches_the_drop_test() {
     let (r, _) = common::run_builtin("wedge", &[], None, None, "drop");
     assert!(r.ok(), "{}", r.summary.status);

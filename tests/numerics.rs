@@ -10,6 +10,7 @@ use rheosph::kernel::{Gaussian, Kernel};
 use rheosph::neighbors::CellGrid;
 use rheosph::particles::Fluid;
 use rheosph::physics::SourceSet;
+use rheosph::physics::sources::Dummies;
 use rheosph::sim::Simulation;
 
 fn water() -> Tait {
@@ -71,6 +72,7 @@ fn mls_reproduces_linear_field() {
     src.build(
         &fluid,
         &Images::default(),
+        &Dummies::default(),
         &water(),
         k.radius(),
         2,
@@ -117,6 +119,7 @@ fn mls_falls_back_to_shepard_for_isolated_particles() {
     src.build(
         &fluid,
         &Images::default(),
+        &Dummies::default(),
         &water(),
         k.radius(),
         2,

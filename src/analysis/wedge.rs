@@ -112,8 +112,43 @@ impl WedgeEntry {
     }
 }
 
+/// Downward speed of a rigid body of `mass` (kg per metre) that enters at `v0` (m/s) under
+/// a measured force on a section of length `section` (m) and gravity `g` (m/s², its
+/// magnitude): V(t) = v0 + g t − (1/M) ∫₀ᵗ F(t')/section dt', the force taken piecewise
+/// linear between its samples (`t` from contact, ascending). Returns V at each sample. For
+/// the drop test this is the speed the measured force alone would give a two-dimensional
+/// body of the rig's mass, a consistency check on the measured velocity.
+pub fn speed_under_force(
+    t: &[f64],
+    f_section: &[f64],
+    section: f64,
+    mass: f64,
+    v0: f64,
+    g: f64,
+) -> Vec<f64> {
+    let mut impulse = 0.0;
+    let mut v = Vec::with_capacity(t.len());
+    for k in 0..t.len() {
+        if k > 0 {
+            impulse += 0.5 * (f_section[k] + f_section[k - 1]) * (t[k] - t[k - 1]);
+        }
+        v.push(v0 + g * (t[k] - t[0]) - impulse / (section * mass));
+    }
+    v
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn speed_under_a_constant_force_falls_linearly() {
+        // F = 2 kN on a 0.2 m section of a 100 kg/m body: 100 m/s² up, against g = 10.
+        let t = [0.0, 0.01, 0.02, 0.04];
+        let v = super::speed_under_force(&t, &[2000.0; 4], 0.2, 100.0, 5.0, 10.0);
+        for (tk, vk) in t.iter().zip(&v) {
+            assert!((vk - (5.0 - 90.0 * tk)).abs() < 1e-12, "{tk}: {vk}");
+        }
+    }
+
     use super::*;
 
     #[test]

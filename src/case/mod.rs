@@ -167,6 +167,18 @@ impl Case {
         self.numerics.h_over_dx * self.numerics.dx
     }
 
+    /// The SPEC §2 equation of state of the fluid.
+    pub fn eos(&self) -> crate::eos::Tait {
+        let f = &self.fluid;
+        crate::eos::Tait {
+            rho0: f.rho0,
+            c0: f.c0,
+            gamma: f.gamma,
+            p0: f.p0,
+            d1: f.d1,
+        }
+    }
+
     /// The resolved case as TOML.
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).expect("a typed case always serialises")

@@ -452,6 +452,35 @@ pub enum ForceMethod {
     Interaction,
 }
 
+/// How a body holds the fluid off its surface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum BodyBoundary {
+    /// SPEC §4 repulsive particles dx·`wall_offset_over_dx` inside the surface (the paper's).
+    /// The fluid's kernel is cut off at the surface.
+    Repulsive,
+    /// Dummy particles filling the body to the depth of the kernel support, with the
+    /// pressure extrapolated from the fluid around them (Adami, Hu & Adams 2012, J. Comput.
+    /// Phys. 231, 7057): they complete the fluid's kernel sums, so the pressure next to the
+    /// surface stays hydrostatic at rest. A departure from SPEC §4.
+    Dummy,
+    /// Both: dummy particles in the sums and the SPEC §4 repulsion as a guard against
+    /// penetration (dummies alone let a few particles into a wedge entering at 6 m/s).
+    #[default]
+    DummyRepulsive,
+}
+
+impl BodyBoundary {
+    /// True with dummy particles.
+    pub fn has_dummies(self) -> bool {
+        matches!(self, Self::Dummy | Self::DummyRepulsive)
+    }
+    /// True with the SPEC §4 repulsion.
+    pub fn repels(self) -> bool {
+        matches!(self, Self::Repulsive | Self::DummyRepulsive)
+    }
+}
+
 /// A rigid body (SPEC §6, §10.2). Its wall particles sit on the surface at the fluid spacing
 /// dx and repel the fluid as SPEC §4. Units: SI (m, s, kg per metre of length in 2D).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
@@ -494,6 +523,10 @@ pub struct BodySpec {
     /// Which force drives a free body: `"pressure"` (SPEC §6) or `"interaction"`.
     #[serde(default)]
     pub force_method: ForceMethod,
+    /// How the body holds the fluid off: `"repulsive"` (SPEC §4), `"dummy"` (kernel-
+    /// completing dummy particles, Adami et al. 2012) or `"dummy-repulsive"` (both).
+    #[serde(default)]
+    pub boundary: BodyBoundary,
     /// Length of the measuring section (m): `body.csv`'s `fz_section` is fz times it
     /// (SPEC §6: the drop test measured a 0.2 m section).
     #[serde(default = "default_section")]

@@ -6,7 +6,7 @@
 use super::plot::{Plot, Series, Style};
 use super::{csv_text, write_atomic};
 use crate::analysis::reference::{Table, interpolate, validation_dir};
-use crate::analysis::wedge::WedgeEntry;
+use crate::analysis::wedge::{WedgeEntry, speed_under_force};
 use crate::case::{BodyMotion, BodyShape, Case};
 use crate::sim::Simulation;
 use anyhow::Result;
@@ -115,6 +115,12 @@ pub struct BodySummary {
     /// Experiment comparison: max |V_sim − V_measured| until 20 ms after contact (m/s).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub velocity_max_error_20ms: Option<f64>,
+    /// Consistency of the experiment: max |V_F − V_measured| until 20 ms after contact, V_F
+    /// the speed the measured section force alone gives a rigid body of `body.mass` entering
+    /// at the simulated contact speed (m/s). What no 2-D computation of this mass can do
+    /// better than, if it reproduces the measured force.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub velocity_from_measured_force_max_error_20ms: Option<f64>,
 }
 
 /// What a run with a body collects while it runs.
@@ -347,6 +353,14 @@ impl BodyProbe {
                 .filter_map(|(t, v)| interpolate(&ts, &vs, t + t0).map(|vs| (vs - v).abs()))
                 .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
             s.velocity_max_error_20ms = err;
+            if let Some((tf, vf)) = implied_speed(&refs, spec, &s, sim.gravity_magnitude()) {
+                s.velocity_from_measured_force_max_error_20ms = tv
+                    .iter()
+                    .zip(vv)
+                    .filter(|(t, _)| **t <= 0.020 + 1e-12)
+                    .filter_map(|(t, v)| interpolate(&tf, &vf, *t).map(|vs| (vs - v).abs()))
+                    .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
+            }
         }
         self.plots(sim, &s, theory.as_ref(), &refs, dir)?;
         Ok(s)
@@ -466,6 +480,13 @@ impl BodyProbe {
                 Style::Markers,
             ));
         }
+        if let Some((t, v)) = implied_speed(refs, spec, s, sim.gravity_magnitude()) {
+            vz.series.push(Series::new(
+                format!("rigid {} kg/m body under the measured force", spec.mass),
+                t.iter().map(|t| t + t0).zip(v).collect(),
+                Style::Crosses,
+            ));
+        }
         vz.write_png(&dir.join("velocity_vertical.png"))?;
         Plot {
             title: format!("{name}: horizontal velocity (dx = {dx} m)"),
@@ -492,6 +513,19 @@ fn moving_average(rows: &mut [BodyRow], window: f64) {
         let n = (hi + 1 - lo) as f64;
         rows[k].fz_filtered = fz[lo..=hi].iter().sum::<f64>() / n;
     }
+}
+
+/// The speed the measured section force alone gives a rigid body of `body.mass` entering at
+/// the simulated contact speed (t from contact), when the force reference is given.
+fn implied_speed(
+    refs: &References,
+    spec: &crate::case::BodySpec,
+    s: &BodySummary,
+    g: f64,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let ((t, f), v0) = (refs.force.as_ref()?, s.impact_speed?);
+    let v = speed_under_force(t, f, spec.section_length, spec.mass, v0, g);
+    Some((t.clone(), v))
 }
 
 /// Reference curves named by the `[body]` table, read from the validation folder.

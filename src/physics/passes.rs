@@ -12,7 +12,7 @@ use super::artificial_viscosity::{
 use super::continuity::continuity_term;
 use super::density_diffusion::density_diffusion_term;
 use super::momentum::pressure_term;
-use super::sources::{Source, SourceSet};
+use super::sources::{Dummies, Source, SourceSet};
 use super::velocity_gradient::velocity_gradient_term;
 use super::viscous::{ViscousI, viscous_term};
 use super::xsph::xsph_term;
@@ -360,6 +360,55 @@ pub fn fused<K: Kernel>(
         });
 }
 
+/// Force of a body's dummy particles on the fluid, summed as the reaction on the body (N per
+/// metre): −Σ_w Σ_i m_i a_{i←w}, with a_{i←w} the pair term of pass 2 (pressure, artificial
+/// viscosity and, with physical viscosity, the viscous stress) that fluid particle i got
+/// from dummy w. Each dummy sums its fluid neighbours in cell order and the dummies are
+/// summed in their own order, so the result does not depend on the number of threads.
+pub fn dummy_reaction<K: Kernel>(
+    kernel: &K,
+    src: &SourceSet,
+    eos: &Tait,
+    prm: &MomentumParams,
+    fluid: &Fluid,
+    dummies: &Dummies,
+    floor: f64,
+) -> Vector {
+    let (radius, h) = (kernel.radius(), kernel.h());
+    let per_dummy: Vec<Vector> = (0..dummies.len())
+        .into_par_iter()
+        .map(|k| {
+            let s = dummies.source(k, eos, floor);
+            let mut f = Vector::ZERO;
+            src.for_each_fluid_neighbor(s.pos, radius, |xi, i| {
+                let rij = xi - s.pos;
+                let r2 = rij.length_squared();
+                if r2 == 0.0 {
+                    return;
+                }
+                let (rho, p) = (fluid.rho[i], fluid.p[i]);
+                let rho2 = rho * rho;
+                let mi = MomentumI {
+                    u: fluid.vel[i],
+                    rho,
+                    p_rho2: p / rho2,
+                    c: eos.sound_speed(rho),
+                    k: fluid.switch[i],
+                    visc: ViscousI {
+                        tau_rho2: fluid.tau[i] * (1.0 / rho2),
+                        mu: fluid.mu[i],
+                        rho,
+                    },
+                };
+                let grad = rij * kernel.w_and_f(r2).1;
+                f -= momentum_pair(prm, h, &mi, &s, rij, r2, grad) * fluid.mass[i];
+            });
+            f
+        })
+        .collect();
+    per_dummy.iter().sum()
+}
+
 /// Number of (fluid particle, source) pairs within the support, self excluded: the
 /// "pair interactions" of one evaluation, as benchmarks count them.
 pub fn count_pairs(src: &SourceSet, fluid: &Fluid, radius: f64) -> u64 {
@@ -431,6 +480,7 @@ mod tests {
         src.build(
             &base,
             &Images::default(),
+            &Dummies::default(),
             &eos,
             k.radius(),
             2,

@@ -1,5 +1,6 @@
-//! The neighbour set of a force evaluation: fluid particles and their mirror images, binned
-//! in a [`CellGrid`] and copied in cell order into one packed array.
+//! The neighbour set of a force evaluation: fluid particles, their mirror images and a
+//! body's dummy particles, binned in a [`CellGrid`] and copied in cell order into one
+//! packed array.
 //!
 //! The copy is array-of-structures on purpose: a pair loop reads every field of a
 //! neighbour, so packing them keeps one neighbour in two cache lines and the cells of a row
@@ -132,6 +133,54 @@ impl Default for ImageParams {
     }
 }
 
+/// Dummy boundary particles of a body (Adami, Hu & Adams 2012): fixed in the body, moving
+/// with it, their pressure extrapolated from the fluid around them each evaluation
+/// ([`crate::body::Body::extrapolate_dummies`]). They enter the neighbour set as sources
+/// that stand for no fluid particle.
+#[derive(Debug, Default, Clone)]
+pub struct Dummies {
+    /// Position (m).
+    pub pos: Vec<Vector>,
+    /// Velocity (m/s): the body's.
+    pub vel: Vec<Vector>,
+    /// Area each one stands for (m² in 2D): its volume.
+    pub area: Vec<f64>,
+    /// Density (kg/m³): the equation of state at the extrapolated pressure.
+    pub rho: Vec<f64>,
+    /// Extrapolated pressure (Pa).
+    pub p: Vec<f64>,
+}
+
+impl Dummies {
+    /// Number of dummy particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Dummy `k` as a source: mass ρ_w V_w, so its volume is its area; the pair pressure
+    /// sum bounded below by `floor` as for images.
+    pub fn source(&self, k: usize, eos: &Tait, floor: f64) -> Source {
+        let mut s = Source {
+            pos: self.pos[k],
+            vel: self.vel[k],
+            m: self.rho[k] * self.area[k],
+            k: 1.0,
+            p_sum_floor: floor,
+            ..Source::default()
+        };
+        s.set_density(self.rho[k], self.p[k], eos);
+        s
+    }
+}
+
+/// `fluid_of` of a source that stands for no fluid particle (a dummy).
+pub const NO_FLUID: u32 = u32::MAX;
+
 impl Source {
     /// Density and pressure of a source whose pressure differs from its fluid particle's by
     /// the hydrostatic `dp` (images; zero for fluid particles). The density follows the
@@ -166,8 +215,13 @@ pub struct SourceSet {
     pub pts: Vec<Source>,
     /// Whether `pts` was filled by the last build.
     full: bool,
-    /// Fluid particle each sorted source stands for (itself, or the image's source).
+    /// Fluid particle each sorted source stands for (itself, or the image's source;
+    /// [`NO_FLUID`] for a dummy).
     pub fluid_of: Vec<u32>,
+    /// Sorted slot of each dummy particle, in the dummies' order.
+    dummy_slots: Vec<u32>,
+    /// Number of images.
+    n_images: usize,
     /// Positions in sorted order (the candidate scan of the fast pass).
     spos: Vec<Vector>,
     /// The fast pass's fields in sorted order.
@@ -188,6 +242,7 @@ impl SourceSet {
         &mut self,
         fluid: &Fluid,
         images: &Images,
+        dummies: &Dummies,
         eos: &Tait,
         radius: f64,
         cells_per_radius: usize,
@@ -197,9 +252,14 @@ impl SourceSet {
         self.full = full;
         let nf = fluid.len();
         self.n_fluid = nf;
-        self.grid
-            .build_parts(&[&fluid.pos, &images.pos], radius, cells_per_radius);
-        let n = nf + images.len();
+        self.n_images = images.len();
+        let first_dummy = nf + images.len();
+        self.grid.build_parts(
+            &[&fluid.pos, &images.pos, &dummies.pos],
+            radius,
+            cells_per_radius,
+        );
+        let n = first_dummy + dummies.len();
         self.fluid_of.resize(n, 0);
         if !full {
             self.pts = Vec::new();
@@ -209,6 +269,10 @@ impl SourceSet {
         // Source `slot` of the sorted order (and the fluid particle it stands for).
         let source_at = |idx: u32| -> (u32, Source) {
             let idx = idx as usize;
+            if idx >= first_dummy {
+                let s = dummies.source(idx - first_dummy, eos, img.pressure_floor);
+                return (NO_FLUID, s);
+            }
             let (src, pos, vel, dp) = if idx < nf {
                 (idx, fluid.pos[idx], fluid.vel[idx], 0.0)
             } else {
@@ -232,6 +296,15 @@ impl SourceSet {
             s.set_image_density(fluid.rho[src], fluid.p[src], dp, eos);
             (src as u32, s)
         };
+        self.dummy_slots.clear();
+        if !dummies.is_empty() {
+            self.dummy_slots.resize(dummies.len(), 0);
+            for (slot, &idx) in order.iter().enumerate() {
+                if idx as usize >= first_dummy {
+                    self.dummy_slots[idx as usize - first_dummy] = slot as u32;
+                }
+            }
+        }
         if full {
             self.pts.resize(n, Source::default());
             self.pts
@@ -254,6 +327,20 @@ impl SourceSet {
                     *x = s.pos;
                     *h = Hot::of(&s);
                 });
+        }
+    }
+
+    /// Sets the dummies' density and pressure in the set again (after
+    /// [`crate::body::Body::extrapolate_dummies`]); `dummies` must be those the set was
+    /// built with.
+    pub fn refresh_dummies(&mut self, dummies: &Dummies, eos: &Tait, img: ImageParams) {
+        for (k, &slot) in self.dummy_slots.iter().enumerate() {
+            let s = dummies.source(k, eos, img.pressure_floor);
+            let slot = slot as usize;
+            self.hot[slot] = Hot::of(&s);
+            if self.full {
+                self.pts[slot] = s;
+            }
         }
     }
 
@@ -307,6 +394,7 @@ impl SourceSet {
                 .par_iter_mut()
                 .zip(self.fluid_of.par_iter())
                 .with_min_len(2048)
+                .filter(|(_, i)| **i != NO_FLUID)
                 .for_each(|(s, &i)| {
                     let i = i as usize;
                     let dp = img.pressure_offset(fluid.rho[i], s.pos - fluid.pos[i]);
@@ -321,6 +409,7 @@ impl SourceSet {
             .zip(self.spos.par_iter())
             .zip(self.fluid_of.par_iter())
             .with_min_len(2048)
+            .filter(|(_, i)| **i != NO_FLUID)
             .for_each(|((h, &x), &i)| {
                 let i = i as usize;
                 let dp = img.pressure_offset(fluid.rho[i], x - fluid.pos[i]);
@@ -342,6 +431,7 @@ impl SourceSet {
             .par_iter_mut()
             .zip(self.fluid_of.par_iter())
             .with_min_len(2048)
+            .filter(|(_, i)| **i != NO_FLUID)
             .for_each(|(s, &i)| s.k = fluid.switch[i as usize]);
     }
 
@@ -358,6 +448,12 @@ impl SourceSet {
             .zip(order.par_iter())
             .with_min_len(2048)
             .for_each(|((s, &i), &idx)| {
+                if i == NO_FLUID {
+                    // A dummy: no viscosity of its own (the body is free-slip in the
+                    // viscous stress of its neighbours, but for the velocity difference of
+                    // the Morris form).
+                    return;
+                }
                 let i = i as usize;
                 let idx = idx as usize;
                 let (r, v) = if idx < nf {
@@ -384,6 +480,7 @@ impl SourceSet {
         self.grid.heap_bytes()
             + vec_bytes(&self.pts)
             + vec_bytes(&self.fluid_of)
+            + vec_bytes(&self.dummy_slots)
             + vec_bytes(&self.spos)
             + vec_bytes(&self.hot)
     }
@@ -400,7 +497,12 @@ impl SourceSet {
 
     /// Number of images among the sources.
     pub fn n_images(&self) -> usize {
-        self.spos.len() - self.n_fluid
+        self.n_images
+    }
+
+    /// Number of dummy particles among the sources.
+    pub fn n_dummies(&self) -> usize {
+        self.dummy_slots.len()
     }
 
     /// Calls `f(source, r_ij, r²)` for every source within `radius` of `x`
