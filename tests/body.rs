@@ -211,22 +211,22 @@ fn constant_speed_wedge_force_lies_between_von_karman_and_generalised_wagner() {
     assert_eq!(b.max_fluid_inside, 0, "fluid entered the wedge");
 }
 
-/// Built-in `wedge` (free drop, default spacing) against the eye-digitised drop test of Zhao
-/// et al. (1996) (issue 4): peak time within 1.5 ms and peak within ±250 N + 15 % of the
-/// measured 5.15 kN (on the 1 ms moving average), velocity within 0.15 m/s until 20 ms
-/// after contact, horizontal force below 1 % of the peak vertical force.
+/// Built-in `wedge` (free drop) at half its default spacing, dx = 3 mm, against the
+/// eye-digitised drop test of Zhao et al. (1996) (issue 4): peak time within 1.5 ms and peak
+/// within ±250 N + 15 % of the measured 5.15 kN (on the 1 ms moving average), velocity
+/// within 0.15 m/s until 20 ms after contact, horizontal force below 1 % of the peak
+/// vertical force. Measured: peak +18 N, −0.23 ms; velocity 0.148 m/s; fx/fz 4.4e-3
+/// (16 min here, so ignored: `cargo test --release --test body -- --ignored`).
 ///
-/// Measured at the default spacing (dummy particles and repulsion): the peak force
-/// (+0.65 kN), the peak time (+0.87 ms) and the horizontal force (1e-10) pass; the velocity
-/// (0.244 m/s) does not, so this test fails today (issue 4 note). The experiment is not
-/// consistent with itself here: the measured section force alone slows a rigid 241 kg/m
-/// body 0.115 m/s more than the measured velocity by 20 ms (`summary.json`'s
-/// `velocity_from_measured_force_max_error_20ms`), and the Zhao et al. nonlinear 2-D force
-/// 0.42 m/s more.
+/// At the default 6 mm the peak (+0.65 kN, +0.87 ms) passes but the velocity (0.244 m/s)
+/// does not. The experiment is not consistent with itself here: the measured section force
+/// alone slows a rigid 241 kg/m body 0.11 m/s more than the measured velocity by 20 ms
+/// (`summary.json`'s `velocity_from_measured_force_max_error_20ms`), and the Zhao et al.
+/// nonlinear 2-D force 0.42 m/s more.
 #[test]
-#[ignore = "3 min, and fails today on the velocity: cargo test --release --test body -- --ignored"]
+#[ignore = "16 min: cargo test --release --test body -- --ignored"]
 fn free_drop_matches_the_drop_test() {
-    let (r, _) = common::run_builtin("wedge", &[], None, None, "drop");
+    let (r, _) = common::run_builtin("wedge", &[], Some(3e-3), None, "drop");
     assert!(r.ok(), "{}", r.summary.status);
     let b = r.summary.body.as_ref().unwrap();
     println!("{b:#?}");
