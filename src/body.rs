@@ -186,7 +186,8 @@ pub struct Body {
     dummy_local: Vec<Vector>,
     /// SPEC §6 pressure force −Σ (p_M − P0) n_M dS_M of the last evaluation (N/m).
     pub force_pressure: Vector,
-    /// Reaction to the repulsion on the fluid, −Σ m_i a_i, of the last evaluation (N/m).
+    /// Reaction to what the body exerts on the fluid (the repulsion and the dummies' pair
+    /// forces), −Σ m_i a_i, of the last evaluation (N/m).
     pub force_interaction: Vector,
     /// Wall pressure p_M of the last evaluation (Pa; P0 where no fluid was sampled).
     pub wall_p: Vec<f64>,

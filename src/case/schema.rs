@@ -447,7 +447,8 @@ pub enum ForceMethod {
     /// particle, F = −Σ p n dS (the paper's method, after Oger et al. 2006).
     #[default]
     Pressure,
-    /// The reaction to the repulsive force the body exerts on the fluid, F = −Σ m_i a_i
+    /// The reaction to what the body exerts on the fluid (the repulsion and the dummy
+    /// particles' pair forces), F = −Σ m_i a_i
     /// (what DualSPHysics sums): exactly momentum-conserving, noisier.
     Interaction,
 }

@@ -38,9 +38,9 @@ pub struct BodyRow {
     pub fx_pressure: f64,
     /// SPEC §6 pressure force, vertical (N/m).
     pub fz_pressure: f64,
-    /// Reaction to the repulsion on the fluid, horizontal (N/m).
+    /// Reaction to the fluid–body forces (repulsion, dummy pairs), horizontal (N/m).
     pub fx_interaction: f64,
-    /// Reaction to the repulsion on the fluid, vertical (N/m).
+    /// Reaction to the fluid–body forces (repulsion, dummy pairs), vertical (N/m).
     pub fz_interaction: f64,
     /// Keel depth below the undisturbed free surface z_D (m; negative before impact).
     pub penetration: f64,
@@ -393,7 +393,7 @@ impl BodyProbe {
                     Style::Line,
                 ),
                 Series::new(
-                    "rheosph, interaction (reaction to the repulsion)",
+                    "rheosph, interaction (reaction to the fluid–body forces)",
                     pts(&|r| r.fz_interaction * section),
                     Style::Line,
                 ),
