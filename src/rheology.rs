@@ -131,6 +131,19 @@ pub struct Rheology {
     /// Pair average of μ in the Morris forms.
     #[serde(default)]
     pub pair_mean: PairMean,
+    /// η/h in the Morris forms' denominator r² + η² (–); SPEC §7: 0.1 (the artificial
+    /// viscosity's regulariser). η > 0 shortens each pair's contribution by r²/(r² + η²)
+    /// (1.7 % for the nearest neighbours at h/dx = 1.3), a bias of the discrete Laplacian that
+    /// does not shrink with the spacing; (r·∇W)/r² = W′(r)/r is finite at r = 0 for every
+    /// kernel here, so η = 0 is allowed (the channel-flow cases use it). In splashing flows
+    /// η keeps close pairs from dominating: the SPEC §10.1 power-law and Herschel–Bulkley dam
+    /// breaks leave the density band near t = 0.9 s with η = 0 (docs/rheology.md).
+    #[serde(default = "default_eta_over_h")]
+    pub eta_over_h: f64,
+}
+
+fn default_eta_over_h() -> f64 {
+    0.1
 }
 
 fn infinite() -> f64 {
@@ -154,6 +167,7 @@ impl Default for Rheology {
             mu_max: f64::INFINITY,
             stress_form: StressForm::Tau,
             pair_mean: PairMean::Harmonic,
+            eta_over_h: default_eta_over_h(),
         }
     }
 }

@@ -312,6 +312,16 @@ fn channel_outputs(case: &Case, probe: &ChannelProbe, dir: &Path) -> Result<Chan
             .collect();
         m.l2_error(&exact_bins, u_ref)
     });
+    let plug_model = model.as_ref().filter(|_| plug_exact.is_some()).map(|m| {
+        let model_bins: Vec<ProfileBin> = last
+            .iter()
+            .map(|b| ProfileBin {
+                u: m.velocity(b.y),
+                ..*b
+            })
+            .collect();
+        plug_half_width(&model_bins, tol)
+    });
     Ok(ChannelSummary {
         times: probe.profiles.iter().map(|p| p.0).collect(),
         l2_error: l2,
@@ -321,6 +331,7 @@ fn channel_outputs(case: &Case, probe: &ChannelProbe, dir: &Path) -> Result<Chan
         plug_half_width_sph: plug_exact.map(|_| plug_half_width(last, tol)),
         unyielded_half_width_sph: plug_exact.map(|_| unyielded_half_width(last, case.numerics.dx)),
         plug_half_width_exact: plug_exact,
+        plug_half_width_model: plug_model,
     })
 }
 

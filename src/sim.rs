@@ -388,7 +388,7 @@ impl Simulation {
             viscous: rheology
                 .is_viscous()
                 .then_some((rheology.stress_form, rheology.pair_mean)),
-            eta2: (self.case.viscosity.eta_over_h * h).powi(2),
+            eta2: (rheology.eta_over_h * h).powi(2),
         };
         let kind = n.kernel;
         let needs_switch = self.needs_switch();

@@ -4,6 +4,13 @@
 //! Targets (issue 3): transient Newtonian L2 error < 2 % of the steady centre-line speed at
 //! the published times; steady power-law, Bingham and Herschel–Bulkley L2 error < 3 % of
 //! the peak speed, plug half-width within two particle spacings.
+//!
+//! The yield-stress cases need their sheared layer H − y0 resolved: the error comes from
+//! the kernel-smoothed |D| at the yield surface and the wall (docs/rheology.md). The
+//! y0/H = 0.25 cases run at their built-in spacings (Bingham H/10: 7.5 particles across the
+//! layer; Herschel–Bulkley n = 0.5 H/16: 12) in every `cargo test`; the y0/H = 0.5 cases
+//! (Bingham at H/20, Herschel–Bulkley at H/40) take 6 and 30 minutes and are ignored:
+//! `cargo test --release --test channel -- --ignored`.
 
 mod common;
 
@@ -11,7 +18,11 @@ use rheosph::analysis::channel::{ChannelSolution, ModelProfile};
 use rheosph::output::ChannelSummary;
 
 fn run_channel(name: &str, sets: &[&str], tag: &str) -> ChannelSummary {
-    let (r, dir) = common::run_builtin(name, sets, None, None, tag);
+    run_channel_at(name, sets, None, tag)
+}
+
+fn run_channel_at(name: &str, sets: &[&str], dx: Option<f64>, tag: &str) -> ChannelSummary {
+    let (r, dir) = common::run_builtin(name, sets, dx, None, tag);
     assert!(dir.join("profile.csv").is_file() && dir.join("profile.png").is_file());
     let s = r.summary.channel.clone().expect("channel summary");
     println!("{name} {sets:?}: {s:?}");
@@ -135,17 +146,21 @@ fn transient_newtonian_poiseuille_matches_morris() {
 }
 
 fn steady(name: &str, sets: &[&str], tag: &str, dx: f64) {
-    let s = run_channel(name, sets, tag);
+    let s = run_channel_at(name, sets, Some(dx), tag);
     let e = *s.l2_error.last().unwrap();
     assert!(
         e < 0.03,
         "{name} {sets:?}: L2 error {:.2} % (target 3 %)",
         100.0 * e
     );
-    if let (Some(sph), Some(exact)) = (s.plug_half_width_sph, s.plug_half_width_exact) {
+    // The plug edge by the velocity measure, against the same measure on the exact profile
+    // of the law as run (the bilinear plug creeps, so both lie inside τ_y/G; docs/rheology.md).
+    if let (Some(sph), Some(model)) = (s.plug_half_width_sph, s.plug_half_width_model) {
         assert!(
-            (sph - exact).abs() <= 2.0 * dx,
-            "{name} {sets:?}: plug half-width {sph} m vs {exact} m (target ± 2 dx)"
+            (sph - model).abs() <= 2.0 * dx,
+            "{name} {sets:?}: plug half-width {sph} m vs {model} m for the law as run (exact \
+             τ_y/G = {:?} m; target ± 2 dx)",
+            s.plug_half_width_exact
         );
     }
 }
@@ -167,5 +182,41 @@ fn steady_bingham_y0_quarter() {
 
 #[test]
 fn steady_herschel_bulkley_y0_quarter() {
-    steady("poiseuille-hb", &[], "y025", 1e-3);
+    steady("poiseuille-hb", &[], "y025", 6.25e-4);
+}
+
+/// y0/H = 0.5 at H/20 (10 particles across the sheared layer), a period of 10 dx.
+#[test]
+#[ignore = "6 minutes; cargo test --release --test channel -- --ignored"]
+fn steady_bingham_y0_half() {
+    steady(
+        "poiseuille-bingham",
+        &[
+            "rheology.tau_y=0.5",
+            "tank.length=0.005",
+            "fluid.blocks.0.x=[0.0,0.005]",
+        ],
+        "y05",
+        5e-4,
+    );
+}
+
+/// y0/H = 0.5, n = 0.5 at H/40 (20 particles across the sheared layer), a period of 10 dx;
+/// steady by t = 0.1 s (the L2 error changes by < 0.1 % after it).
+#[test]
+#[ignore = "30 minutes; cargo test --release --test channel -- --ignored"]
+fn steady_herschel_bulkley_y0_half() {
+    steady(
+        "poiseuille-hb",
+        &[
+            "rheology.tau_y=0.5",
+            "fluid.u_max=4.2e-4",
+            "tank.length=0.0025",
+            "fluid.blocks.0.x=[0.0,0.0025]",
+            "time.t_end=0.2",
+            "channel.times=[0.1,0.15]",
+        ],
+        "y05",
+        2.5e-4,
+    );
 }

@@ -137,6 +137,11 @@ const BAD_INPUTS: &[(&str, &[&str], &[&str])] = &[
         &["rheology.alpha", "0.5", "≥ 1"],
     ),
     (
+        "poiseuille-bingham",
+        &["rheology.eta_over_h=-0.1"],
+        &["rheology.eta_over_h", "-0.1", "[0, 1)"],
+    ),
+    (
         "dambreak-pseudoplastic",
         &["rheology.n=-0.15"],
         &["rheology.n", "-0.15"],

@@ -516,6 +516,13 @@ fn check_rheology(c: &mut Checker, case: &Case) {
             ),
         );
     }
+    if !(r.eta_over_h >= 0.0 && r.eta_over_h < 1.0) {
+        c.err(
+            "rheology.eta_over_h",
+            r.eta_over_h,
+            "must lie in [0, 1) (–; SPEC §7: 0.1)",
+        );
+    }
     if m != Model::None && case.uses_artificial_viscosity() {
         c.warn(
             "numerics.artificial_viscosity",

@@ -112,6 +112,12 @@ pub struct ChannelSummary {
     /// Plug half-width τ_y/G, exact (m).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plug_half_width_exact: Option<f64>,
+    /// The SPH measure (u falls to (1 − plug_tolerance) of the centre speed) applied to the
+    /// exact profile of the law as run on the same layers (m). The bilinear law's plug
+    /// creeps (G y²/(2 α μ_H)), so a velocity tolerance finds its edge inside τ_y/G; this
+    /// is the value the SPH plug half-width converges to.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plug_half_width_model: Option<f64>,
 }
 
 /// One row of `front.csv` (SPEC §9).

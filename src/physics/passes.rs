@@ -56,7 +56,7 @@ pub struct MomentumParams {
     /// SPEC §7 physical viscous stress: its form and pair mean (`None`: no physical
     /// viscosity).
     pub viscous: Option<(StressForm, PairMean)>,
-    /// η² of the Morris forms (m²).
+    /// η² of the Morris forms (m²): `rheology.eta_over_h` × h, squared.
     pub eta2: f64,
 }
 

@@ -61,6 +61,8 @@ pub struct ViscousI {
 ///
 /// In the Morris forms μ_i + μ_j = 2 × the arithmetic mean; with [`PairMean::Harmonic`] it
 /// is replaced by 2 × the harmonic mean, 4 μ_i μ_j/(μ_i + μ_j) (equal for equal μ).
+/// `r2_eta2` = r² + η²; with η = 0 a pair at r = 0 (a particle on a mirror wall and its
+/// image) contributes nothing instead of 0/0.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn viscous_term(
@@ -77,6 +79,7 @@ pub fn viscous_term(
 ) -> Vector {
     match form {
         StressForm::Tau => (i.tau_rho2 + *tau_rho2_j) * grad_w * m_j,
+        _ if r2_eta2 <= 0.0 => Vector::ZERO,
         StressForm::Morris => {
             let f = m_j * pair_sum(mean, i.mu, mu_j) / (i.rho * rho_j * r2_eta2);
             u_ij * (f * r_ij.dot(grad_w))
