@@ -135,9 +135,10 @@ pub struct Rheology {
     /// viscosity's regulariser). η > 0 shortens each pair's contribution by r²/(r² + η²)
     /// (1.7 % for the nearest neighbours at h/dx = 1.3), a bias of the discrete Laplacian that
     /// does not shrink with the spacing; (r·∇W)/r² = W′(r)/r is finite at r = 0 for every
-    /// kernel here, so η = 0 is allowed (the channel-flow cases use it). In splashing flows
-    /// η keeps close pairs from dominating: the SPEC §10.1 power-law and Herschel–Bulkley dam
-    /// breaks leave the density band near t = 0.9 s with η = 0 (docs/rheology.md).
+    /// kernel here, so η = 0 is allowed (the channel-flow cases use it). It is not the default
+    /// because splashing flows are less robust without it: with η = 0 the SPEC §10.1
+    /// power-law and Herschel–Bulkley dam breaks leave the density band near t = 0.9 s (not
+    /// diagnosed further; docs/case-reference.md).
     #[serde(default = "default_eta_over_h")]
     pub eta_over_h: f64,
 }
