@@ -302,26 +302,22 @@ fn channel_outputs(case: &Case, probe: &ChannelProbe, dir: &Path) -> Result<Chan
             .map(|(_, bins)| m.l2_error(bins, u_ref))
             .collect()
     });
-    let model_gap = model.as_ref().map(|m| {
-        let exact_bins: Vec<ProfileBin> = last
-            .iter()
+    // The last profile's layers with the speed of an exact profile in place of the SPH one.
+    let on_last_layers = |speed: &dyn Fn(f64) -> f64| -> Vec<ProfileBin> {
+        last.iter()
             .map(|b| ProfileBin {
-                u: ex.velocity(b.y, f64::INFINITY),
+                u: speed(b.y),
                 ..*b
             })
-            .collect();
-        m.l2_error(&exact_bins, u_ref)
-    });
-    let plug_model = model.as_ref().filter(|_| plug_exact.is_some()).map(|m| {
-        let model_bins: Vec<ProfileBin> = last
-            .iter()
-            .map(|b| ProfileBin {
-                u: m.velocity(b.y),
-                ..*b
-            })
-            .collect();
-        plug_half_width(&model_bins, tol)
-    });
+            .collect()
+    };
+    let model_gap = model
+        .as_ref()
+        .map(|m| m.l2_error(&on_last_layers(&|y| ex.velocity(y, f64::INFINITY)), u_ref));
+    let plug_model = model
+        .as_ref()
+        .filter(|_| plug_exact.is_some())
+        .map(|m| plug_half_width(&on_last_layers(&|y| m.velocity(y)), tol));
     Ok(ChannelSummary {
         times: probe.profiles.iter().map(|p| p.0).collect(),
         l2_error: l2,
