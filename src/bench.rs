@@ -5,7 +5,7 @@
 
 use crate::case::{self, Case};
 use crate::kernel::KernelKind;
-use crate::sim::{Simulation, StageTimes};
+use crate::sim::{FusedImpl, Simulation, StageTimes};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::Path;
@@ -32,6 +32,9 @@ pub struct BenchRow {
     pub steps: u64,
     /// Force evaluations per step (predictor–corrector: 2).
     pub evaluations_per_step: u32,
+    /// The fused pass the Newtonian set-ups ran (`Auto`: each pair once; `Gather`: each
+    /// pair from both sides; `Scalar`: the reference pass).
+    pub pass: String,
     /// Mean neighbours within the support per particle (self and nothing beyond the
     /// support counted; images included).
     pub mean_neighbours: f64,
@@ -176,6 +179,7 @@ pub fn measure(
     repeats: usize,
     quick: bool,
     vtu_dir: Option<&Path>,
+    pass: FusedImpl,
 ) -> Result<BenchRow> {
     let case = &bc.case;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -183,6 +187,7 @@ pub fn measure(
         .build()?;
     pool.install(|| {
         let mut sim = Simulation::new(case);
+        sim.fused_impl = pass;
         let n = sim.fluid.len();
         let steps = steps.unwrap_or_else(|| default_steps(n, quick));
         let t_stop = f64::INFINITY;
@@ -226,6 +231,7 @@ pub fn measure(
             threads: pool.current_num_threads(),
             steps,
             evaluations_per_step: 2,
+            pass: format!("{pass:?}"),
             mean_neighbours: nb,
             wall_s: wall,
             particle_steps_per_s: psps,

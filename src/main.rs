@@ -4,6 +4,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use rheosph::bench::{self, BenchRow};
 use rheosph::case::{self, builtin};
+use rheosph::sim::FusedImpl;
 use rheosph::run::{Progress, RunOptions, interrupt_requested, run_case};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -177,6 +178,10 @@ struct BenchArgs {
     /// Timed blocks of `--steps` steps per set-up; the fastest is reported.
     #[arg(long, default_value_t = 3)]
     repeat: usize,
+    /// Which fused pass the Newtonian set-ups run: `symmetric` (each pair once, the
+    /// default), `gather` (each pair from both sides), `scalar` (the reference pass).
+    #[arg(long, default_value = "symmetric", value_parser = ["symmetric", "gather", "scalar"])]
+    pass: String,
     /// List the set-ups and exit.
     #[arg(long)]
     list: bool,
@@ -440,6 +445,11 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
     if let Some(t) = a.threads.iter().find(|&&t| t == 0) {
         anyhow::bail!("--threads {t}: thread counts must be at least 1");
     }
+    let imp = match a.pass.as_str() {
+        "gather" => FusedImpl::Gather,
+        "scalar" => FusedImpl::Scalar,
+        _ => FusedImpl::Auto,
+    };
     std::fs::create_dir_all(&a.output)
         .with_context(|| format!("creating {}", a.output.display()))?;
     let mut rows: Vec<BenchRow> = Vec::new();
@@ -450,7 +460,7 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
     for bc in &cases {
         for (k, &t) in a.threads.iter().enumerate() {
             let vtu = (k == 0).then_some(a.output.as_path());
-            let r = bench::measure(bc, t, 2, a.steps, a.repeat, a.quick, vtu)?;
+            let r = bench::measure(bc, t, 2, a.steps, a.repeat, a.quick, vtu, imp)?;
             let stages: Vec<String> = r
                 .stage_ns_per_particle_step
                 .iter()

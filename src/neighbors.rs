@@ -108,6 +108,23 @@ impl CellGrid {
         &self.keys
     }
 
+    /// Cells along x and z.
+    pub fn dims(&self) -> [usize; DIM] {
+        self.dims
+    }
+
+    /// Cells a query reaches on each side of its own (`cells_per_support`).
+    pub fn reach(&self) -> usize {
+        self.reach as usize
+    }
+
+    /// Sorted slots of the cells `c0..c1` (cell index x + dims\[0\]·z; the cells of a row,
+    /// and consecutive rows, are contiguous in the sorted order).
+    #[inline(always)]
+    pub fn slots_of_cells(&self, c0: usize, c1: usize) -> std::ops::Range<usize> {
+        self.cell_start[c0] as usize..self.cell_start[c1] as usize
+    }
+
     /// Calls `f(range)` for each row of cells within the query radius of `x`'s cell, with
     /// the range of sorted slots the row's cells hold (a row's cells are contiguous in the
     /// sorted order). Candidates only: the caller tests the distance.

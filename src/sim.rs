@@ -11,6 +11,7 @@ use crate::integrate::{advance, extremes, time_step};
 use crate::neighbors::CellGrid;
 use crate::particles::{Fluid, PermuteScratch};
 use crate::physics::fast::fused_fast;
+use crate::physics::fast_sym::fused_symmetric;
 use crate::physics::passes::{count_pairs, dummy_reaction, fused, momentum, rates};
 use crate::physics::sources::Dummies;
 use crate::physics::viscous::{ViscousExtremes, viscous_state};
@@ -88,11 +89,15 @@ impl StageTimes {
 /// of the additions (and the Gaussian's exp), bounded by the tests.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FusedImpl {
-    /// The lane-wise pass, in its AVX2 copy where the processor has AVX2.
+    /// The lane-wise pass with each pair evaluated once ([`crate::physics::fast_sym`]), in
+    /// its AVX2 copy where the processor has AVX2.
     #[default]
     Auto,
-    /// The lane-wise pass, x86-64 baseline instructions only.
+    /// The same, x86-64 baseline instructions only.
     Baseline,
+    /// The lane-wise gather pass ([`crate::physics::fast`]: each particle evaluates all its
+    /// pairs, so each pair is evaluated twice), AVX2 where the processor has it.
+    Gather,
     /// The scalar reference pass ([`crate::physics::passes::fused`]).
     Scalar,
 }
@@ -412,9 +417,10 @@ impl Simulation {
                 let walls = self.repulsive.as_ref();
                 match self.fused_impl {
                     FusedImpl::Scalar => fused(&k, &self.sources, &self.eos, &rp, &mp, walls, &mut self.fluid),
+                    FusedImpl::Gather => fused_fast(&k, &self.sources, &self.eos, &rp, &mp, walls, &mut self.fluid, true),
                     FusedImpl::Auto | FusedImpl::Baseline => {
                         let avx2 = self.fused_impl == FusedImpl::Auto;
-                        fused_fast(&k, &self.sources, &self.eos, &rp, &mp, walls, &mut self.fluid, avx2)
+                        fused_symmetric(&k, &self.sources, &rp, &mp, walls, &mut self.fluid, avx2)
                     }
                 }
             }

@@ -69,13 +69,17 @@ fn fast_pass_matches_the_scalar_pass() {
         let reference = derivatives(&case, 20, FusedImpl::Scalar);
         let baseline = derivatives(&case, 20, FusedImpl::Baseline);
         let auto = derivatives(&case, 20, FusedImpl::Auto);
+        let gather = derivatives(&case, 20, FusedImpl::Gather);
         for k in 0..names.len() {
-            let d = rel_diff(&reference[k], &baseline[k]);
-            assert!(
-                d < 1e-11,
-                "{label}, {}: relative difference {d:e}",
-                names[k]
-            );
+            for (imp, fast) in [("symmetric", &baseline), ("gather", &gather)] {
+                let d = rel_diff(&reference[k], &fast[k]);
+                eprintln!("{label}, {}, {imp}: relative difference {d:.2e}", names[k]);
+                assert!(
+                    d < 1e-11,
+                    "{label}, {}, {imp}: relative difference {d:e}",
+                    names[k]
+                );
+            }
             assert!(
                 reference[k].iter().any(|x| *x != 0.0),
                 "{label}: {} is all zero",

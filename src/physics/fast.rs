@@ -24,7 +24,7 @@ use rayon::prelude::*;
 
 /// Pair lanes evaluated together.
 pub const LANES: usize = 4;
-type L = [f64; LANES];
+pub(super) type L = [f64; LANES];
 
 /// Minimum number of particles a thread takes at once.
 const PAR_CHUNK: usize = 256;
@@ -124,18 +124,36 @@ pub fn exp_lanes(x: &L) -> L {
 
 /// Per-evaluation constants.
 #[derive(Clone, Copy)]
-struct Ctx {
-    h: f64,
-    eta2: f64,
-    diffuse: bool,
-    delta_hc: f64,
+pub(super) struct Ctx {
+    pub(super) h: f64,
+    pub(super) eta2: f64,
+    pub(super) diffuse: bool,
+    pub(super) delta_hc: f64,
     /// ρ0 g / c0² (the δ-SPH hydrostatic correction per metre of r_ij).
-    hydro: Vector,
-    use_av: bool,
-    alpha: f64,
-    beta: f64,
-    xsph_eps: f64,
-    gravity: Vector,
+    pub(super) hydro: Vector,
+    pub(super) use_av: bool,
+    pub(super) alpha: f64,
+    pub(super) beta: f64,
+    pub(super) xsph_eps: f64,
+    pub(super) gravity: Vector,
+}
+
+impl Ctx {
+    /// The constants of one evaluation with smoothing length `h` (m).
+    pub(super) fn new(h: f64, rp: &RatesParams, mp: &MomentumParams) -> Self {
+        Self {
+            h,
+            eta2: (rp.av.eta_over_h * h).powi(2),
+            diffuse: rp.delta > 0.0,
+            delta_hc: rp.delta * h * rp.c0,
+            hydro: rp.gravity * (rp.rho0 / (rp.c0 * rp.c0)),
+            use_av: mp.use_av,
+            alpha: mp.av.alpha,
+            beta: mp.av.beta,
+            xsph_eps: rp.xsph_eps,
+            gravity: mp.gravity,
+        }
+    }
 }
 
 /// The particle whose sums are gathered.
@@ -165,7 +183,7 @@ struct Acc {
 
 /// Neighbours gathered before the lane loop runs over them; a particle with more
 /// neighbours runs the loop once per batch.
-const BATCH: usize = 128;
+pub(super) const BATCH: usize = 128;
 
 /// One batch of a particle's neighbours within the support: the slot and the offset
 /// r_ij = x_i − x_j, padded to whole lanes with the set's null source (no mass, no volume:
@@ -191,7 +209,7 @@ impl Default for Nb {
 }
 
 #[inline(always)]
-fn lane(v: &[f64; BATCH], j: usize) -> L {
+pub(super) fn lane(v: &[f64; BATCH], j: usize) -> L {
     v[j..j + LANES].try_into().expect("j + LANES ≤ BATCH")
 }
 
@@ -262,7 +280,7 @@ fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
 }
 
 #[inline(always)]
-fn hsum(v: &L) -> f64 {
+pub(super) fn hsum(v: &L) -> f64 {
     let mut s = 0.0;
     for x in v {
         s += *x;
@@ -378,19 +396,7 @@ fn run<K: LaneKernel>(
     fluid: &mut Fluid,
     avx2: bool,
 ) {
-    let h = k.h();
-    let ctx = Ctx {
-        h,
-        eta2: (rp.av.eta_over_h * h).powi(2),
-        diffuse: rp.delta > 0.0,
-        delta_hc: rp.delta * h * rp.c0,
-        hydro: rp.gravity * (rp.rho0 / (rp.c0 * rp.c0)),
-        use_av: mp.use_av,
-        alpha: mp.av.alpha,
-        beta: mp.av.beta,
-        xsph_eps: rp.xsph_eps,
-        gravity: mp.gravity,
-    };
+    let ctx = Ctx::new(k.h(), rp, mp);
     let radius = k.radius();
     let r2max = radius * radius;
     let (pos, vel, rho, p) = (&fluid.pos, &fluid.vel, &fluid.rho, &fluid.p);

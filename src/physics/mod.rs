@@ -7,6 +7,7 @@ pub mod artificial_viscosity;
 pub mod continuity;
 pub mod density_diffusion;
 pub mod fast;
+pub mod fast_sym;
 pub mod momentum;
 pub mod passes;
 pub mod sources;

@@ -1,0 +1,503 @@
+//! The fused pass of [`super::passes::fused`] (SPEC §2: continuity, XSPH, ∇u, δ-SPH
+//! diffusion, pressure and artificial viscosity) with each pair evaluated once.
+//!
+//! Every SPEC §2 pair term is symmetric or antisymmetric in the pair: with
+//! r_ji = −r_ij, u_ji = −u_ij and ∇_j W_ji = −∇_i W_ij, particle j's term follows from
+//! particle i's by swapping m_i for m_j (V_i for V_j) and, for XSPH, δ-SPH and the
+//! pressure and viscous force, flipping the sign. So each pair is computed once, by the
+//! particle that comes first in the cell order, over a half stencil (the rest of its own
+//! cell row, and the whole rows above it), and added to both particles. That halves the
+//! candidate scan and the pair arithmetic of the gather pass ([`super::fast`]), at the
+//! price of a scattered write to the second particle.
+//!
+//! **Determinism.** The additions a particle receives come from other particles' pairs,
+//! so their order must not depend on the threads. The cell rows are cut into strips as
+//! thick as the stencil's reach (a strip's pairs only write to that strip and the next),
+//! and the strips are processed in two fixed colours, even then odd: strips of one colour
+//! never write to the same particle, each strip runs in cell order on one thread, and the
+//! colours run one after the other. Every sum is then taken in one order for any number of
+//! threads (test `repeat_runs_and_thread_counts_give_identical_results`). The lane
+//! arithmetic is the gather pass's ([`LaneKernel`], the same IEEE operations in the AVX2 and
+//! baseline copies), so the two copies give bit-identical results here too.
+
+use super::fast::{BATCH, Ctx, L, LANES, LaneKernel, hsum, lane, uses_avx2};
+use super::passes::{MomentumParams, RatesParams};
+use super::sources::{Hot, SourceSet};
+use crate::boundary::RepulsiveWall;
+use crate::dim::{Tensor, Vector};
+use crate::particles::Fluid;
+use rayon::prelude::*;
+
+/// Marks a sorted slot that is not a fluid particle (an image or a dummy).
+const NOT_FLUID: u32 = u32::MAX;
+
+/// The particle whose pairs are evaluated.
+#[derive(Clone, Copy)]
+struct Me {
+    x: Vector,
+    u: Vector,
+    rho: f64,
+    p_rho2: f64,
+    c: f64,
+    m: f64,
+    vol: f64,
+    floor: f64,
+}
+
+/// Lane accumulators of the first particle of the pairs (δ-SPH diffusion is folded into
+/// `drho` pair by pair).
+#[derive(Clone, Copy, Default)]
+struct Acc {
+    drho: L,
+    xs_x: L,
+    xs_y: L,
+    g00: L,
+    g10: L,
+    g01: L,
+    g11: L,
+    a_x: L,
+    a_y: L,
+}
+
+/// The second particle's terms of a batch, one array per field.
+const J_FIELDS: usize = 9;
+const J_DRHO: usize = 0;
+const J_XS_X: usize = 1;
+const J_XS_Y: usize = 2;
+const J_G00: usize = 3;
+const J_G10: usize = 4;
+const J_G01: usize = 5;
+const J_G11: usize = 6;
+const J_A_X: usize = 7;
+const J_A_Y: usize = 8;
+
+/// One batch of a particle's forward neighbours within the support: slot, fluid index
+/// ([`NOT_FLUID`] for images and dummies), the offset r_ij = x_i − x_j, and the second
+/// particle's terms once evaluated. Padded to whole lanes with the set's null source.
+struct Nb {
+    slot: [u32; BATCH],
+    fluid: [u32; BATCH],
+    rx: [f64; BATCH],
+    ry: [f64; BATCH],
+    r2: [f64; BATCH],
+    j: [[f64; BATCH]; J_FIELDS],
+    n: usize,
+}
+
+impl Default for Nb {
+    fn default() -> Self {
+        Self {
+            slot: [0; BATCH],
+            fluid: [NOT_FLUID; BATCH],
+            rx: [0.0; BATCH],
+            ry: [0.0; BATCH],
+            r2: [0.0; BATCH],
+            j: [[0.0; BATCH]; J_FIELDS],
+            n: 0,
+        }
+    }
+}
+
+/// The fluid's output arrays, written through raw pointers by the strips of one colour at
+/// a time (see the module documentation for why no two threads touch the same particle).
+#[derive(Clone, Copy)]
+struct Out {
+    drho: *mut f64,
+    xs: *mut Vector,
+    grad: *mut Tensor,
+    acc: *mut Vector,
+    n: usize,
+}
+
+// SAFETY: the pointers are only dereferenced by strips of one colour, which write to
+// disjoint particles, while the arrays are borrowed mutably by `run`.
+unsafe impl Send for Out {}
+unsafe impl Sync for Out {}
+
+impl Out {
+    /// Adds one particle's terms.
+    ///
+    /// # Safety
+    /// `i < self.n`, and no other thread may touch particle `i` meanwhile.
+    #[inline(always)]
+    unsafe fn add(&self, i: usize, drho: f64, xs: Vector, g: [f64; 4], a: Vector) {
+        debug_assert!(i < self.n);
+        // SAFETY: in bounds and unshared, as the caller guarantees.
+        unsafe {
+            *self.drho.add(i) += drho;
+            *self.xs.add(i) += xs;
+            *self.grad.add(i) += Tensor::from_cols(Vector::new(g[0], g[1]), Vector::new(g[2], g[3]));
+            *self.acc.add(i) += a;
+        }
+    }
+}
+
+/// The SPEC §2 pair terms of one set of lanes, for both particles: the first's into the
+/// lane accumulators, the second's into the batch.
+#[inline(always)]
+fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
+    k: &K,
+    ctx: &Ctx,
+    me: &Me,
+    hot: &[Hot],
+    nb: &mut Nb,
+    j: usize,
+    acc: &mut Acc,
+) {
+    let (rx, ry, r2) = (lane(&nb.rx, j), lane(&nb.ry, j), lane(&nb.r2, j));
+    let h: [&Hot; LANES] = std::array::from_fn(|l| &hot[nb.slot[j + l] as usize]);
+    let ux: L = std::array::from_fn(|l| h[l].vel.x);
+    let uy: L = std::array::from_fn(|l| h[l].vel.y);
+    let rho: L = std::array::from_fn(|l| h[l].rho);
+    let ms: L = std::array::from_fn(|l| h[l].m);
+    let vol: L = std::array::from_fn(|l| h[l].vol);
+    let p_rho2: L = std::array::from_fn(|l| h[l].p_rho2);
+    let cs: L = std::array::from_fn(|l| h[l].c);
+    let floor: L = std::array::from_fn(|l| h[l].p_sum_floor);
+    let (w, f) = k.w_and_f_lanes(&r2);
+    let mut o = [[0.0; LANES]; J_FIELDS];
+    for l in 0..LANES {
+        let gx = rx[l] * f[l];
+        let gy = ry[l] * f[l];
+        let uij_x = me.u.x - ux[l];
+        let uij_y = me.u.y - uy[l];
+        let m = ms[l];
+        // Continuity: m_j u_ij·∇W for i, m_i u_ij·∇W for j.
+        let ug = uij_x * gx + uij_y * gy;
+        let mut di = m * ug;
+        let mut dj = me.m * ug;
+        // XSPH: ±m W u_ij / ρ̄.
+        let rho_mean = 0.5 * (me.rho + rho[l]);
+        let inv_rho_mean = 1.0 / rho_mean;
+        let wr = w[l] * inv_rho_mean;
+        let si = m * wr;
+        let sj = me.m * wr;
+        acc.xs_x[l] += uij_x * si;
+        acc.xs_y[l] += uij_y * si;
+        o[J_XS_X][l] = -(uij_x * sj);
+        o[J_XS_Y][l] = -(uij_y * sj);
+        // Velocity gradient: −V u_ij ⊗ ∇W for both.
+        let o00 = uij_x * gx;
+        let o10 = uij_y * gx;
+        let o01 = uij_x * gy;
+        let o11 = uij_y * gy;
+        acc.g00[l] -= vol[l] * o00;
+        acc.g10[l] -= vol[l] * o10;
+        acc.g01[l] -= vol[l] * o01;
+        acc.g11[l] -= vol[l] * o11;
+        o[J_G00][l] = -(me.vol * o00);
+        o[J_G10][l] = -(me.vol * o10);
+        o[J_G01][l] = -(me.vol * o01);
+        o[J_G11][l] = -(me.vol * o11);
+        let inv_r2e = 1.0 / (r2[l] + ctx.eta2);
+        // δ-SPH density diffusion, hydrostatic-corrected: ±2 V ψ_ij (r·∇W)/(r² + η²).
+        if DIFFUSE {
+            let r_dot_g = rx[l] * gx + ry[l] * gy;
+            let hydro = ctx.hydro.x * rx[l] + ctx.hydro.y * ry[l];
+            let d = 2.0 * ((me.rho - rho[l]) - hydro) * r_dot_g * inv_r2e;
+            di += ctx.delta_hc * (vol[l] * d);
+            dj -= ctx.delta_hc * (me.vol * d);
+        }
+        acc.drho[l] += di;
+        o[J_DRHO][l] = dj;
+        // Artificial viscosity (k_i = k_j = 1).
+        let pi = if AV {
+            let ur = uij_x * rx[l] + uij_y * ry[l];
+            let mu = if ur < 0.0 { ctx.h * ur * inv_r2e } else { 0.0 };
+            let c_mean = 0.5 * (me.c + cs[l]);
+            (-ctx.alpha * c_mean * mu + ctx.beta * mu * mu) * inv_rho_mean
+        } else {
+            0.0
+        };
+        // Pressure: the pair's floor is the larger of the two (−∞ for fluid particles).
+        let p_sum = (me.p_rho2 + p_rho2[l]).max(floor[l].max(me.floor)) + pi;
+        let si = m * p_sum;
+        let sj = me.m * p_sum;
+        acc.a_x[l] -= gx * si;
+        acc.a_y[l] -= gy * si;
+        o[J_A_X][l] = gx * sj;
+        o[J_A_Y][l] = gy * sj;
+    }
+    for (field, v) in o.iter().enumerate() {
+        nb.j[field][j..j + LANES].copy_from_slice(v);
+    }
+}
+
+/// Evaluates the first `nb.n` pairs (padding the last lanes) and adds the second
+/// particles' terms to them.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
+    k: &K,
+    ctx: &Ctx,
+    me: &Me,
+    hot: &[Hot],
+    pad_r2: f64,
+    nb: &mut Nb,
+    acc: &mut Acc,
+    out: &Out,
+) {
+    let n = nb.n;
+    let null = hot.len() as u32 - 1;
+    let mut end = n;
+    while !end.is_multiple_of(LANES) {
+        nb.slot[end] = null;
+        nb.rx[end] = pad_r2.sqrt();
+        nb.ry[end] = 0.0;
+        nb.r2[end] = pad_r2;
+        end += 1;
+    }
+    let mut j = 0;
+    while j < end {
+        lanes::<K, DIFFUSE, AV>(k, ctx, me, hot, nb, j, acc);
+        j += LANES;
+    }
+    for q in 0..n {
+        let fj = nb.fluid[q];
+        if fj != NOT_FLUID {
+            let t = &nb.j;
+            // SAFETY: fj is a fluid index of a particle in this strip or the next, which
+            // no strip of the same colour touches.
+            unsafe {
+                out.add(
+                    fj as usize,
+                    t[J_DRHO][q],
+                    Vector::new(t[J_XS_X][q], t[J_XS_Y][q]),
+                    [t[J_G00][q], t[J_G10][q], t[J_G01][q], t[J_G11][q]],
+                    Vector::new(t[J_A_X][q], t[J_A_Y][q]),
+                )
+            };
+        }
+    }
+    nb.n = 0;
+}
+
+/// All pairs whose first particle lies in strip `strip` (cell rows
+/// `strip·reach .. (strip + 1)·reach`).
+#[inline(always)]
+fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
+    k: &K,
+    ctx: &Ctx,
+    src: &SourceSet,
+    n_fluid: usize,
+    strip: usize,
+    out: &Out,
+    nb: &mut Nb,
+) {
+    let grid = &src.grid;
+    let [nx, nz] = grid.dims();
+    let reach = grid.reach();
+    let spos = src.sorted_positions();
+    let hot = src.hot_padded();
+    let order = grid.order();
+    let radius = k.radius();
+    let r2max = radius * radius;
+    let pad_r2 = 0.25 * r2max;
+    let w0 = k.w(0.0);
+    let fluid_index = |slot: usize| {
+        let idx = order[slot];
+        if (idx as usize) < n_fluid {
+            idx
+        } else {
+            NOT_FLUID
+        }
+    };
+    let z0 = strip * reach;
+    let z1 = (z0 + reach).min(nz);
+    for cz in z0..z1 {
+        let top = (cz + reach).min(nz - 1);
+        let row = cz * nx;
+        for cx in 0..nx {
+            let cell = grid.slots_of_cells(row + cx, row + cx + 1);
+            if cell.is_empty() {
+                continue;
+            }
+            let x0 = cx.saturating_sub(reach);
+            let x1 = (cx + reach).min(nx - 1);
+            let own_end = grid.slots_of_cells(row + x1 + 1, row + x1 + 1).start;
+            for s in cell {
+                let fi = fluid_index(s);
+                let hs = &hot[s];
+                let me = Me {
+                    x: spos[s],
+                    u: hs.vel,
+                    rho: hs.rho,
+                    p_rho2: hs.p_rho2,
+                    c: hs.c,
+                    m: hs.m,
+                    vol: hs.vol,
+                    floor: hs.p_sum_floor,
+                };
+                let mut acc = Acc::default();
+                let mut xs_zero = Vector::ZERO;
+                nb.n = 0;
+                for dz in 0..=(top - cz) {
+                    let candidates = if dz == 0 {
+                        s + 1..own_end
+                    } else {
+                        let r = (cz + dz) * nx;
+                        grid.slots_of_cells(r + x0, r + x1 + 1)
+                    };
+                    for t in candidates {
+                        let rij = me.x - spos[t];
+                        let r2 = rij.length_squared();
+                        if r2 >= r2max {
+                            continue;
+                        }
+                        let fj = fluid_index(t);
+                        // Pairs of two non-fluid sources change no particle.
+                        if fi == NOT_FLUID && fj == NOT_FLUID {
+                            continue;
+                        }
+                        if r2 > 0.0 {
+                            let n = nb.n;
+                            nb.slot[n] = t as u32;
+                            nb.fluid[n] = fj;
+                            nb.rx[n] = rij.x;
+                            nb.ry[n] = rij.y;
+                            nb.r2[n] = r2;
+                            nb.n = n + 1;
+                            if nb.n == BATCH {
+                                flush::<K, DIFFUSE, AV>(k, ctx, &me, hot, pad_r2, nb, &mut acc, out);
+                            }
+                        } else {
+                            // An image on top of a particle lying exactly on a mirror wall:
+                            // XSPH is the only term that does not vanish (∇W = 0, r_ij = 0).
+                            let ht = &hot[t];
+                            let uij = me.u - ht.vel;
+                            let wr = w0 / (0.5 * (me.rho + ht.rho));
+                            xs_zero += uij * (ht.m * wr);
+                            if fj != NOT_FLUID {
+                                // SAFETY: as in `flush`.
+                                unsafe {
+                                    out.add(fj as usize, 0.0, -(uij * (me.m * wr)), [0.0; 4], Vector::ZERO)
+                                };
+                            }
+                        }
+                    }
+                }
+                if nb.n > 0 {
+                    flush::<K, DIFFUSE, AV>(k, ctx, &me, hot, pad_r2, nb, &mut acc, out);
+                }
+                if fi != NOT_FLUID {
+                    let xs = Vector::new(hsum(&acc.xs_x), hsum(&acc.xs_y)) + xs_zero;
+                    let g = [hsum(&acc.g00), hsum(&acc.g10), hsum(&acc.g01), hsum(&acc.g11)];
+                    let a = Vector::new(hsum(&acc.a_x), hsum(&acc.a_y));
+                    // SAFETY: fi is a fluid particle of this strip.
+                    unsafe { out.add(fi as usize, hsum(&acc.drho), xs, g, a) };
+                }
+            }
+        }
+    }
+}
+
+/// [`strip`] with the diffusion and artificial-viscosity terms chosen at compile time.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn strip_any<K: LaneKernel>(
+    k: &K,
+    ctx: &Ctx,
+    src: &SourceSet,
+    n_fluid: usize,
+    s: usize,
+    out: &Out,
+    nb: &mut Nb,
+) {
+    match (ctx.diffuse, ctx.use_av) {
+        (true, true) => strip::<K, true, true>(k, ctx, src, n_fluid, s, out, nb),
+        (true, false) => strip::<K, true, false>(k, ctx, src, n_fluid, s, out, nb),
+        (false, true) => strip::<K, false, true>(k, ctx, src, n_fluid, s, out, nb),
+        (false, false) => strip::<K, false, false>(k, ctx, src, n_fluid, s, out, nb),
+    }
+}
+
+/// [`strip_any`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn strip_avx2<K: LaneKernel>(
+    k: &K,
+    ctx: &Ctx,
+    src: &SourceSet,
+    n_fluid: usize,
+    s: usize,
+    out: &Out,
+    nb: &mut Nb,
+) {
+    strip_any(k, ctx, src, n_fluid, s, out, nb)
+}
+
+/// The fused pass with each pair evaluated once (same preconditions and outputs as
+/// [`super::passes::fused`]); `avx2` picks the AVX2 copy (only honoured where the
+/// processor has it).
+#[allow(clippy::too_many_arguments)]
+pub fn fused_symmetric<K: LaneKernel>(
+    k: &K,
+    src: &SourceSet,
+    rp: &RatesParams,
+    mp: &MomentumParams,
+    walls: Option<&RepulsiveWall>,
+    fluid: &mut Fluid,
+    avx2: bool,
+) {
+    assert!(
+        !(rp.av.balsara && mp.use_av) && mp.viscous.is_none(),
+        "the fused pass needs k_j = 1 and no physical viscosity"
+    );
+    let avx2 = avx2 && uses_avx2();
+    let ctx = Ctx::new(k.h(), rp, mp);
+    let nf = fluid.len();
+    assert!(
+        fluid.drho.len() == nf && fluid.drdt.len() == nf && fluid.vel_grad.len() == nf,
+        "fluid arrays of unequal length"
+    );
+    fluid.drho.par_iter_mut().for_each(|x| *x = 0.0);
+    fluid.drdt.par_iter_mut().for_each(|x| *x = Vector::ZERO);
+    fluid.vel_grad.par_iter_mut().for_each(|x| *x = Tensor::ZERO);
+    fluid.acc.par_iter_mut().for_each(|x| *x = Vector::ZERO);
+    // drdt holds the XSPH sum until the end.
+    let out = Out {
+        drho: fluid.drho.as_mut_ptr(),
+        xs: fluid.drdt.as_mut_ptr(),
+        grad: fluid.vel_grad.as_mut_ptr(),
+        acc: fluid.acc.as_mut_ptr(),
+        n: nf,
+    };
+    let reach = src.grid.reach();
+    let n_strips = src.grid.dims()[1].div_ceil(reach);
+    for colour in 0..2 {
+        let count = (n_strips + 1 - colour) / 2;
+        (0..count)
+            .into_par_iter()
+            .with_max_len(1)
+            .for_each_init(Nb::default, |nb, q| {
+                let s = 2 * q + colour;
+                #[cfg(target_arch = "x86_64")]
+                if avx2 {
+                    // SAFETY: `avx2` is only true where the processor has AVX2.
+                    unsafe { strip_avx2(k, &ctx, src, nf, s, &out, nb) }
+                } else {
+                    strip_any(k, &ctx, src, nf, s, &out, nb)
+                }
+                #[cfg(not(target_arch = "x86_64"))]
+                strip_any(k, &ctx, src, nf, s, &out, nb);
+            });
+    }
+    let (pos, vel) = (&fluid.pos, &fluid.vel);
+    fluid
+        .drdt
+        .par_iter_mut()
+        .zip(fluid.acc.par_iter_mut())
+        .zip(fluid.switch.par_iter_mut())
+        .enumerate()
+        .with_min_len(4096)
+        .for_each(|(i, ((drdt, acc), switch))| {
+            *drdt = vel[i] - *drdt * ctx.xsph_eps;
+            *switch = 1.0;
+            let mut a = *acc;
+            if let Some(w) = walls {
+                a += w.acceleration(pos[i]);
+            }
+            *acc = a + ctx.gravity;
+        });
+}
