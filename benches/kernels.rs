@@ -28,8 +28,9 @@ fn evaluation(c: &mut Criterion) {
         g.sample_size(20);
         for (name, imp) in [
             ("scalar", FusedImpl::Scalar),
-            ("lanes-baseline", FusedImpl::Baseline),
-            ("lanes-auto", FusedImpl::Auto),
+            ("gather-lanes-auto", FusedImpl::Gather),
+            ("symmetric-lanes-baseline", FusedImpl::Baseline),
+            ("symmetric-lanes-auto", FusedImpl::Auto),
         ] {
             sim.fused_impl = imp;
             g.bench_function(name, |b| b.iter(|| pool.install(|| sim.evaluate())));

@@ -71,12 +71,10 @@ const J_G11: usize = 6;
 const J_A_X: usize = 7;
 const J_A_Y: usize = 8;
 
-/// One batch of a particle's forward neighbours within the support: slot, fluid index
-/// ([`NOT_FLUID`] for images and dummies), the offset r_ij = x_i − x_j, and the second
+/// One batch of a particle's forward neighbours within the support: slot, the offset r_ij = x_i − x_j, and the second
 /// particle's terms once evaluated. Padded to whole lanes with the set's null source.
 struct Nb {
     slot: [u32; BATCH],
-    fluid: [u32; BATCH],
     rx: [f64; BATCH],
     ry: [f64; BATCH],
     r2: [f64; BATCH],
@@ -88,7 +86,6 @@ impl Default for Nb {
     fn default() -> Self {
         Self {
             slot: [0; BATCH],
-            fluid: [NOT_FLUID; BATCH],
             rx: [0.0; BATCH],
             ry: [0.0; BATCH],
             r2: [0.0; BATCH],
@@ -126,7 +123,8 @@ impl Out {
         unsafe {
             *self.drho.add(i) += drho;
             *self.xs.add(i) += xs;
-            *self.grad.add(i) += Tensor::from_cols(Vector::new(g[0], g[1]), Vector::new(g[2], g[3]));
+            *self.grad.add(i) +=
+                Tensor::from_cols(Vector::new(g[0], g[1]), Vector::new(g[2], g[3]));
             *self.acc.add(i) += a;
         }
     }
@@ -236,6 +234,7 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     nb: &mut Nb,
     acc: &mut Acc,
     out: &Out,
+    fluid_of_slot: &FluidOfSlot,
 ) {
     let n = nb.n;
     let null = hot.len() as u32 - 1;
@@ -253,7 +252,7 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
         j += LANES;
     }
     for q in 0..n {
-        let fj = nb.fluid[q];
+        let fj = fluid_of_slot.get(nb.slot[q] as usize);
         if fj != NOT_FLUID {
             let t = &nb.j;
             // SAFETY: fj is a fluid index of a particle in this strip or the next, which
@@ -275,7 +274,7 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
 /// All pairs whose first particle lies in strip `strip` (cell rows
 /// `strip·reach .. (strip + 1)·reach`).
 #[inline(always)]
-fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
+fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bool>(
     k: &K,
     ctx: &Ctx,
     src: &SourceSet,
@@ -288,20 +287,14 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     let [nx, nz] = grid.dims();
     let reach = grid.reach();
     let spos = src.sorted_positions();
+    let spos_padded = src.sorted_positions_padded();
     let hot = src.hot_padded();
     let order = grid.order();
     let radius = k.radius();
     let r2max = radius * radius;
     let pad_r2 = 0.25 * r2max;
     let w0 = k.w(0.0);
-    let fluid_index = |slot: usize| {
-        let idx = order[slot];
-        if (idx as usize) < n_fluid {
-            idx
-        } else {
-            NOT_FLUID
-        }
-    };
+    let fluid_of_slot = FluidOfSlot { order, n_fluid };
     let z0 = strip * reach;
     let z1 = (z0 + reach).min(nz);
     for cz in z0..z1 {
@@ -316,7 +309,7 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
             let x1 = (cx + reach).min(nx - 1);
             let own_end = grid.slots_of_cells(row + x1 + 1, row + x1 + 1).start;
             for s in cell {
-                let fi = fluid_index(s);
+                let fi = fluid_of_slot.get(s);
                 let hs = &hot[s];
                 let me = Me {
                     x: spos[s],
@@ -332,56 +325,91 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
                 let mut xs_zero = Vector::ZERO;
                 nb.n = 0;
                 for dz in 0..=(top - cz) {
-                    let candidates = if dz == 0 {
+                    let run = if dz == 0 {
                         s + 1..own_end
                     } else {
                         let r = (cz + dz) * nx;
                         grid.slots_of_cells(r + x0, r + x1 + 1)
                     };
-                    for t in candidates {
-                        let rij = me.x - spos[t];
-                        let r2 = rij.length_squared();
-                        if r2 >= r2max {
-                            continue;
+                    // Groups of LANES candidates; the batch is flushed at the same points
+                    // by both scans, so the lanes (and the sums) are the same.
+                    let mut t = run.start;
+                    while t < run.end {
+                        if nb.n > BATCH - LANES {
+                            flush::<K, DIFFUSE, AV>(
+                                k,
+                                ctx,
+                                &me,
+                                hot,
+                                pad_r2,
+                                nb,
+                                &mut acc,
+                                out,
+                                &fluid_of_slot,
+                            );
                         }
-                        let fj = fluid_index(t);
-                        // Pairs of two non-fluid sources change no particle.
-                        if fi == NOT_FLUID && fj == NOT_FLUID {
-                            continue;
-                        }
-                        if r2 > 0.0 {
-                            let n = nb.n;
-                            nb.slot[n] = t as u32;
-                            nb.fluid[n] = fj;
-                            nb.rx[n] = rij.x;
-                            nb.ry[n] = rij.y;
-                            nb.r2[n] = r2;
-                            nb.n = n + 1;
-                            if nb.n == BATCH {
-                                flush::<K, DIFFUSE, AV>(k, ctx, &me, hot, pad_r2, nb, &mut acc, out);
-                            }
+                        #[cfg(target_arch = "x86_64")]
+                        let zero = if SIMD_SCAN {
+                            // SAFETY: SIMD_SCAN is only set in the AVX2 copy; `spos_padded`
+                            // holds LANES entries after the sources.
+                            unsafe { scan_group_avx2(me.x, spos_padded, t, run.end, r2max, nb) }
                         } else {
-                            // An image on top of a particle lying exactly on a mirror wall:
-                            // XSPH is the only term that does not vanish (∇W = 0, r_ij = 0).
-                            let ht = &hot[t];
-                            let uij = me.u - ht.vel;
-                            let wr = w0 / (0.5 * (me.rho + ht.rho));
-                            xs_zero += uij * (ht.m * wr);
-                            if fj != NOT_FLUID {
-                                // SAFETY: as in `flush`.
-                                unsafe {
-                                    out.add(fj as usize, 0.0, -(uij * (me.m * wr)), [0.0; 4], Vector::ZERO)
-                                };
+                            scan_group(me.x, spos, t, run.end, r2max, nb)
+                        };
+                        #[cfg(not(target_arch = "x86_64"))]
+                        let zero = scan_group(me.x, spos, t, run.end, r2max, nb);
+                        if zero != 0 {
+                            for l in 0..LANES {
+                                if zero & (1 << l) == 0 {
+                                    continue;
+                                }
+                                // An image on top of a particle lying exactly on a mirror
+                                // wall: XSPH is the only term that does not vanish (∇W = 0,
+                                // r_ij = 0).
+                                let slot = t + l;
+                                let ht = &hot[slot];
+                                let uij = me.u - ht.vel;
+                                let wr = w0 / (0.5 * (me.rho + ht.rho));
+                                xs_zero += uij * (ht.m * wr);
+                                let fj = fluid_of_slot.get(slot);
+                                if fj != NOT_FLUID {
+                                    // SAFETY: as in `flush`.
+                                    unsafe {
+                                        out.add(
+                                            fj as usize,
+                                            0.0,
+                                            -(uij * (me.m * wr)),
+                                            [0.0; 4],
+                                            Vector::ZERO,
+                                        )
+                                    };
+                                }
                             }
                         }
+                        t += LANES;
                     }
                 }
                 if nb.n > 0 {
-                    flush::<K, DIFFUSE, AV>(k, ctx, &me, hot, pad_r2, nb, &mut acc, out);
+                    flush::<K, DIFFUSE, AV>(
+                        k,
+                        ctx,
+                        &me,
+                        hot,
+                        pad_r2,
+                        nb,
+                        &mut acc,
+                        out,
+                        &fluid_of_slot,
+                    );
                 }
                 if fi != NOT_FLUID {
                     let xs = Vector::new(hsum(&acc.xs_x), hsum(&acc.xs_y)) + xs_zero;
-                    let g = [hsum(&acc.g00), hsum(&acc.g10), hsum(&acc.g01), hsum(&acc.g11)];
+                    let g = [
+                        hsum(&acc.g00),
+                        hsum(&acc.g10),
+                        hsum(&acc.g01),
+                        hsum(&acc.g11),
+                    ];
                     let a = Vector::new(hsum(&acc.a_x), hsum(&acc.a_y));
                     // SAFETY: fi is a fluid particle of this strip.
                     unsafe { out.add(fi as usize, hsum(&acc.drho), xs, g, a) };
@@ -394,7 +422,7 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
 /// [`strip`] with the diffusion and artificial-viscosity terms chosen at compile time.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn strip_any<K: LaneKernel>(
+fn strip_any<K: LaneKernel, const SIMD_SCAN: bool>(
     k: &K,
     ctx: &Ctx,
     src: &SourceSet,
@@ -404,14 +432,14 @@ fn strip_any<K: LaneKernel>(
     nb: &mut Nb,
 ) {
     match (ctx.diffuse, ctx.use_av) {
-        (true, true) => strip::<K, true, true>(k, ctx, src, n_fluid, s, out, nb),
-        (true, false) => strip::<K, true, false>(k, ctx, src, n_fluid, s, out, nb),
-        (false, true) => strip::<K, false, true>(k, ctx, src, n_fluid, s, out, nb),
-        (false, false) => strip::<K, false, false>(k, ctx, src, n_fluid, s, out, nb),
+        (true, true) => strip::<K, true, true, SIMD_SCAN>(k, ctx, src, n_fluid, s, out, nb),
+        (true, false) => strip::<K, true, false, SIMD_SCAN>(k, ctx, src, n_fluid, s, out, nb),
+        (false, true) => strip::<K, false, true, SIMD_SCAN>(k, ctx, src, n_fluid, s, out, nb),
+        (false, false) => strip::<K, false, false, SIMD_SCAN>(k, ctx, src, n_fluid, s, out, nb),
     }
 }
 
-/// [`strip_any`] compiled for AVX2.
+/// [`strip_any`] compiled for AVX2, with the AVX2 candidate scan.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
@@ -424,7 +452,135 @@ fn strip_avx2<K: LaneKernel>(
     out: &Out,
     nb: &mut Nb,
 ) {
-    strip_any(k, ctx, src, n_fluid, s, out, nb)
+    strip_any::<K, true>(k, ctx, src, n_fluid, s, out, nb)
+}
+
+/// Fluid index of a sorted slot, [`NOT_FLUID`] for images and dummies.
+struct FluidOfSlot<'a> {
+    order: &'a [u32],
+    n_fluid: usize,
+}
+
+impl FluidOfSlot<'_> {
+    #[inline(always)]
+    fn get(&self, slot: usize) -> u32 {
+        let idx = self.order[slot];
+        if (idx as usize) < self.n_fluid {
+            idx
+        } else {
+            NOT_FLUID
+        }
+    }
+}
+
+/// Pushes the candidates `t .. min(t + LANES, end)` that lie inside the support (r² <
+/// `r2max`, r² > 0) onto the batch, in order; returns the lanes at r² = 0 as bits.
+#[inline(always)]
+fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: &mut Nb) -> u32 {
+    let mut zero = 0;
+    for l in 0..LANES.min(end - t) {
+        let slot = t + l;
+        let rij = x - spos[slot];
+        let r2 = rij.length_squared();
+        if r2 >= r2max {
+            continue;
+        }
+        if r2 > 0.0 {
+            let n = nb.n;
+            nb.slot[n] = slot as u32;
+            nb.rx[n] = rij.x;
+            nb.ry[n] = rij.y;
+            nb.r2[n] = r2;
+            nb.n = n + 1;
+        } else {
+            zero |= 1 << l;
+        }
+    }
+    zero
+}
+
+/// For the lane mask `m` (bit l: lane l is kept), the 32-bit lane indices that move the
+/// kept lanes of a vector of four f64 (`F64`) or of four u32 (`U32`) to its front, in order.
+const fn compress_tables() -> ([[i32; 8]; 16], [[i32; 8]; 16]) {
+    let mut f64t = [[0i32; 8]; 16];
+    let mut u32t = [[0i32; 8]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut out = 0;
+        let mut l: i32 = 0;
+        while l < 4 {
+            if m & (1 << l) != 0 {
+                f64t[m][2 * out] = 2 * l;
+                f64t[m][2 * out + 1] = 2 * l + 1;
+                u32t[m][out] = l;
+                out += 1;
+            }
+            l += 1;
+        }
+        m += 1;
+    }
+    (f64t, u32t)
+}
+
+static COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16]) = compress_tables();
+
+/// [`scan_group`] in AVX2: the four distances at once, the kept lanes moved to the front
+/// of each vector by a table lookup and stored whole (the batch has room: the caller
+/// flushes before fewer than [`LANES`] entries are left). The same IEEE operations as
+/// [`scan_group`] (x·x + y·y, no fused multiply–add), so the same batch.
+///
+/// # Safety
+/// The processor must have AVX2, `spos` must hold LANES entries after `end`, and
+/// `nb.n ≤ BATCH − LANES`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn scan_group_avx2(
+    x: Vector,
+    spos: &[Vector],
+    t: usize,
+    end: usize,
+    r2max: f64,
+    nb: &mut Nb,
+) -> u32 {
+    use std::arch::x86_64::*;
+    debug_assert!(t + LANES <= spos.len() && nb.n <= BATCH - LANES);
+    // SAFETY: as the caller guarantees.
+    unsafe {
+        let p = spos.as_ptr().add(t) as *const f64;
+        let p0 = _mm256_loadu_pd(p);
+        let p1 = _mm256_loadu_pd(p.add(4));
+        // (x0 x2 x1 x3) → (x0 x1 x2 x3).
+        let xs = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_unpacklo_pd(p0, p1));
+        let ys = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_unpackhi_pd(p0, p1));
+        let rx = _mm256_sub_pd(_mm256_set1_pd(x.x), xs);
+        let ry = _mm256_sub_pd(_mm256_set1_pd(x.y), ys);
+        let r2 = _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
+        let valid = (1u32 << (end - t).min(LANES)) - 1;
+        let lt = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_set1_pd(r2max))) as u32;
+        let pos = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd())) as u32;
+        let hit = lt & pos & valid;
+        if hit != 0 {
+            let n = nb.n;
+            let perm = _mm256_loadu_si256(COMPRESS.0[hit as usize].as_ptr() as *const __m256i);
+            let pack =
+                |v: __m256d| _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm));
+            _mm256_storeu_pd(nb.rx.as_mut_ptr().add(n), pack(rx));
+            _mm256_storeu_pd(nb.ry.as_mut_ptr().add(n), pack(ry));
+            _mm256_storeu_pd(nb.r2.as_mut_ptr().add(n), pack(r2));
+            let perm32 = _mm256_loadu_si256(COMPRESS.1[hit as usize].as_ptr() as *const __m256i);
+            let slots = _mm256_add_epi32(
+                _mm256_set1_epi32(t as i32),
+                _mm256_setr_epi32(0, 1, 2, 3, 0, 0, 0, 0),
+            );
+            let packed = _mm256_permutevar8x32_epi32(slots, perm32);
+            _mm_storeu_si128(
+                nb.slot.as_mut_ptr().add(n) as *mut __m128i,
+                _mm256_castsi256_si128(packed),
+            );
+            nb.n = n + hit.count_ones() as usize;
+        }
+        lt & !pos & valid
+    }
 }
 
 /// The fused pass with each pair evaluated once (same preconditions and outputs as
@@ -453,7 +609,10 @@ pub fn fused_symmetric<K: LaneKernel>(
     );
     fluid.drho.par_iter_mut().for_each(|x| *x = 0.0);
     fluid.drdt.par_iter_mut().for_each(|x| *x = Vector::ZERO);
-    fluid.vel_grad.par_iter_mut().for_each(|x| *x = Tensor::ZERO);
+    fluid
+        .vel_grad
+        .par_iter_mut()
+        .for_each(|x| *x = Tensor::ZERO);
     fluid.acc.par_iter_mut().for_each(|x| *x = Vector::ZERO);
     // drdt holds the XSPH sum until the end.
     let out = Out {
@@ -477,10 +636,10 @@ pub fn fused_symmetric<K: LaneKernel>(
                     // SAFETY: `avx2` is only true where the processor has AVX2.
                     unsafe { strip_avx2(k, &ctx, src, nf, s, &out, nb) }
                 } else {
-                    strip_any(k, &ctx, src, nf, s, &out, nb)
+                    strip_any::<K, false>(k, &ctx, src, nf, s, &out, nb)
                 }
                 #[cfg(not(target_arch = "x86_64"))]
-                strip_any(k, &ctx, src, nf, s, &out, nb);
+                strip_any::<K, false>(k, &ctx, src, nf, s, &out, nb);
             });
     }
     let (pos, vel) = (&fluid.pos, &fluid.vel);

@@ -13,6 +13,9 @@ use crate::neighbors::CellGrid;
 use crate::particles::Fluid;
 use rayon::prelude::*;
 
+/// Padding of the sorted positions for whole-vector loads (the fast passes' lanes).
+const LANES: usize = super::fast::LANES;
+
 /// One neighbour as the pair loops see it. `Default` is all zeros (not derived: glam's
 /// default matrix is the identity).
 #[derive(Debug, Clone, Copy)]
@@ -344,9 +347,11 @@ impl SourceSet {
         }
     }
 
-    /// Sizes `spos` and `hot` for `n` sources and sets the null source after them.
+    /// Sizes `spos` and `hot` for `n` sources and sets the null source after them (and,
+    /// in `spos`, [`LANES`] positions far outside every support, read by whole-vector loads).
     fn size_hot(&mut self, n: usize) {
-        self.spos.resize(n, Vector::ZERO);
+        self.spos.resize(n + LANES, Vector::ZERO);
+        self.spos[n..].fill(Vector::splat(0.25 * f64::MAX.sqrt()));
         self.hot.resize(n + 1, Hot::default());
         self.hot[n] = Hot {
             vel: Vector::ZERO,
@@ -378,6 +383,12 @@ impl SourceSet {
 
     /// Source positions in sorted order.
     pub fn sorted_positions(&self) -> &[Vector] {
+        &self.spos[..self.fluid_of.len()]
+    }
+
+    /// [`SourceSet::sorted_positions`] followed by [`LANES`] positions far outside every
+    /// support.
+    pub fn sorted_positions_padded(&self) -> &[Vector] {
         &self.spos
     }
 
@@ -403,7 +414,7 @@ impl SourceSet {
             self.refresh_hot();
             return;
         }
-        let n = self.spos.len();
+        let n = self.fluid_of.len();
         self.hot[..n]
             .par_iter_mut()
             .zip(self.spos.par_iter())
@@ -487,12 +498,12 @@ impl SourceSet {
 
     /// Number of sources (fluid and images).
     pub fn len(&self) -> usize {
-        self.spos.len()
+        self.fluid_of.len()
     }
 
     /// True when empty.
     pub fn is_empty(&self) -> bool {
-        self.spos.is_empty()
+        self.fluid_of.is_empty()
     }
 
     /// Number of images among the sources.
