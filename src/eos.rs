@@ -18,6 +18,25 @@ pub struct Tait {
     pub d1: f64,
 }
 
+/// x^n by binary powering, the same multiplications in the same order as `f64::powi`'s
+/// runtime routine (`__powidf2`), written out so that it inlines into the particle loops.
+#[inline(always)]
+fn powi_inline(mut x: f64, n: i32) -> f64 {
+    let mut b = n.unsigned_abs();
+    let mut r = 1.0;
+    loop {
+        if b & 1 == 1 {
+            r *= x;
+        }
+        b >>= 1;
+        if b == 0 {
+            break;
+        }
+        x *= x;
+    }
+    if n < 0 { 1.0 / r } else { r }
+}
+
 impl Tait {
     /// κ = ρ0 c0²/γ (Pa).
     #[inline]
@@ -29,7 +48,7 @@ impl Tait {
     fn ratio_pow(&self, ratio: f64, e: f64) -> f64 {
         // γ = 7 is the usual exponent; powi is exact and cheaper there.
         if e == e.trunc() && e.abs() < 16.0 {
-            ratio.powi(e as i32)
+            powi_inline(ratio, e as i32)
         } else {
             ratio.powf(e)
         }
@@ -64,5 +83,20 @@ impl Tait {
             * ((1.0 - self.d1) + self.gamma * g * depth / (self.c0 * self.c0))
                 .powf(1.0 / self.gamma);
         (p, rho)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::powi_inline;
+
+    #[test]
+    fn inline_powi_matches_powi_bit_for_bit() {
+        for n in -15..16 {
+            for k in 0..2000 {
+                let x = 0.5 + k as f64 * 7.3e-4;
+                assert_eq!(powi_inline(x, n).to_bits(), x.powi(n).to_bits(), "{x}^{n}");
+            }
+        }
     }
 }

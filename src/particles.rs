@@ -78,9 +78,25 @@ impl Fluid {
 
     /// Saves the current state as the start-of-step state.
     pub fn save_step_start(&mut self) {
-        self.pos_n.copy_from_slice(&self.pos);
-        self.vel_n.copy_from_slice(&self.vel);
-        self.rho_n.copy_from_slice(&self.rho);
+        use rayon::prelude::*;
+        let n = self.len();
+        assert!(self.pos_n.len() == n && self.vel_n.len() == n && self.rho_n.len() == n);
+        self.pos_n
+            .par_iter_mut()
+            .zip(self.vel_n.par_iter_mut())
+            .zip(self.rho_n.par_iter_mut())
+            .zip(
+                self.pos
+                    .par_iter()
+                    .zip(self.vel.par_iter())
+                    .zip(self.rho.par_iter()),
+            )
+            .with_min_len(8192)
+            .for_each(|(((x0, u0), r0), ((x, u), r))| {
+                *x0 = *x;
+                *u0 = *u;
+                *r0 = *r;
+            });
     }
 
     /// Reorders every per-particle array so that new index `k` holds old index `order[k]`.

@@ -5,7 +5,7 @@ use crate::body::Body;
 use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
 use crate::case::{Case, ImagePressure, WallModel, geometry};
 use crate::density::{DensityReinit, reinit_density};
-use crate::dim::Vector;
+use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::integrate::{advance, extremes, time_step};
 use crate::neighbors::CellGrid;
@@ -166,6 +166,8 @@ pub struct Simulation {
     sort_grid: CellGrid,
     scratch: PermuteScratch,
     rho_buf: Vec<f64>,
+    /// Whether the last evaluation left `fluid.vel_grad` unwritten (the symmetric pass).
+    grad_u_stale: bool,
     initial_mass: f64,
 }
 
@@ -200,6 +202,7 @@ impl Simulation {
             sort_grid: CellGrid::default(),
             scratch: PermuteScratch::default(),
             rho_buf: vec![0.0; fluid.len()],
+            grad_u_stale: false,
             fluid,
             initial_mass,
         };
@@ -400,6 +403,7 @@ impl Simulation {
         let viscous = mp.viscous.is_some();
         let times = &mut self.times;
         let mut t0 = Instant::now();
+        let mut stale = false;
         with_kernel!(kind, h, k => {
             if needs_switch || viscous {
                 rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);
@@ -420,11 +424,13 @@ impl Simulation {
                     FusedImpl::Gather => fused_fast(&k, &self.sources, &self.eos, &rp, &mp, walls, &mut self.fluid, true),
                     FusedImpl::Auto | FusedImpl::Baseline => {
                         let avx2 = self.fused_impl == FusedImpl::Auto;
-                        fused_symmetric(&k, &self.sources, &rp, &mp, walls, &mut self.fluid, avx2)
+                        fused_symmetric(&k, &self.sources, &rp, &mp, walls, &mut self.fluid, avx2);
+                        stale = true;
                     }
                 }
             }
         });
+        self.grad_u_stale = stale;
         t0 = lap(&mut times.forces, t0);
         if let Some(b) = &mut self.body {
             if b.boundary.repels() {
@@ -445,6 +451,18 @@ impl Simulation {
             b.sense(&self.sources, &self.fluid);
             lap(&mut times.bodies, t0);
         }
+    }
+
+    /// ∇u of every fluid particle (1/s) as the last force evaluation saw it: the passes'
+    /// own result, or, where the pass left it out (the symmetric fused pass), the same
+    /// SPEC §7 sum computed now on that evaluation's neighbour set.
+    pub fn velocity_gradients(&self) -> Vec<Tensor> {
+        if !self.grad_u_stale {
+            return self.fluid.vel_grad.clone();
+        }
+        with_kernel!(self.case.numerics.kernel, self.h(), k => {
+            crate::physics::velocity_gradient::from_sources(&k, &self.sources, self.fluid.len())
+        })
     }
 
     /// One force evaluation at the current positions (images, neighbour set, passes), as a

@@ -34,7 +34,10 @@ fn derivatives(case: &Case, steps: usize, imp: FusedImpl) -> Vec<Vec<f64>> {
         flat(&f.acc),
         f.drho.clone(),
         flat(&f.drdt),
-        f.vel_grad.iter().flat_map(|g| g.to_cols_array()).collect(),
+        sim.velocity_gradients()
+            .iter()
+            .flat_map(|g| g.to_cols_array())
+            .collect(),
     ]
 }
 

@@ -7,6 +7,7 @@
 //! reflections applied in turn.
 
 use crate::dim::{DIM, Vector};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Velocity condition at a mirror wall.
@@ -94,7 +95,14 @@ pub struct Images {
     pub sign_pos: Vec<Vector>,
     /// Diagonal of V (±1 per velocity component).
     pub sign_vel: Vec<Vector>,
+    /// The images of each block of [`IMAGE_BLOCK`] fluid particles, built in parallel and
+    /// joined in order (kept between evaluations for their capacity).
+    parts: Vec<Images>,
 }
+
+/// Fluid particles per block of the parallel image generation (a constant, so the images
+/// come out in the same order for any number of threads).
+const IMAGE_BLOCK: usize = 16_384;
 
 impl Images {
     /// Number of images.
@@ -113,7 +121,17 @@ impl Images {
             + vec_bytes(&self.vel)
             + vec_bytes(&self.sign_pos)
             + vec_bytes(&self.sign_vel)
+            + self.parts.iter().map(Images::heap_bytes).sum::<usize>()
     }
+    /// Appends the images of `other`.
+    fn extend(&mut self, other: &Images) {
+        self.source.extend_from_slice(&other.source);
+        self.pos.extend_from_slice(&other.pos);
+        self.vel.extend_from_slice(&other.vel);
+        self.sign_pos.extend_from_slice(&other.sign_pos);
+        self.sign_vel.extend_from_slice(&other.sign_vel);
+    }
+
     fn clear(&mut self) {
         self.source.clear();
         self.pos.clear();
@@ -169,17 +187,34 @@ impl MirrorWalls {
     /// (with the wall images of those copies). Rebuilt at every force evaluation; the
     /// buffers are reused.
     pub fn generate(&self, pos: &[Vector], vel: &[Vector], radius: f64, out: &mut Images) {
+        let mut parts = std::mem::take(&mut out.parts);
+        parts.resize_with(pos.len().div_ceil(IMAGE_BLOCK), Images::default);
+        parts.par_iter_mut().enumerate().for_each(|(b, part)| {
+            part.clear();
+            let lo = b * IMAGE_BLOCK;
+            let hi = (lo + IMAGE_BLOCK).min(pos.len());
+            for i in lo..hi {
+                self.images_of(i, pos[i], vel[i], radius, part);
+            }
+        });
         out.clear();
+        for part in &parts {
+            out.extend(part);
+        }
+        out.parts = parts;
+    }
+
+    /// The images of fluid particle `i` (at `x`, moving at `u`), periodic copies included.
+    #[inline]
+    fn images_of(&self, i: usize, x: Vector, u: Vector, radius: f64, out: &mut Images) {
         let one = Vector::ONE;
-        for (i, (&x, &u)) in pos.iter().zip(vel).enumerate() {
-            self.mirror_images(i, x, u, radius, out);
-            if let Some(l) = self.period_x {
-                for shift in [l, -l] {
-                    let xc = Vector::new(x.x + shift, x.y);
-                    if (shift > 0.0 && x.x < radius) || (shift < 0.0 && x.x > l - radius) {
-                        out.push(i, xc, u, one, one);
-                        self.mirror_images(i, xc, u, radius, out);
-                    }
+        self.mirror_images(i, x, u, radius, out);
+        if let Some(l) = self.period_x {
+            for shift in [l, -l] {
+                let xc = Vector::new(x.x + shift, x.y);
+                if (shift > 0.0 && x.x < radius) || (shift < 0.0 && x.x > l - radius) {
+                    out.push(i, xc, u, one, one);
+                    self.mirror_images(i, xc, u, radius, out);
                 }
             }
         }

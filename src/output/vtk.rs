@@ -32,9 +32,10 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
     let mut id = Vec::with_capacity(n);
     let mut mu = Vec::with_capacity(n);
     let mut shear = Vec::with_capacity(n);
+    let grad_u = sim.velocity_gradients();
     for i in 0..f.len() {
         mu.push(f.mu[i]);
-        shear.push(magnitude(&deformation(&f.vel_grad[i])));
+        shear.push(magnitude(&deformation(&grad_u[i])));
         points.extend([f.pos[i].x, 0.0, f.pos[i].y]);
         vel.extend([f.vel[i].x, 0.0, f.vel[i].y]);
         p.push(f.p[i]);

@@ -1,5 +1,10 @@
-//! The fused pass of [`super::passes::fused`] (SPEC §2: continuity, XSPH, ∇u, δ-SPH
-//! diffusion, pressure and artificial viscosity) with each pair evaluated once.
+//! The fused pass of [`super::passes::fused`] (SPEC §2: continuity, XSPH, δ-SPH diffusion,
+//! pressure and artificial viscosity) with each pair evaluated once.
+//!
+//! The velocity gradient is left out: in the cases this pass serves (no physical viscosity,
+//! no switch) no term of the step reads it, so it is computed only when an output asks for
+//! it ([`super::velocity_gradient::from_sources`], on the same neighbour set), and
+//! `fluid.vel_grad` is not written.
 //!
 //! Every SPEC §2 pair term is symmetric or antisymmetric in the pair: with
 //! r_ji = −r_ij, u_ji = −u_ij and ∇_j W_ji = −∇_i W_ij, particle j's term follows from
@@ -24,7 +29,7 @@ use super::fast::{BATCH, Ctx, L, LANES, LaneKernel, hsum, lane, uses_avx2};
 use super::passes::{MomentumParams, RatesParams};
 use super::sources::{Hot, SourceSet};
 use crate::boundary::RepulsiveWall;
-use crate::dim::{Tensor, Vector};
+use crate::dim::Vector;
 use crate::particles::Fluid;
 use rayon::prelude::*;
 
@@ -51,25 +56,17 @@ struct Acc {
     drho: L,
     xs_x: L,
     xs_y: L,
-    g00: L,
-    g10: L,
-    g01: L,
-    g11: L,
     a_x: L,
     a_y: L,
 }
 
 /// The second particle's terms of a batch, one array per field.
-const J_FIELDS: usize = 9;
+const J_FIELDS: usize = 5;
 const J_DRHO: usize = 0;
 const J_XS_X: usize = 1;
 const J_XS_Y: usize = 2;
-const J_G00: usize = 3;
-const J_G10: usize = 4;
-const J_G01: usize = 5;
-const J_G11: usize = 6;
-const J_A_X: usize = 7;
-const J_A_Y: usize = 8;
+const J_A_X: usize = 3;
+const J_A_Y: usize = 4;
 
 /// One batch of a particle's forward neighbours within the support: slot, the offset r_ij = x_i − x_j, and the second
 /// particle's terms once evaluated. Padded to whole lanes with the set's null source.
@@ -101,7 +98,6 @@ impl Default for Nb {
 struct Out {
     drho: *mut f64,
     xs: *mut Vector,
-    grad: *mut Tensor,
     acc: *mut Vector,
     n: usize,
 }
@@ -117,14 +113,12 @@ impl Out {
     /// # Safety
     /// `i < self.n`, and no other thread may touch particle `i` meanwhile.
     #[inline(always)]
-    unsafe fn add(&self, i: usize, drho: f64, xs: Vector, g: [f64; 4], a: Vector) {
+    unsafe fn add(&self, i: usize, drho: f64, xs: Vector, a: Vector) {
         debug_assert!(i < self.n);
         // SAFETY: in bounds and unshared, as the caller guarantees.
         unsafe {
             *self.drho.add(i) += drho;
             *self.xs.add(i) += xs;
-            *self.grad.add(i) +=
-                Tensor::from_cols(Vector::new(g[0], g[1]), Vector::new(g[2], g[3]));
             *self.acc.add(i) += a;
         }
     }
@@ -174,19 +168,6 @@ fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
         acc.xs_y[l] += uij_y * si;
         o[J_XS_X][l] = -(uij_x * sj);
         o[J_XS_Y][l] = -(uij_y * sj);
-        // Velocity gradient: −V u_ij ⊗ ∇W for both.
-        let o00 = uij_x * gx;
-        let o10 = uij_y * gx;
-        let o01 = uij_x * gy;
-        let o11 = uij_y * gy;
-        acc.g00[l] -= vol[l] * o00;
-        acc.g10[l] -= vol[l] * o10;
-        acc.g01[l] -= vol[l] * o01;
-        acc.g11[l] -= vol[l] * o11;
-        o[J_G00][l] = -(me.vol * o00);
-        o[J_G10][l] = -(me.vol * o10);
-        o[J_G01][l] = -(me.vol * o01);
-        o[J_G11][l] = -(me.vol * o11);
         let inv_r2e = 1.0 / (r2[l] + ctx.eta2);
         // δ-SPH density diffusion, hydrostatic-corrected: ±2 V ψ_ij (r·∇W)/(r² + η²).
         if DIFFUSE {
@@ -262,7 +243,6 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
                     fj as usize,
                     t[J_DRHO][q],
                     Vector::new(t[J_XS_X][q], t[J_XS_Y][q]),
-                    [t[J_G00][q], t[J_G10][q], t[J_G01][q], t[J_G11][q]],
                     Vector::new(t[J_A_X][q], t[J_A_Y][q]),
                 )
             };
@@ -379,7 +359,6 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bo
                                             fj as usize,
                                             0.0,
                                             -(uij * (me.m * wr)),
-                                            [0.0; 4],
                                             Vector::ZERO,
                                         )
                                     };
@@ -404,15 +383,9 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bo
                 }
                 if fi != NOT_FLUID {
                     let xs = Vector::new(hsum(&acc.xs_x), hsum(&acc.xs_y)) + xs_zero;
-                    let g = [
-                        hsum(&acc.g00),
-                        hsum(&acc.g10),
-                        hsum(&acc.g01),
-                        hsum(&acc.g11),
-                    ];
                     let a = Vector::new(hsum(&acc.a_x), hsum(&acc.a_y));
                     // SAFETY: fi is a fluid particle of this strip.
-                    unsafe { out.add(fi as usize, hsum(&acc.drho), xs, g, a) };
+                    unsafe { out.add(fi as usize, hsum(&acc.drho), xs, a) };
                 }
             }
         }
@@ -604,21 +577,16 @@ pub fn fused_symmetric<K: LaneKernel>(
     let ctx = Ctx::new(k.h(), rp, mp);
     let nf = fluid.len();
     assert!(
-        fluid.drho.len() == nf && fluid.drdt.len() == nf && fluid.vel_grad.len() == nf,
+        fluid.drho.len() == nf && fluid.drdt.len() == nf && fluid.acc.len() == nf,
         "fluid arrays of unequal length"
     );
     fluid.drho.par_iter_mut().for_each(|x| *x = 0.0);
     fluid.drdt.par_iter_mut().for_each(|x| *x = Vector::ZERO);
-    fluid
-        .vel_grad
-        .par_iter_mut()
-        .for_each(|x| *x = Tensor::ZERO);
     fluid.acc.par_iter_mut().for_each(|x| *x = Vector::ZERO);
     // drdt holds the XSPH sum until the end.
     let out = Out {
         drho: fluid.drho.as_mut_ptr(),
         xs: fluid.drdt.as_mut_ptr(),
-        grad: fluid.vel_grad.as_mut_ptr(),
         acc: fluid.acc.as_mut_ptr(),
         n: nf,
     };
