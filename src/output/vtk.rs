@@ -33,9 +33,9 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
     let mut mu = Vec::with_capacity(n);
     let mut shear = Vec::with_capacity(n);
     let grad_u = sim.velocity_gradients();
-    for i in 0..f.len() {
+    for (i, g) in grad_u.iter().enumerate() {
         mu.push(f.mu[i]);
-        shear.push(magnitude(&deformation(&grad_u[i])));
+        shear.push(magnitude(&deformation(g)));
         points.extend([f.pos[i].x, 0.0, f.pos[i].y]);
         vel.extend([f.vel[i].x, 0.0, f.vel[i].y]);
         p.push(f.p[i]);
