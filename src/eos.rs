@@ -47,7 +47,8 @@ impl Tait {
     #[inline]
     fn ratio_pow(&self, ratio: f64, e: f64) -> f64 {
         // γ = 7 is the usual exponent; powi is exact and cheaper there.
-        if e == e.trunc() && e.abs() < 16.0 {
+        // (e as i32) as f64 == e: e is a whole number (a cast instead of a call to trunc).
+        if e.abs() < 16.0 && (e as i32) as f64 == e {
             powi_inline(ratio, e as i32)
         } else {
             ratio.powf(e)

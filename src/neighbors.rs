@@ -133,8 +133,8 @@ impl CellGrid {
         let rel = (x - self.origin) * self.inv_cell;
         let nx = self.dims[0] as isize;
         let nz = self.dims[1] as isize;
-        let ix = (rel.x.floor() as isize).clamp(0, nx - 1);
-        let iz = (rel.y.floor() as isize).clamp(0, nz - 1);
+        let ix = cell_index(rel.x, nx);
+        let iz = cell_index(rel.y, nz);
         let r = self.reach;
         let x0 = (ix - r).max(0) as usize;
         let x1 = (ix + r).min(nx - 1) as usize;
@@ -157,11 +157,19 @@ impl CellGrid {
     }
 }
 
+/// ⌊v⌋ clamped to `0..n`. For v ≥ 0 the truncating cast is the floor; anything below 0
+/// (and NaN) clamps to 0 either way, so this is `(v.floor() as isize).clamp(0, n − 1)`
+/// without the call to `floor` that the x86-64 baseline needs.
+#[inline(always)]
+fn cell_index(v: f64, n: isize) -> isize {
+    (v.max(0.0) as isize).min(n - 1)
+}
+
 #[inline(always)]
 fn cell_key(p: Vector, origin: Vector, inv: f64, dims: [usize; DIM]) -> u32 {
     let rel = (p - origin) * inv;
-    let ix = (rel.x.floor() as isize).clamp(0, dims[0] as isize - 1) as usize;
-    let iz = (rel.y.floor() as isize).clamp(0, dims[1] as isize - 1) as usize;
+    let ix = cell_index(rel.x, dims[0] as isize) as usize;
+    let iz = cell_index(rel.y, dims[1] as isize) as usize;
     (ix + dims[0] * iz) as u32
 }
 
@@ -191,4 +199,29 @@ pub fn bounding_box(points: &[Vector]) -> (Vector, Vector) {
             },
             |(a, b), (c, d)| (a.min(c), b.max(d)),
         )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cell_index;
+
+    #[test]
+    fn cell_index_is_the_clamped_floor() {
+        let n = 37;
+        for k in -5000..50_000 {
+            let v = k as f64 * 1.7e-3 - 0.3;
+            assert_eq!(
+                cell_index(v, n),
+                (v.floor() as isize).clamp(0, n - 1),
+                "{v}"
+            );
+        }
+        for v in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -0.0, 1e300] {
+            assert_eq!(
+                cell_index(v, n),
+                (v.floor() as isize).clamp(0, n - 1),
+                "{v}"
+            );
+        }
+    }
 }
