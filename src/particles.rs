@@ -115,7 +115,10 @@ impl Fluid {
         permute_in_place(&mut self.acc, order, seen);
         permute_in_place(&mut self.drho, order, seen);
         permute_in_place(&mut self.drdt, order, seen);
-        permute_in_place(&mut self.vel_grad, order, seen);
+        // Empty while the symmetric pass runs (it does not write ∇u).
+        if !self.vel_grad.is_empty() {
+            permute_in_place(&mut self.vel_grad, order, seen);
+        }
         permute_in_place(&mut self.switch, order, seen);
         permute_in_place(&mut self.mu, order, seen);
         permute_in_place(&mut self.tau, order, seen);

@@ -401,6 +401,16 @@ impl Simulation {
         let kind = n.kernel;
         let needs_switch = self.needs_switch();
         let viscous = mp.viscous.is_some();
+        // ∇u is held only for the passes that write it: the symmetric fused pass does not
+        // (32 bytes per particle saved), the others need the array sized.
+        let symmetric = !(needs_switch || viscous)
+            && matches!(self.fused_impl, FusedImpl::Auto | FusedImpl::Baseline);
+        let n = self.fluid.len();
+        if symmetric {
+            self.fluid.vel_grad = Vec::new();
+        } else if self.fluid.vel_grad.len() != n {
+            self.fluid.vel_grad = vec![Tensor::ZERO; n];
+        }
         let times = &mut self.times;
         let mut t0 = Instant::now();
         let mut stale = false;
@@ -457,8 +467,13 @@ impl Simulation {
     /// own result, or, where the pass left it out (the symmetric fused pass), the same
     /// SPEC §7 sum computed now on that evaluation's neighbour set.
     pub fn velocity_gradients(&self) -> Vec<Tensor> {
-        if !self.grad_u_stale {
+        if !self.grad_u_stale && self.fluid.vel_grad.len() == self.fluid.len() {
             return self.fluid.vel_grad.clone();
+        }
+        if self.sources.is_empty() {
+            // No evaluation yet in this process (a start or a restart): no neighbour set to
+            // compute it on.
+            return vec![Tensor::ZERO; self.fluid.len()];
         }
         with_kernel!(self.case.numerics.kernel, self.h(), k => {
             crate::physics::velocity_gradient::from_sources(&k, &self.sources, self.fluid.len())
