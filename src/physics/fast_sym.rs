@@ -9,7 +9,7 @@
 //! Every SPEC §2 pair term is symmetric or antisymmetric in the pair: with
 //! r_ji = −r_ij, u_ji = −u_ij and ∇_j W_ji = −∇_i W_ij, particle j's term follows from
 //! particle i's by swapping m_i for m_j (V_i for V_j) and, for XSPH, δ-SPH and the
-//! pressure and viscous force, flipping the sign. So each pair is computed once, by the
+//! pressure and artificial-viscosity force, flipping the sign. So each pair is computed once, by the
 //! particle that comes first in the cell order, over a half stencil (the rest of its own
 //! cell row, and the whole rows above it), and added to both particles. That halves the
 //! candidate scan and the pair arithmetic of the gather pass ([`super::fast`]), at the
@@ -68,8 +68,9 @@ const J_XS_Y: usize = 2;
 const J_A_X: usize = 3;
 const J_A_Y: usize = 4;
 
-/// One batch of a particle's forward neighbours within the support: slot, the offset r_ij = x_i − x_j, and the second
-/// particle's terms once evaluated. Padded to whole lanes with the set's null source.
+/// One batch of a particle's forward neighbours within the support: slot, the offset
+/// r_ij = x_i − x_j, and the second particle's terms once evaluated. Padded to whole lanes
+/// with the set's null source.
 struct Nb {
     slot: [u32; BATCH],
     rx: [f64; BATCH],
@@ -103,7 +104,7 @@ struct Out {
 }
 
 // SAFETY: the pointers are only dereferenced by strips of one colour, which write to
-// disjoint particles, while the arrays are borrowed mutably by `run`.
+// disjoint particles, while `fused_symmetric` holds the arrays borrowed mutably.
 unsafe impl Send for Out {}
 unsafe impl Sync for Out {}
 
@@ -579,6 +580,13 @@ pub fn fused_symmetric<K: LaneKernel>(
     assert!(
         fluid.drho.len() == nf && fluid.drdt.len() == nf && fluid.acc.len() == nf,
         "fluid arrays of unequal length"
+    );
+    // The fluid indices the set maps slots to must be this fluid's (the writes below are
+    // unchecked).
+    assert_eq!(
+        src.len() - src.n_images() - src.n_dummies(),
+        nf,
+        "the neighbour set was built for another fluid"
     );
     fluid.drho.par_iter_mut().for_each(|x| *x = 0.0);
     fluid.drdt.par_iter_mut().for_each(|x| *x = Vector::ZERO);
