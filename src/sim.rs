@@ -166,8 +166,6 @@ pub struct Simulation {
     sort_grid: CellGrid,
     scratch: PermuteScratch,
     rho_buf: Vec<f64>,
-    /// Whether the last evaluation left `fluid.vel_grad` unwritten (the symmetric pass).
-    grad_u_stale: bool,
     initial_mass: f64,
 }
 
@@ -202,7 +200,6 @@ impl Simulation {
             sort_grid: CellGrid::default(),
             scratch: PermuteScratch::default(),
             rho_buf: vec![0.0; fluid.len()],
-            grad_u_stale: false,
             fluid,
             initial_mass,
         };
@@ -405,15 +402,14 @@ impl Simulation {
         // (32 bytes per particle saved), the others need the array sized.
         let symmetric = !(needs_switch || viscous)
             && matches!(self.fused_impl, FusedImpl::Auto | FusedImpl::Baseline);
-        let n = self.fluid.len();
+        let nf = self.fluid.len();
         if symmetric {
             self.fluid.vel_grad = Vec::new();
-        } else if self.fluid.vel_grad.len() != n {
-            self.fluid.vel_grad = vec![Tensor::ZERO; n];
+        } else if self.fluid.vel_grad.len() != nf {
+            self.fluid.vel_grad = vec![Tensor::ZERO; nf];
         }
         let times = &mut self.times;
         let mut t0 = Instant::now();
-        let mut stale = false;
         with_kernel!(kind, h, k => {
             if needs_switch || viscous {
                 rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);
@@ -435,12 +431,10 @@ impl Simulation {
                     FusedImpl::Auto | FusedImpl::Baseline => {
                         let avx2 = self.fused_impl == FusedImpl::Auto;
                         fused_symmetric(&k, &self.sources, &rp, &mp, walls, &mut self.fluid, avx2);
-                        stale = true;
                     }
                 }
             }
         });
-        self.grad_u_stale = stale;
         t0 = lap(&mut times.forces, t0);
         if let Some(b) = &mut self.body {
             if b.boundary.repels() {
@@ -467,7 +461,8 @@ impl Simulation {
     /// own result, or, where the pass left it out (the symmetric fused pass), the same
     /// SPEC §7 sum computed now on that evaluation's neighbour set.
     pub fn velocity_gradients(&self) -> Vec<Tensor> {
-        if !self.grad_u_stale && self.fluid.vel_grad.len() == self.fluid.len() {
+        // The array is held exactly when the passes write it (see `derivatives`).
+        if self.fluid.vel_grad.len() == self.fluid.len() {
             return self.fluid.vel_grad.clone();
         }
         if self.sources.is_empty() {

@@ -188,12 +188,12 @@ pub(super) const BATCH: usize = 128;
 /// One batch of a particle's neighbours within the support: the slot and the offset
 /// r_ij = x_i − x_j, padded to whole lanes with the set's null source (no mass, no volume:
 /// it contributes exactly zero) at a harmless distance inside the support.
-struct Nb {
-    slot: [u32; BATCH],
-    rx: [f64; BATCH],
-    ry: [f64; BATCH],
-    r2: [f64; BATCH],
-    n: usize,
+pub(super) struct Nb {
+    pub(super) slot: [u32; BATCH],
+    pub(super) rx: [f64; BATCH],
+    pub(super) ry: [f64; BATCH],
+    pub(super) r2: [f64; BATCH],
+    pub(super) n: usize,
 }
 
 impl Default for Nb {
@@ -204,6 +204,63 @@ impl Default for Nb {
             ry: [0.0; BATCH],
             r2: [0.0; BATCH],
             n: 0,
+        }
+    }
+}
+
+impl Nb {
+    /// Appends the neighbour in `slot` at offset `rij` (r² = `r2`); the batch must have room.
+    #[inline(always)]
+    pub(super) fn push(&mut self, slot: usize, rij: Vector, r2: f64) {
+        let n = self.n;
+        self.slot[n] = slot as u32;
+        self.rx[n] = rij.x;
+        self.ry[n] = rij.y;
+        self.r2[n] = r2;
+        self.n = n + 1;
+    }
+
+    /// Fills the batch up to whole lanes with the `null` source at squared distance
+    /// `pad_r2` (inside the support); returns the padded length. `n` is unchanged.
+    #[inline(always)]
+    pub(super) fn pad_to_lanes(&mut self, null: u32, pad_r2: f64) -> usize {
+        let mut end = self.n;
+        while !end.is_multiple_of(LANES) {
+            self.slot[end] = null;
+            self.rx[end] = pad_r2.sqrt();
+            self.ry[end] = 0.0;
+            self.r2[end] = pad_r2;
+            end += 1;
+        }
+        end
+    }
+}
+
+/// The [`Hot`] fields of the neighbours `nb.slot[j .. j + LANES]`, one lane each.
+pub(super) struct HotLanes {
+    pub(super) ux: L,
+    pub(super) uy: L,
+    pub(super) rho: L,
+    pub(super) m: L,
+    pub(super) vol: L,
+    pub(super) p_rho2: L,
+    pub(super) c: L,
+    pub(super) floor: L,
+}
+
+impl HotLanes {
+    #[inline(always)]
+    pub(super) fn gather(hot: &[Hot], nb: &Nb, j: usize) -> Self {
+        let h: [&Hot; LANES] = std::array::from_fn(|l| &hot[nb.slot[j + l] as usize]);
+        Self {
+            ux: std::array::from_fn(|l| h[l].vel.x),
+            uy: std::array::from_fn(|l| h[l].vel.y),
+            rho: std::array::from_fn(|l| h[l].rho),
+            m: std::array::from_fn(|l| h[l].m),
+            vol: std::array::from_fn(|l| h[l].vol),
+            p_rho2: std::array::from_fn(|l| h[l].p_rho2),
+            c: std::array::from_fn(|l| h[l].c),
+            floor: std::array::from_fn(|l| h[l].p_sum_floor),
         }
     }
 }
@@ -225,15 +282,16 @@ fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     acc: &mut Acc,
 ) {
     let (rx, ry, r2) = (lane(&nb.rx, j), lane(&nb.ry, j), lane(&nb.r2, j));
-    let h: [&Hot; LANES] = std::array::from_fn(|l| &hot[nb.slot[j + l] as usize]);
-    let ux: L = std::array::from_fn(|l| h[l].vel.x);
-    let uy: L = std::array::from_fn(|l| h[l].vel.y);
-    let rho: L = std::array::from_fn(|l| h[l].rho);
-    let ms: L = std::array::from_fn(|l| h[l].m);
-    let vol: L = std::array::from_fn(|l| h[l].vol);
-    let p_rho2: L = std::array::from_fn(|l| h[l].p_rho2);
-    let cs: L = std::array::from_fn(|l| h[l].c);
-    let floor: L = std::array::from_fn(|l| h[l].p_sum_floor);
+    let HotLanes {
+        ux,
+        uy,
+        rho,
+        m: ms,
+        vol,
+        p_rho2,
+        c: cs,
+        floor,
+    } = HotLanes::gather(hot, nb, j);
     let (w, f) = k.w_and_f_lanes(&r2);
     for l in 0..LANES {
         let gx = rx[l] * f[l];
@@ -307,16 +365,7 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     nb: &mut Nb,
     acc: &mut Acc,
 ) {
-    let n = nb.n;
-    let null = hot.len() as u32 - 1;
-    let mut end = n;
-    while !end.is_multiple_of(LANES) {
-        nb.slot[end] = null;
-        nb.rx[end] = pad_r2.sqrt();
-        nb.ry[end] = 0.0;
-        nb.r2[end] = pad_r2;
-        end += 1;
-    }
+    let end = nb.pad_to_lanes(hot.len() as u32 - 1, pad_r2);
     let mut j = 0;
     while j < end {
         lanes::<K, DIFFUSE, AV>(k, ctx, me, hot, nb, j, acc);
@@ -348,12 +397,7 @@ fn particle<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
                 continue;
             }
             if r2 > 0.0 {
-                let n = nb.n;
-                nb.slot[n] = slot as u32;
-                nb.rx[n] = rij.x;
-                nb.ry[n] = rij.y;
-                nb.r2[n] = r2;
-                nb.n = n + 1;
+                nb.push(slot, rij, r2);
                 if nb.n == BATCH {
                     flush::<K, DIFFUSE, AV>(k, ctx, me, hot, pad_r2, nb, &mut acc);
                 }

@@ -25,7 +25,7 @@
 //! arithmetic is the gather pass's ([`LaneKernel`], the same IEEE operations in the AVX2 and
 //! baseline copies), so the two copies give bit-identical results here too.
 
-use super::fast::{BATCH, Ctx, L, LANES, LaneKernel, hsum, lane, uses_avx2};
+use super::fast::{BATCH, Ctx, HotLanes, L, LANES, LaneKernel, Nb, hsum, lane, uses_avx2};
 use super::passes::{MomentumParams, RatesParams};
 use super::sources::{Hot, SourceSet};
 use crate::boundary::RepulsiveWall;
@@ -68,28 +68,13 @@ const J_XS_Y: usize = 2;
 const J_A_X: usize = 3;
 const J_A_Y: usize = 4;
 
-/// One batch of a particle's forward neighbours within the support: slot, the offset
-/// r_ij = x_i − x_j, and the second particle's terms once evaluated. Padded to whole lanes
-/// with the set's null source.
-struct Nb {
-    slot: [u32; BATCH],
-    rx: [f64; BATCH],
-    ry: [f64; BATCH],
-    r2: [f64; BATCH],
-    j: [[f64; BATCH]; J_FIELDS],
-    n: usize,
-}
+/// The second particles' terms of one batch of forward neighbours ([`Nb`]), one array per
+/// field, filled by [`lanes`] and added to the fluid by [`flush`].
+struct Shares([[f64; BATCH]; J_FIELDS]);
 
-impl Default for Nb {
+impl Default for Shares {
     fn default() -> Self {
-        Self {
-            slot: [0; BATCH],
-            rx: [0.0; BATCH],
-            ry: [0.0; BATCH],
-            r2: [0.0; BATCH],
-            j: [[0.0; BATCH]; J_FIELDS],
-            n: 0,
-        }
+        Self([[0.0; BATCH]; J_FIELDS])
     }
 }
 
@@ -126,27 +111,28 @@ impl Out {
 }
 
 /// The SPEC §2 pair terms of one set of lanes, for both particles: the first's into the
-/// lane accumulators, the second's into the batch.
+/// lane accumulators, the second's into `shares`.
 #[inline(always)]
 fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     k: &K,
     ctx: &Ctx,
     me: &Me,
     hot: &[Hot],
-    nb: &mut Nb,
+    (nb, shares): (&Nb, &mut Shares),
     j: usize,
     acc: &mut Acc,
 ) {
     let (rx, ry, r2) = (lane(&nb.rx, j), lane(&nb.ry, j), lane(&nb.r2, j));
-    let h: [&Hot; LANES] = std::array::from_fn(|l| &hot[nb.slot[j + l] as usize]);
-    let ux: L = std::array::from_fn(|l| h[l].vel.x);
-    let uy: L = std::array::from_fn(|l| h[l].vel.y);
-    let rho: L = std::array::from_fn(|l| h[l].rho);
-    let ms: L = std::array::from_fn(|l| h[l].m);
-    let vol: L = std::array::from_fn(|l| h[l].vol);
-    let p_rho2: L = std::array::from_fn(|l| h[l].p_rho2);
-    let cs: L = std::array::from_fn(|l| h[l].c);
-    let floor: L = std::array::from_fn(|l| h[l].p_sum_floor);
+    let HotLanes {
+        ux,
+        uy,
+        rho,
+        m: ms,
+        vol,
+        p_rho2,
+        c: cs,
+        floor,
+    } = HotLanes::gather(hot, nb, j);
     let (w, f) = k.w_and_f_lanes(&r2);
     let mut o = [[0.0; LANES]; J_FIELDS];
     for l in 0..LANES {
@@ -199,7 +185,7 @@ fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
         o[J_A_Y][l] = gy * sj;
     }
     for (field, v) in o.iter().enumerate() {
-        nb.j[field][j..j + LANES].copy_from_slice(v);
+        shares.0[field][j..j + LANES].copy_from_slice(v);
     }
 }
 
@@ -213,30 +199,22 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     me: &Me,
     hot: &[Hot],
     pad_r2: f64,
-    nb: &mut Nb,
+    (nb, shares): (&mut Nb, &mut Shares),
     acc: &mut Acc,
     out: &Out,
     fluid_of_slot: &FluidOfSlot,
 ) {
     let n = nb.n;
-    let null = hot.len() as u32 - 1;
-    let mut end = n;
-    while !end.is_multiple_of(LANES) {
-        nb.slot[end] = null;
-        nb.rx[end] = pad_r2.sqrt();
-        nb.ry[end] = 0.0;
-        nb.r2[end] = pad_r2;
-        end += 1;
-    }
+    let end = nb.pad_to_lanes(hot.len() as u32 - 1, pad_r2);
     let mut j = 0;
     while j < end {
-        lanes::<K, DIFFUSE, AV>(k, ctx, me, hot, nb, j, acc);
+        lanes::<K, DIFFUSE, AV>(k, ctx, me, hot, (nb, shares), j, acc);
         j += LANES;
     }
     for q in 0..n {
         let fj = fluid_of_slot.get(nb.slot[q] as usize);
         if fj != NOT_FLUID {
-            let t = &nb.j;
+            let t = &shares.0;
             // SAFETY: fj is a fluid index of a particle in this strip or the next, which
             // no strip of the same colour touches.
             unsafe {
@@ -262,7 +240,7 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bo
     n_fluid: usize,
     strip: usize,
     out: &Out,
-    nb: &mut Nb,
+    (nb, shares): &mut (Nb, Shares),
 ) {
     let grid = &src.grid;
     let [nx, nz] = grid.dims();
@@ -323,7 +301,7 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bo
                                 &me,
                                 hot,
                                 pad_r2,
-                                nb,
+                                (&mut *nb, &mut *shares),
                                 &mut acc,
                                 out,
                                 &fluid_of_slot,
@@ -376,7 +354,7 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bo
                         &me,
                         hot,
                         pad_r2,
-                        nb,
+                        (&mut *nb, &mut *shares),
                         &mut acc,
                         out,
                         &fluid_of_slot,
@@ -403,7 +381,7 @@ fn strip_any<K: LaneKernel, const SIMD_SCAN: bool>(
     n_fluid: usize,
     s: usize,
     out: &Out,
-    nb: &mut Nb,
+    nb: &mut (Nb, Shares),
 ) {
     match (ctx.diffuse, ctx.use_av) {
         (true, true) => strip::<K, true, true, SIMD_SCAN>(k, ctx, src, n_fluid, s, out, nb),
@@ -424,7 +402,7 @@ fn strip_avx2<K: LaneKernel>(
     n_fluid: usize,
     s: usize,
     out: &Out,
-    nb: &mut Nb,
+    nb: &mut (Nb, Shares),
 ) {
     strip_any::<K, true>(k, ctx, src, n_fluid, s, out, nb)
 }
@@ -460,12 +438,7 @@ fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: 
             continue;
         }
         if r2 > 0.0 {
-            let n = nb.n;
-            nb.slot[n] = slot as u32;
-            nb.rx[n] = rij.x;
-            nb.ry[n] = rij.y;
-            nb.r2[n] = r2;
-            nb.n = n + 1;
+            nb.push(slot, rij, r2);
         } else {
             zero |= 1 << l;
         }
@@ -602,10 +575,9 @@ pub fn fused_symmetric<K: LaneKernel>(
     let n_strips = src.grid.dims()[1].div_ceil(reach);
     for colour in 0..2 {
         let count = (n_strips + 1 - colour) / 2;
-        (0..count)
-            .into_par_iter()
-            .with_max_len(1)
-            .for_each_init(Nb::default, |nb, q| {
+        (0..count).into_par_iter().with_max_len(1).for_each_init(
+            <(Nb, Shares)>::default,
+            |nb, q| {
                 let s = 2 * q + colour;
                 #[cfg(target_arch = "x86_64")]
                 if avx2 {
@@ -616,7 +588,8 @@ pub fn fused_symmetric<K: LaneKernel>(
                 }
                 #[cfg(not(target_arch = "x86_64"))]
                 strip_any::<K, false>(k, &ctx, src, nf, s, &out, nb);
-            });
+            },
+        );
     }
     let (pos, vel) = (&fluid.pos, &fluid.vel);
     fluid
