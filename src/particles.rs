@@ -36,11 +36,14 @@ pub struct Fluid {
     pub drdt: Vec<Vector>,
     /// Velocity gradient ∂u_a/∂x_b of the last evaluation (1/s).
     pub vel_grad: Vec<Tensor>,
-    /// Balsara-type switch k_i of the last evaluation (–).
+    /// Balsara-type switch k_i of the last evaluation (–). Empty while the symmetric fused
+    /// pass runs (no term reads k there: k = 1); read it with [`Fluid::switch_of`].
     pub switch: Vec<f64>,
-    /// Effective viscosity μ(|D|) of the last evaluation (Pa·s), SPEC §7.
+    /// Effective viscosity μ(|D|) of the last evaluation (Pa·s), SPEC §7. Empty without
+    /// physical viscosity (μ = 0); read it with [`Fluid::mu_of`].
     pub mu: Vec<f64>,
-    /// Viscous stress τ = μ D of the last evaluation (Pa), SPEC §7.
+    /// Viscous stress τ = μ D of the last evaluation (Pa), SPEC §7. Empty without physical
+    /// viscosity (τ = 0); read it with [`Fluid::tau_of`].
     pub tau: Vec<Tensor>,
 }
 
@@ -53,6 +56,64 @@ impl Fluid {
     /// True when there are no particles.
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
+    }
+
+    /// The switch k_i (1 where the array is not held: no term reads it).
+    #[inline]
+    pub fn switch_of(&self, i: usize) -> f64 {
+        self.switch.get(i).copied().unwrap_or(1.0)
+    }
+
+    /// μ_i (0 where the array is not held: no physical viscosity).
+    #[inline]
+    pub fn mu_of(&self, i: usize) -> f64 {
+        self.mu.get(i).copied().unwrap_or(0.0)
+    }
+
+    /// τ_i (0 where the array is not held: no physical viscosity).
+    #[inline]
+    pub fn tau_of(&self, i: usize) -> Tensor {
+        self.tau.get(i).copied().unwrap_or(Tensor::ZERO)
+    }
+
+    /// Holds the arrays that only some passes write (∇u, the switch, μ and τ) exactly when
+    /// they are needed: sized to the particles (new entries zero) or freed. The passes that
+    /// write an array need it sized; the rest read the accessors' defaults.
+    pub fn hold_optional(&mut self, grad_u: bool, switch: bool, viscous: bool) {
+        fn hold<T: Clone>(v: &mut Vec<T>, n: usize, need: bool, zero: T) {
+            if !need {
+                *v = Vec::new();
+            } else if v.len() != n {
+                v.resize(n, zero);
+                v.shrink_to_fit();
+            }
+        }
+        let n = self.len();
+        hold(&mut self.vel_grad, n, grad_u, Tensor::ZERO);
+        hold(&mut self.switch, n, switch, 0.0);
+        hold(&mut self.mu, n, viscous, 0.0);
+        hold(&mut self.tau, n, viscous, Tensor::ZERO);
+    }
+
+    /// Gives back the spare capacity of every array (after the particles are created).
+    pub fn shrink_to_fit(&mut self) {
+        self.id.shrink_to_fit();
+        self.block.shrink_to_fit();
+        self.pos.shrink_to_fit();
+        self.vel.shrink_to_fit();
+        self.rho.shrink_to_fit();
+        self.p.shrink_to_fit();
+        self.mass.shrink_to_fit();
+        self.pos_n.shrink_to_fit();
+        self.vel_n.shrink_to_fit();
+        self.rho_n.shrink_to_fit();
+        self.acc.shrink_to_fit();
+        self.drho.shrink_to_fit();
+        self.drdt.shrink_to_fit();
+        self.vel_grad.shrink_to_fit();
+        self.switch.shrink_to_fit();
+        self.mu.shrink_to_fit();
+        self.tau.shrink_to_fit();
     }
 
     /// Appends one particle at rest.
@@ -70,10 +131,20 @@ impl Fluid {
         self.acc.push(Vector::ZERO);
         self.drho.push(0.0);
         self.drdt.push(Vector::ZERO);
-        self.vel_grad.push(Tensor::ZERO);
-        self.switch.push(0.0);
-        self.mu.push(0.0);
-        self.tau.push(Tensor::ZERO);
+        // The optional arrays grow only where they are held (length n before the push).
+        let n = self.id.len() - 1;
+        if self.vel_grad.len() == n {
+            self.vel_grad.push(Tensor::ZERO);
+        }
+        if self.switch.len() == n {
+            self.switch.push(0.0);
+        }
+        if self.mu.len() == n {
+            self.mu.push(0.0);
+        }
+        if self.tau.len() == n {
+            self.tau.push(Tensor::ZERO);
+        }
     }
 
     /// Saves the current state as the start-of-step state.
@@ -115,13 +186,19 @@ impl Fluid {
         permute_in_place(&mut self.acc, order, seen);
         permute_in_place(&mut self.drho, order, seen);
         permute_in_place(&mut self.drdt, order, seen);
-        // Empty while the symmetric pass runs (it does not write ∇u).
+        // Empty where no pass writes them (see `hold_optional`).
         if !self.vel_grad.is_empty() {
             permute_in_place(&mut self.vel_grad, order, seen);
         }
-        permute_in_place(&mut self.switch, order, seen);
-        permute_in_place(&mut self.mu, order, seen);
-        permute_in_place(&mut self.tau, order, seen);
+        if !self.switch.is_empty() {
+            permute_in_place(&mut self.switch, order, seen);
+        }
+        if !self.mu.is_empty() {
+            permute_in_place(&mut self.mu, order, seen);
+        }
+        if !self.tau.is_empty() {
+            permute_in_place(&mut self.tau, order, seen);
+        }
         // The start-of-step copies are rewritten at the start of every step.
         self.save_step_start();
     }

@@ -218,7 +218,7 @@ fn channel_profile(sim: &Simulation) -> Vec<ProfileBin> {
     let f = &sim.fluid;
     let y: Vec<f64> = f.pos.iter().map(|p| p.y).collect();
     let u: Vec<f64> = f.vel.iter().map(|v| v.x).collect();
-    let tau: Vec<f64> = f.tau.iter().map(magnitude).collect();
+    let tau: Vec<f64> = (0..f.len()).map(|i| magnitude(&f.tau_of(i))).collect();
     let tau_y = sim.case.rheology.tau_y.unwrap_or(0.0);
     profile(
         &y,

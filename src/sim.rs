@@ -8,7 +8,6 @@ use crate::density::{DensityReinit, reinit_density};
 use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::integrate::{advance, extremes, time_step};
-use crate::neighbors::CellGrid;
 use crate::particles::{Fluid, PermuteScratch};
 use crate::physics::fast::fused_fast;
 use crate::physics::fast_sym::fused_symmetric;
@@ -163,9 +162,7 @@ pub struct Simulation {
     gravity: Vector,
     images: Images,
     sources: SourceSet,
-    sort_grid: CellGrid,
     scratch: PermuteScratch,
-    rho_buf: Vec<f64>,
     initial_mass: f64,
 }
 
@@ -181,6 +178,7 @@ impl Simulation {
             fluid = geometry::carve(&fluid, |x| !b.contains(x) && b.distance(x) >= clearance);
         }
         let initial_mass = fluid.total_mass();
+        fluid.shrink_to_fit();
         let mut sim = Self {
             case: case.clone(),
             eos,
@@ -197,9 +195,7 @@ impl Simulation {
             gravity: Vector::new(f.gravity[0], f.gravity[1]),
             images: Images::default(),
             sources: SourceSet::default(),
-            sort_grid: CellGrid::default(),
             scratch: PermuteScratch::default(),
-            rho_buf: vec![0.0; fluid.len()],
             fluid,
             initial_mass,
         };
@@ -270,15 +266,15 @@ impl Simulation {
         self.initial_mass
     }
 
-    /// Sorts the fluid particles by neighbour cell.
+    /// Sorts the fluid particles by neighbour cell. The sort uses the neighbour set's grid
+    /// (no grid of its own: 10 bytes per particle), so the set is marked empty; the next
+    /// evaluation builds it anew, as it would have to anyway (the fluid indices changed).
     pub fn reorder(&mut self) {
-        self.sort_grid.build(
-            &self.fluid.pos,
-            self.radius(),
-            self.case.numerics.cells_per_support,
-        );
-        self.fluid
-            .permute(self.sort_grid.order(), &mut self.scratch);
+        let (radius, per) = (self.radius(), self.case.numerics.cells_per_support);
+        let grid = &mut self.sources.grid;
+        grid.build(&self.fluid.pos, radius, per);
+        self.fluid.permute(grid.order(), &mut self.scratch);
+        self.sources.invalidate();
     }
 
     /// How images get their pressure (`tank.image_pressure`, `tank.wall_tension`).
@@ -354,15 +350,19 @@ impl Simulation {
         }
         let (method, cond) = (n.density_reinit, n.mls_max_condition);
         let h = self.h();
+        // The new densities go to the start-of-step density, which is what they become
+        // (the step copies them there), so no buffer of its own: 8 bytes per particle.
+        let mut new_rho = std::mem::take(&mut self.fluid.rho_n);
         let stats = with_kernel!(self.case.numerics.kernel, h, k => {
-            reinit_density(&k, method, cond, &self.sources, &self.fluid, &mut self.rho_buf)
+            reinit_density(&k, method, cond, &self.sources, &self.fluid, &mut new_rho)
         });
+        self.fluid.rho_n = new_rho;
         let eos = self.eos;
         self.fluid
             .rho
             .par_iter_mut()
             .zip(self.fluid.p.par_iter_mut())
-            .zip(self.rho_buf.par_iter())
+            .zip(self.fluid.rho_n.par_iter())
             .for_each(|((r, p), &new)| {
                 *r = new;
                 *p = eos.pressure(new);
@@ -398,16 +398,12 @@ impl Simulation {
         let kind = n.kernel;
         let needs_switch = self.needs_switch();
         let viscous = mp.viscous.is_some();
-        // ∇u is held only for the passes that write it: the symmetric fused pass does not
-        // (32 bytes per particle saved), the others need the array sized.
+        // ∇u and the switch are held only for the passes that write them (the symmetric
+        // fused pass writes neither: 40 bytes per particle), μ and τ only with physical
+        // viscosity (40 bytes).
         let symmetric = !(needs_switch || viscous)
             && matches!(self.fused_impl, FusedImpl::Auto | FusedImpl::Baseline);
-        let nf = self.fluid.len();
-        if symmetric {
-            self.fluid.vel_grad = Vec::new();
-        } else if self.fluid.vel_grad.len() != nf {
-            self.fluid.vel_grad = vec![Tensor::ZERO; nf];
-        }
+        self.fluid.hold_optional(!symmetric, !symmetric, viscous);
         let times = &mut self.times;
         let mut t0 = Instant::now();
         with_kernel!(kind, h, k => {
@@ -519,8 +515,8 @@ impl Simulation {
         t0 = lap(&mut self.times.neighbours, t0);
         let shepard = if reinit {
             let s = self.reinit_density();
-            // The re-initialised density is the new start-of-step density.
-            self.fluid.rho_n.copy_from_slice(&self.fluid.rho);
+            // The re-initialised density is the new start-of-step density (`reinit_density`
+            // wrote it to rho_n).
             lap(&mut self.times.reinit, t0);
             s
         } else {
@@ -675,9 +671,7 @@ impl Simulation {
         self.fluid.heap_bytes()
             + self.images.heap_bytes()
             + self.sources.heap_bytes()
-            + self.sort_grid.heap_bytes()
             + self.scratch.heap_bytes()
-            + crate::particles::vec_bytes(&self.rho_buf)
     }
 
     /// Mean number of neighbours within the support per fluid particle (self excluded), on

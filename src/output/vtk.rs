@@ -34,7 +34,7 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
     let mut shear = Vec::with_capacity(n);
     let grad_u = sim.velocity_gradients();
     for (i, g) in grad_u.iter().enumerate() {
-        mu.push(f.mu[i]);
+        mu.push(f.mu_of(i));
         shear.push(magnitude(&deformation(g)));
         points.extend([f.pos[i].x, 0.0, f.pos[i].y]);
         vel.extend([f.vel[i].x, 0.0, f.vel[i].y]);

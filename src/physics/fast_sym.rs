@@ -596,12 +596,10 @@ pub fn fused_symmetric<K: LaneKernel>(
         .drdt
         .par_iter_mut()
         .zip(fluid.acc.par_iter_mut())
-        .zip(fluid.switch.par_iter_mut())
         .enumerate()
         .with_min_len(4096)
-        .for_each(|(i, ((drdt, acc), switch))| {
+        .for_each(|(i, (drdt, acc))| {
             *drdt = vel[i] - *drdt * ctx.xsph_eps;
-            *switch = 1.0;
             let mut a = *acc;
             if let Some(w) = walls {
                 a += w.acceleration(pos[i]);

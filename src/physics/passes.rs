@@ -263,11 +263,11 @@ pub fn momentum<K: Kernel>(
 ) {
     let radius = kernel.radius();
     let h = kernel.h();
-    let (pos, vel, rho, p, switch) = (&fluid.pos, &fluid.vel, &fluid.rho, &fluid.p, &fluid.switch);
-    let (mu, tau) = (&fluid.mu, &fluid.tau);
-    fluid
-        .acc
-        .par_iter_mut()
+    // acc is taken out so that the optional arrays can be read through their accessors.
+    let mut out = std::mem::take(&mut fluid.acc);
+    let f = &*fluid;
+    let (pos, vel, rho, p) = (&f.pos, &f.vel, &f.rho, &f.p);
+    out.par_iter_mut()
         .enumerate()
         .with_min_len(PAR_CHUNK)
         .for_each(|(i, acc)| {
@@ -277,10 +277,10 @@ pub fn momentum<K: Kernel>(
                 rho: rho[i],
                 p_rho2: p[i] / rho2,
                 c: eos.sound_speed(rho[i]),
-                k: switch[i],
+                k: f.switch_of(i),
                 visc: ViscousI {
-                    tau_rho2: tau[i] * (1.0 / rho2),
-                    mu: mu[i],
+                    tau_rho2: f.tau_of(i) * (1.0 / rho2),
+                    mu: f.mu_of(i),
                     rho: rho[i],
                 },
             };
@@ -295,6 +295,7 @@ pub fn momentum<K: Kernel>(
             }
             *acc = a + prm.gravity;
         });
+    fluid.acc = out;
 }
 
 /// Passes 1 and 2 in one sweep, for when the momentum pass does not need the neighbours'
@@ -393,10 +394,10 @@ pub fn dummy_reaction<K: Kernel>(
                     rho,
                     p_rho2: p / rho2,
                     c: eos.sound_speed(rho),
-                    k: fluid.switch[i],
+                    k: fluid.switch_of(i),
                     visc: ViscousI {
-                        tau_rho2: fluid.tau[i] * (1.0 / rho2),
-                        mu: fluid.mu[i],
+                        tau_rho2: fluid.tau_of(i) * (1.0 / rho2),
+                        mu: fluid.mu_of(i),
                         rho,
                     },
                 };

@@ -288,7 +288,7 @@ impl SourceSet {
                 pos,
                 vel,
                 m: fluid.mass[src],
-                k: fluid.switch[src],
+                k: fluid.switch_of(src),
                 p_sum_floor: if idx < nf {
                     f64::NEG_INFINITY
                 } else {
@@ -504,6 +504,15 @@ impl SourceSet {
     /// True when empty.
     pub fn is_empty(&self) -> bool {
         self.fluid_of.is_empty()
+    }
+
+    /// Marks the set empty, keeping its buffers for the next build (after the fluid was
+    /// reordered, or its grid lent out for another sort).
+    pub fn invalidate(&mut self) {
+        self.fluid_of.clear();
+        self.dummy_slots.clear();
+        self.n_images = 0;
+        self.n_fluid = 0;
     }
 
     /// Number of images among the sources.
