@@ -47,8 +47,7 @@ impl Tait {
     #[inline]
     fn ratio_pow(&self, ratio: f64, e: f64) -> f64 {
         // γ = 7 is the usual exponent; powi is exact and cheaper there.
-        // (e as i32) as f64 == e: e is a whole number (a cast instead of a call to trunc).
-        if e.abs() < 16.0 && (e as i32) as f64 == e {
+        if Self::uses_powi(e) {
             powi_inline(ratio, e as i32)
         } else {
             ratio.powf(e)
@@ -65,6 +64,22 @@ impl Tait {
     #[inline]
     pub fn density(&self, p: f64) -> f64 {
         self.rho0 * (((p - self.p0) / self.kappa()) + (1.0 - self.d1)).powf(1.0 / self.gamma)
+    }
+
+    /// Whether [`Tait::ratio_pow`] raises to `e` by repeated multiplication: `e` is a small
+    /// whole number ((e as i32) as f64 == e, a cast instead of a call to trunc).
+    #[inline]
+    fn uses_powi(e: f64) -> bool {
+        e.abs() < 16.0 && (e as i32) as f64 == e
+    }
+
+    /// Whether [`Tait::sound_speed`] is non-decreasing in ρ in floating point as well: its
+    /// exponent (γ − 1)/2 ≥ 0 is a whole number, so it is a product of positive numbers
+    /// (each rounding is monotone). With `powf` (libm, not correctly rounded) that is not
+    /// guaranteed.
+    pub fn sound_speed_is_monotone(&self) -> bool {
+        let e = 0.5 * (self.gamma - 1.0);
+        e >= 0.0 && Self::uses_powi(e)
     }
 
     /// Sound speed c = sqrt(dp/dρ) = c0 (ρ/ρ0)^((γ−1)/2).

@@ -19,21 +19,34 @@ pub fn time_step(cfl: f64, h: f64, c_max: f64, u_max: f64, f_max: f64, nu_max: f
 
 /// Largest sound speed, speed and acceleration magnitude over the fluid (exact maxima, so
 /// independent of the thread count).
+///
+/// The maxima are taken over |u|² and |a|² and the square roots applied once (a correctly
+/// rounded square root is non-decreasing), and, where the sound speed is non-decreasing in
+/// ρ in floating point ([`Tait::sound_speed_is_monotone`]: γ = 7 and every odd γ), over ρ
+/// with c applied once. The result is the same as the maximum over the particles of
+/// c(ρ_i), |u_i| and |a_i|, without two square roots and a power per particle.
 pub fn extremes(fluid: &Fluid, eos: &Tait) -> (f64, f64, f64) {
-    (0..fluid.len())
-        .into_par_iter()
+    let via_rho = eos.sound_speed_is_monotone();
+    let (x_max, u2_max, a2_max) = fluid
+        .rho
+        .par_iter()
+        .zip(fluid.vel.par_iter())
+        .zip(fluid.acc.par_iter())
         .with_min_len(4096)
-        .map(|i| {
-            (
-                eos.sound_speed(fluid.rho[i]),
-                fluid.vel[i].length(),
-                fluid.acc[i].length(),
-            )
+        .map(|((r, u), a)| {
+            let x = if via_rho { *r } else { eos.sound_speed(*r) };
+            (x, u.length_squared(), a.length_squared())
         })
         .reduce(
-            || (0.0, 0.0, 0.0),
+            || (f64::NEG_INFINITY, 0.0, 0.0),
             |a, b| (a.0.max(b.0), a.1.max(b.1), a.2.max(b.2)),
-        )
+        );
+    let c_max = match (fluid.is_empty(), via_rho) {
+        (true, _) => 0.0,
+        (false, true) => eos.sound_speed(x_max).max(0.0),
+        (false, false) => x_max.max(0.0),
+    };
+    (c_max, u2_max.sqrt(), a2_max.sqrt())
 }
 
 /// Sets the state to (start-of-step state) + `tau` × (last derivatives), and the pressure
@@ -65,4 +78,45 @@ pub fn advance(fluid: &mut Fluid, eos: &Tait, tau: f64) {
             *r = rho_n[i] + drho[i] * tau;
             *pr = eos.pressure(*r);
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dim::Vector;
+
+    /// The maxima taken once over ρ, |u|² and |a|² equal the per-particle maxima of c(ρ),
+    /// |u| and |a| bit for bit, for a whole exponent (γ = 7, via ρ) and a fractional one
+    /// (γ = 2, per particle).
+    #[test]
+    fn extremes_equal_the_per_particle_maxima() {
+        let mut f = Fluid::default();
+        for i in 0..5000u32 {
+            // A deterministic scramble of densities, speeds and accelerations.
+            let s = (i.wrapping_mul(2_654_435_761) >> 8) as f64 / (1u32 << 24) as f64;
+            let t = (i.wrapping_mul(40_503) % 9973) as f64 / 9973.0;
+            f.push(0, Vector::new(s, t), 990.0 + 25.0 * s, 0.0, 1.0);
+            let n = f.len() - 1;
+            f.vel[n] = Vector::new(3.0 * t - 1.5, 2.0 * s - 0.7);
+            f.acc[n] = Vector::new(100.0 * s * t, -9.81 + 40.0 * (t - s));
+        }
+        for gamma in [7.0, 2.0] {
+            let eos = Tait {
+                rho0: 1000.0,
+                c0: 35.0,
+                gamma,
+                p0: 0.0,
+                d1: 0.0,
+            };
+            let c = f
+                .rho
+                .iter()
+                .map(|&r| eos.sound_speed(r))
+                .fold(0.0, f64::max);
+            let u = f.vel.iter().map(|v| v.length()).fold(0.0, f64::max);
+            let a = f.acc.iter().map(|v| v.length()).fold(0.0, f64::max);
+            assert_eq!(extremes(&f, &eos), (c, u, a), "gamma = {gamma}");
+            assert_eq!(extremes(&Fluid::default(), &eos), (0.0, 0.0, 0.0));
+        }
+    }
 }

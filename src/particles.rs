@@ -173,19 +173,26 @@ impl Fluid {
     /// Reorders every per-particle array so that new index `k` holds old index `order[k]`.
     /// Used to keep particles sorted by neighbour cell, so a particle's neighbours sit close
     /// to it in memory.
+    ///
+    /// The start-of-step arrays are rewritten from the state at the end (as after any
+    /// reorder), so until then they serve as the buffers of a parallel gather for the
+    /// vector and scalar arrays; the rest (ids, blocks, and the optional arrays where held)
+    /// are permuted in place, following the cycles.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
-        assert_eq!(order.len(), self.len());
+        let n = self.len();
+        assert_eq!(order.len(), n);
+        assert!(self.pos_n.len() == n && self.vel_n.len() == n && self.rho_n.len() == n);
+        gather_swap(&mut self.pos, &mut self.pos_n, order);
+        gather_swap(&mut self.vel, &mut self.vel_n, order);
+        gather_swap(&mut self.acc, &mut self.pos_n, order);
+        gather_swap(&mut self.drdt, &mut self.vel_n, order);
+        gather_swap(&mut self.rho, &mut self.rho_n, order);
+        gather_swap(&mut self.p, &mut self.rho_n, order);
+        gather_swap(&mut self.mass, &mut self.rho_n, order);
+        gather_swap(&mut self.drho, &mut self.rho_n, order);
         let seen = &mut scratch.seen;
         permute_in_place(&mut self.id, order, seen);
         permute_in_place(&mut self.block, order, seen);
-        permute_in_place(&mut self.pos, order, seen);
-        permute_in_place(&mut self.vel, order, seen);
-        permute_in_place(&mut self.rho, order, seen);
-        permute_in_place(&mut self.p, order, seen);
-        permute_in_place(&mut self.mass, order, seen);
-        permute_in_place(&mut self.acc, order, seen);
-        permute_in_place(&mut self.drho, order, seen);
-        permute_in_place(&mut self.drdt, order, seen);
         // Empty where no pass writes them (see `hold_optional`).
         if !self.vel_grad.is_empty() {
             permute_in_place(&mut self.vel_grad, order, seen);
@@ -257,6 +264,19 @@ impl PermuteScratch {
     pub fn heap_bytes(&self) -> usize {
         vec_bytes(&self.seen)
     }
+}
+
+/// `v[k] = old v[order[k]]` for every k, gathered in parallel into `buf` (as long as `v`;
+/// its contents are overwritten), whose allocation is then swapped with `v`'s.
+fn gather_swap<T: Copy + Send + Sync>(v: &mut Vec<T>, buf: &mut Vec<T>, order: &[u32]) {
+    use rayon::prelude::*;
+    assert_eq!(buf.len(), v.len());
+    let src = &*v;
+    buf.par_iter_mut()
+        .zip(order.par_iter())
+        .with_min_len(8192)
+        .for_each(|(b, &k)| *b = src[k as usize]);
+    std::mem::swap(v, buf);
 }
 
 /// Reorders `v` in place so that new index `k` holds old index `order[k]`, following the
