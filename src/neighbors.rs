@@ -9,6 +9,31 @@
 use crate::dim::{DIM, Vector};
 use rayon::prelude::*;
 
+/// The candidate rows of one query point ([`CellGrid::candidate_rows`]).
+pub struct CandidateRows<'a> {
+    grid: &'a CellGrid,
+    x0: usize,
+    x1: usize,
+    cz: isize,
+    z1: isize,
+}
+
+impl Iterator for CandidateRows<'_> {
+    type Item = std::ops::Range<usize>;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.cz > self.z1 {
+            return None;
+        }
+        let row = self.cz as usize * self.grid.dims[0];
+        self.cz += 1;
+        let start = self.grid.cell_start[row + self.x0] as usize;
+        let end = self.grid.cell_start[row + self.x1 + 1] as usize;
+        Some(start..end)
+    }
+}
+
 /// A cell grid over a set of points, rebuilt whenever the points move.
 #[derive(Debug, Default, Clone)]
 pub struct CellGrid {
@@ -129,22 +154,26 @@ impl CellGrid {
     /// the range of sorted slots the row's cells hold (a row's cells are contiguous in the
     /// sorted order). Candidates only: the caller tests the distance.
     #[inline(always)]
-    pub fn for_each_candidate_row(&self, x: Vector, mut f: impl FnMut(std::ops::Range<usize>)) {
+    pub fn for_each_candidate_row(&self, x: Vector, f: impl FnMut(std::ops::Range<usize>)) {
+        self.candidate_rows(x).for_each(f);
+    }
+
+    /// The runs of sorted slots that [`CellGrid::for_each_candidate_row`] visits, as an
+    /// iterator (for loops that must not run in a closure).
+    #[inline(always)]
+    pub fn candidate_rows(&self, x: Vector) -> CandidateRows<'_> {
         let rel = (x - self.origin) * self.inv_cell;
         let nx = self.dims[0] as isize;
         let nz = self.dims[1] as isize;
         let ix = cell_index(rel.x, nx);
         let iz = cell_index(rel.y, nz);
         let r = self.reach;
-        let x0 = (ix - r).max(0) as usize;
-        let x1 = (ix + r).min(nx - 1) as usize;
-        let z0 = (iz - r).max(0);
-        let z1 = (iz + r).min(nz - 1);
-        for cz in z0..=z1 {
-            let row = cz as usize * self.dims[0];
-            let start = self.cell_start[row + x0] as usize;
-            let end = self.cell_start[row + x1 + 1] as usize;
-            f(start..end);
+        CandidateRows {
+            grid: self,
+            x0: (ix - r).max(0) as usize,
+            x1: (ix + r).min(nx - 1) as usize,
+            cz: (iz - r).max(0),
+            z1: (iz + r).min(nz - 1),
         }
     }
 

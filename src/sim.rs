@@ -14,6 +14,7 @@ use crate::physics::fast_sym::fused_symmetric;
 use crate::physics::passes::{count_pairs, dummy_reaction, fused, momentum, rates};
 use crate::physics::sources::Dummies;
 use crate::physics::viscous::{ViscousExtremes, viscous_state};
+use crate::physics::viscous_fast::add_viscous;
 use crate::physics::{ImageParams, MomentumParams, RatesParams, SourceSet};
 use crate::rheology::Law;
 use crate::with_kernel;
@@ -399,15 +400,34 @@ impl Simulation {
         let needs_switch = self.needs_switch();
         let viscous = mp.viscous.is_some();
         // ∇u and the switch are held only for the passes that write them (the symmetric
-        // fused pass writes neither: 40 bytes per particle), μ and τ only with physical
-        // viscosity (40 bytes).
-        let symmetric = !(needs_switch || viscous)
-            && matches!(self.fused_impl, FusedImpl::Auto | FusedImpl::Baseline);
-        self.fluid.hold_optional(!symmetric, !symmetric, viscous);
+        // fused pass writes the switch never, ∇u only with physical viscosity: 40 bytes
+        // per particle), μ and τ only with physical viscosity (40 bytes).
+        let symmetric =
+            !needs_switch && matches!(self.fused_impl, FusedImpl::Auto | FusedImpl::Baseline);
+        self.fluid
+            .hold_optional(!symmetric || viscous, !symmetric, viscous);
         let times = &mut self.times;
         let mut t0 = Instant::now();
         with_kernel!(kind, h, k => {
-            if needs_switch || viscous {
+            if viscous && !needs_switch && self.fused_impl != FusedImpl::Scalar {
+                // Pass 1 in lanes (the fused pass without the viscous term, with ∇u: the
+                // symmetric one, or the gather one where asked for), the viscous state,
+                // then the viscous term in lanes.
+                let walls = self.repulsive.as_ref();
+                let avx2 = self.fused_impl != FusedImpl::Baseline;
+                let mp1 = MomentumParams { viscous: None, ..mp };
+                if symmetric {
+                    fused_symmetric(&k, &self.sources, &rp, &mp1, walls, &mut self.fluid, avx2, true);
+                } else {
+                    fused_fast(&k, &self.sources, &self.eos, &rp, &mp1, walls, &mut self.fluid, avx2);
+                }
+                t0 = lap(&mut times.rates, t0);
+                self.viscous = viscous_state(rheology, &self.law, &mut self.fluid);
+                self.sources.refresh_viscous(&self.fluid, &self.images);
+                t0 = lap(&mut times.viscous, t0);
+                let visc = mp.viscous.expect("viscous");
+                add_viscous(&k, &self.sources, visc, mp.eta2, &mut self.fluid, avx2);
+            } else if needs_switch || viscous {
                 rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);
                 if needs_switch {
                     self.sources.refresh_switch(&self.fluid);
@@ -426,7 +446,7 @@ impl Simulation {
                     FusedImpl::Gather => fused_fast(&k, &self.sources, &self.eos, &rp, &mp, walls, &mut self.fluid, true),
                     FusedImpl::Auto | FusedImpl::Baseline => {
                         let avx2 = self.fused_impl == FusedImpl::Auto;
-                        fused_symmetric(&k, &self.sources, &rp, &mp, walls, &mut self.fluid, avx2);
+                        fused_symmetric(&k, &self.sources, &rp, &mp, walls, &mut self.fluid, avx2, false);
                     }
                 }
             }

@@ -1,11 +1,12 @@
 //! The lane-wise fused pass (`physics::fast`) against the scalar reference pass
 //! (`physics::passes::fused`): one evaluation field by field, and whole runs.
 
-use rheosph::bench::{dambreak_case, wedge_case};
+use rheosph::bench::{dambreak_case, mud_case, wedge_case};
 use rheosph::case::Case;
 use rheosph::dim::Vector;
 use rheosph::kernel::KernelKind;
 use rheosph::physics::fast::uses_avx2;
+use rheosph::rheology::{PairMean, StressForm};
 use rheosph::sim::{FusedImpl, Simulation};
 
 /// Largest |a − b| over the largest |a|, over all particles.
@@ -58,6 +59,18 @@ fn cases() -> Vec<(String, Case)> {
         v.push((format!("dambreak {kernel:?}"), c));
     }
     v.push(("wedge".into(), wedge_case(8_000.0).unwrap()));
+    // The Herschel–Bulkley mud dam break: the lane-wise viscous pass
+    // (`physics::viscous_fast`) after the fused pass, in every stress form.
+    for (form, mean) in [
+        (StressForm::Morris, PairMean::Harmonic),
+        (StressForm::Tau, PairMean::Harmonic),
+        (StressForm::MorrisSpec, PairMean::Arithmetic),
+    ] {
+        let mut c = mud_case(3_200.0, true).unwrap();
+        c.rheology.stress_form = form;
+        c.rheology.pair_mean = mean;
+        v.push((format!("mud {form:?} {mean:?}"), c));
+    }
     v
 }
 

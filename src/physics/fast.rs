@@ -13,6 +13,9 @@
 //! (per lane, then across lanes) and, for the Gaussian, in exp (a polynomial, relative error
 //! below 1e-14): the test `fast_pass_matches_the_scalar_pass` bounds the difference.
 
+use super::fast_sym::scan_group;
+#[cfg(target_arch = "x86_64")]
+use super::fast_sym::scan_group_avx2;
 use super::passes::{MomentumParams, RatesParams};
 use super::sources::{Hot, SourceSet};
 use crate::boundary::RepulsiveWall;
@@ -374,8 +377,11 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     nb.n = 0;
 }
 
+/// One particle's sums. The candidates are scanned [`LANES`] at a time (the symmetric
+/// pass's [`scan_group`], or its AVX2 copy where `SIMD`: the same candidates in the same
+/// order, the batch flushed at the same points, so the same sums).
 #[inline(always)]
-fn particle<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
+fn particle<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD: bool>(
     k: &K,
     ctx: &Ctx,
     src: &SourceSet,
@@ -384,33 +390,45 @@ fn particle<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     nb: &mut Nb,
 ) -> Out {
     let spos = src.sorted_positions();
+    let spos_padded = src.sorted_positions_padded();
     let hot = src.hot_padded();
     let pad_r2 = 0.25 * r2max;
+    let w0 = k.w(0.0);
     let mut acc = Acc::default();
     let mut xs_zero = Vector::ZERO;
     nb.n = 0;
-    src.grid.for_each_candidate_row(me.x, |rows| {
-        for slot in rows {
-            let rij = me.x - spos[slot];
-            let r2 = rij.length_squared();
-            if r2 >= r2max {
-                continue;
+    // A loop, not a closure: a closure would not be compiled with the caller's AVX2.
+    for run in src.grid.candidate_rows(me.x) {
+        let mut t = run.start;
+        while t < run.end {
+            if nb.n > BATCH - LANES {
+                flush::<K, DIFFUSE, AV>(k, ctx, me, hot, pad_r2, nb, &mut acc);
             }
-            if r2 > 0.0 {
-                nb.push(slot, rij, r2);
-                if nb.n == BATCH {
-                    flush::<K, DIFFUSE, AV>(k, ctx, me, hot, pad_r2, nb, &mut acc);
-                }
+            #[cfg(target_arch = "x86_64")]
+            let zero = if SIMD {
+                // SAFETY: SIMD is only set in the AVX2 copy; `spos_padded` holds LANES
+                // entries after the sources, and the batch has room for LANES more.
+                unsafe { scan_group_avx2(me.x, spos_padded, t, run.end, r2max, nb) }
             } else {
-                // The particle itself (u_ij = 0, no contribution) or an image on top of a
-                // particle lying exactly on a mirror wall, for which XSPH is the only term
-                // that does not vanish (∇W = 0, r_ij = 0).
-                let s = &hot[slot];
-                let uij = me.u - s.vel;
-                xs_zero += uij * (s.m * k.w(0.0) / (0.5 * (me.rho + s.rho)));
+                scan_group(me.x, spos, t, run.end, r2max, nb)
+            };
+            #[cfg(not(target_arch = "x86_64"))]
+            let zero = scan_group(me.x, spos, t, run.end, r2max, nb);
+            if zero != 0 {
+                for l in 0..LANES {
+                    if zero & (1 << l) != 0 {
+                        // The particle itself (u_ij = 0, no contribution) or an image on top
+                        // of a particle lying exactly on a mirror wall, for which XSPH is
+                        // the only term that does not vanish (∇W = 0, r_ij = 0).
+                        let s = &hot[t + l];
+                        let uij = me.u - s.vel;
+                        xs_zero += uij * (s.m * w0 / (0.5 * (me.rho + s.rho)));
+                    }
+                }
             }
+            t += LANES;
         }
-    });
+    }
     if nb.n > 0 {
         flush::<K, DIFFUSE, AV>(k, ctx, me, hot, pad_r2, nb, &mut acc);
     }
@@ -468,10 +486,10 @@ fn run<K: LaneKernel>(
                     // SAFETY: `avx2` is only true where the processor has AVX2.
                     unsafe { particle_avx2(k, &ctx, src, &me, r2max, buf) }
                 } else {
-                    particle_any(k, &ctx, src, &me, r2max, buf)
+                    particle_any::<K, false>(k, &ctx, src, &me, r2max, buf)
                 };
                 #[cfg(not(target_arch = "x86_64"))]
-                let o = particle_any(k, &ctx, src, &me, r2max, buf);
+                let o = particle_any::<K, false>(k, &ctx, src, &me, r2max, buf);
                 *drho = o.drho;
                 *drdt = o.drdt;
                 *grad_u = o.grad_u;
@@ -488,7 +506,7 @@ fn run<K: LaneKernel>(
 /// [`particle`] with the diffusion and artificial-viscosity terms of `ctx` chosen at
 /// compile time.
 #[inline(always)]
-fn particle_any<K: LaneKernel>(
+fn particle_any<K: LaneKernel, const SIMD: bool>(
     k: &K,
     ctx: &Ctx,
     src: &SourceSet,
@@ -497,10 +515,10 @@ fn particle_any<K: LaneKernel>(
     buf: &mut Nb,
 ) -> Out {
     match (ctx.diffuse, ctx.use_av) {
-        (true, true) => particle::<K, true, true>(k, ctx, src, me, r2max, buf),
-        (true, false) => particle::<K, true, false>(k, ctx, src, me, r2max, buf),
-        (false, true) => particle::<K, false, true>(k, ctx, src, me, r2max, buf),
-        (false, false) => particle::<K, false, false>(k, ctx, src, me, r2max, buf),
+        (true, true) => particle::<K, true, true, SIMD>(k, ctx, src, me, r2max, buf),
+        (true, false) => particle::<K, true, false, SIMD>(k, ctx, src, me, r2max, buf),
+        (false, true) => particle::<K, false, true, SIMD>(k, ctx, src, me, r2max, buf),
+        (false, false) => particle::<K, false, false, SIMD>(k, ctx, src, me, r2max, buf),
     }
 }
 
@@ -515,7 +533,7 @@ fn particle_avx2<K: LaneKernel>(
     r2max: f64,
     buf: &mut Nb,
 ) -> Out {
-    particle_any(k, ctx, src, me, r2max, buf)
+    particle_any::<K, true>(k, ctx, src, me, r2max, buf)
 }
 
 /// Whether this processor runs the AVX2 copy of the loop.

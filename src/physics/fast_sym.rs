@@ -1,10 +1,12 @@
 //! The fused pass of [`super::passes::fused`] (SPEC §2: continuity, XSPH, δ-SPH diffusion,
 //! pressure and artificial viscosity) with each pair evaluated once.
 //!
-//! The velocity gradient is left out: in the cases this pass serves (no physical viscosity,
-//! no switch) no term of the step reads it, so it is computed only when an output asks for
+//! The velocity gradient is left out unless asked for (`grad_u`): without physical
+//! viscosity no term of the step reads it, so it is computed only when an output asks for
 //! it ([`super::velocity_gradient::from_sources`], on the same neighbour set), and
-//! `fluid.vel_grad` is not written.
+//! `fluid.vel_grad` is not written. With physical viscosity (and no switch) this pass,
+//! with ∇u, is the first of the two passes ([`super::viscous_fast`] adds the viscous term):
+//! ∇u's pair term −V_j u_ij ⊗ ∇W is symmetric in the pair with V_j swapped for V_i.
 //!
 //! Every SPEC §2 pair term is symmetric or antisymmetric in the pair: with
 //! r_ji = −r_ij, u_ji = −u_ij and ∇_j W_ji = −∇_i W_ij, particle j's term follows from
@@ -29,7 +31,7 @@ use super::fast::{BATCH, Ctx, HotLanes, L, LANES, LaneKernel, Nb, hsum, lane, us
 use super::passes::{MomentumParams, RatesParams};
 use super::sources::{Hot, SourceSet};
 use crate::boundary::RepulsiveWall;
-use crate::dim::Vector;
+use crate::dim::{Tensor, Vector};
 use crate::particles::Fluid;
 use rayon::prelude::*;
 
@@ -58,15 +60,29 @@ struct Acc {
     xs_y: L,
     a_x: L,
     a_y: L,
+    g00: L,
+    g10: L,
+    g01: L,
+    g11: L,
 }
 
-/// The second particle's terms of a batch, one array per field.
-const J_FIELDS: usize = 5;
+/// The second particle's terms of a batch, one array per field: the first five always,
+/// the four of ∇u with `GRAD_U`.
+const J_FIELDS: usize = 9;
 const J_DRHO: usize = 0;
 const J_XS_X: usize = 1;
 const J_XS_Y: usize = 2;
 const J_A_X: usize = 3;
 const J_A_Y: usize = 4;
+const J_G00: usize = 5;
+const J_G10: usize = 6;
+const J_G01: usize = 7;
+const J_G11: usize = 8;
+
+/// The fields of [`Shares`] in use.
+const fn j_fields(grad_u: bool) -> usize {
+    if grad_u { J_FIELDS } else { J_G00 }
+}
 
 /// The second particles' terms of one batch of forward neighbours ([`Nb`]), one array per
 /// field, filled by [`lanes`] and added to the fluid by [`flush`].
@@ -85,6 +101,8 @@ struct Out {
     drho: *mut f64,
     xs: *mut Vector,
     acc: *mut Vector,
+    /// ∇u (null without `GRAD_U`).
+    grad: *mut Tensor,
     n: usize,
 }
 
@@ -108,12 +126,26 @@ impl Out {
             *self.acc.add(i) += a;
         }
     }
+
+    /// Adds one particle's ∇u term (components 00, 10, 01, 11).
+    ///
+    /// # Safety
+    /// As [`Out::add`], and `grad` must not be null.
+    #[inline(always)]
+    unsafe fn add_grad(&self, i: usize, g: [f64; 4]) {
+        debug_assert!(i < self.n && !self.grad.is_null());
+        // SAFETY: as the caller guarantees.
+        unsafe {
+            *self.grad.add(i) +=
+                Tensor::from_cols(Vector::new(g[0], g[1]), Vector::new(g[2], g[3]));
+        }
+    }
 }
 
 /// The SPEC §2 pair terms of one set of lanes, for both particles: the first's into the
 /// lane accumulators, the second's into `shares`.
 #[inline(always)]
-fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
+fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const GRAD_U: bool>(
     k: &K,
     ctx: &Ctx,
     me: &Me,
@@ -166,6 +198,21 @@ fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
         }
         acc.drho[l] += di;
         o[J_DRHO][l] = dj;
+        // Velocity gradient: −V u_ij ⊗ ∇W for both (V_j for i, V_i for j).
+        if GRAD_U {
+            let o00 = uij_x * gx;
+            let o10 = uij_y * gx;
+            let o01 = uij_x * gy;
+            let o11 = uij_y * gy;
+            acc.g00[l] -= vol[l] * o00;
+            acc.g10[l] -= vol[l] * o10;
+            acc.g01[l] -= vol[l] * o01;
+            acc.g11[l] -= vol[l] * o11;
+            o[J_G00][l] = -(me.vol * o00);
+            o[J_G10][l] = -(me.vol * o10);
+            o[J_G01][l] = -(me.vol * o01);
+            o[J_G11][l] = -(me.vol * o11);
+        }
         // Artificial viscosity (k_i = k_j = 1).
         let pi = if AV {
             let ur = uij_x * rx[l] + uij_y * ry[l];
@@ -184,7 +231,7 @@ fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
         o[J_A_X][l] = gx * sj;
         o[J_A_Y][l] = gy * sj;
     }
-    for (field, v) in o.iter().enumerate() {
+    for (field, v) in o.iter().enumerate().take(j_fields(GRAD_U)) {
         shares.0[field][j..j + LANES].copy_from_slice(v);
     }
 }
@@ -193,7 +240,7 @@ fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
 /// particles' terms to them.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
+fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const GRAD_U: bool>(
     k: &K,
     ctx: &Ctx,
     me: &Me,
@@ -208,7 +255,7 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     let end = nb.pad_to_lanes(hot.len() as u32 - 1, pad_r2);
     let mut j = 0;
     while j < end {
-        lanes::<K, DIFFUSE, AV>(k, ctx, me, hot, (nb, shares), j, acc);
+        lanes::<K, DIFFUSE, AV, GRAD_U>(k, ctx, me, hot, (nb, shares), j, acc);
         j += LANES;
     }
     for q in 0..n {
@@ -223,7 +270,11 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
                     t[J_DRHO][q],
                     Vector::new(t[J_XS_X][q], t[J_XS_Y][q]),
                     Vector::new(t[J_A_X][q], t[J_A_Y][q]),
-                )
+                );
+                if GRAD_U {
+                    let g = [t[J_G00][q], t[J_G10][q], t[J_G01][q], t[J_G11][q]];
+                    out.add_grad(fj as usize, g);
+                }
             };
         }
     }
@@ -233,7 +284,13 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
 /// All pairs whose first particle lies in strip `strip` (cell rows
 /// `strip·reach .. (strip + 1)·reach`).
 #[inline(always)]
-fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bool>(
+fn strip<
+    K: LaneKernel,
+    const DIFFUSE: bool,
+    const AV: bool,
+    const SIMD_SCAN: bool,
+    const GRAD_U: bool,
+>(
     k: &K,
     ctx: &Ctx,
     src: &SourceSet,
@@ -295,7 +352,7 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bo
                     let mut t = run.start;
                     while t < run.end {
                         if nb.n > BATCH - LANES {
-                            flush::<K, DIFFUSE, AV>(
+                            flush::<K, DIFFUSE, AV, GRAD_U>(
                                 k,
                                 ctx,
                                 &me,
@@ -348,7 +405,7 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bo
                     }
                 }
                 if nb.n > 0 {
-                    flush::<K, DIFFUSE, AV>(
+                    flush::<K, DIFFUSE, AV, GRAD_U>(
                         k,
                         ctx,
                         &me,
@@ -365,6 +422,16 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bo
                     let a = Vector::new(hsum(&acc.a_x), hsum(&acc.a_y));
                     // SAFETY: fi is a fluid particle of this strip.
                     unsafe { out.add(fi as usize, hsum(&acc.drho), xs, a) };
+                    if GRAD_U {
+                        let g = [
+                            hsum(&acc.g00),
+                            hsum(&acc.g10),
+                            hsum(&acc.g01),
+                            hsum(&acc.g11),
+                        ];
+                        // SAFETY: as above; `grad` is set with GRAD_U.
+                        unsafe { out.add_grad(fi as usize, g) };
+                    }
                 }
             }
         }
@@ -374,7 +441,7 @@ fn strip<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD_SCAN: bo
 /// [`strip`] with the diffusion and artificial-viscosity terms chosen at compile time.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn strip_any<K: LaneKernel, const SIMD_SCAN: bool>(
+fn strip_any<K: LaneKernel, const SIMD_SCAN: bool, const GRAD_U: bool>(
     k: &K,
     ctx: &Ctx,
     src: &SourceSet,
@@ -383,11 +450,12 @@ fn strip_any<K: LaneKernel, const SIMD_SCAN: bool>(
     out: &Out,
     nb: &mut (Nb, Shares),
 ) {
+    let (src, n) = (src, n_fluid);
     match (ctx.diffuse, ctx.use_av) {
-        (true, true) => strip::<K, true, true, SIMD_SCAN>(k, ctx, src, n_fluid, s, out, nb),
-        (true, false) => strip::<K, true, false, SIMD_SCAN>(k, ctx, src, n_fluid, s, out, nb),
-        (false, true) => strip::<K, false, true, SIMD_SCAN>(k, ctx, src, n_fluid, s, out, nb),
-        (false, false) => strip::<K, false, false, SIMD_SCAN>(k, ctx, src, n_fluid, s, out, nb),
+        (true, true) => strip::<K, true, true, SIMD_SCAN, GRAD_U>(k, ctx, src, n, s, out, nb),
+        (true, false) => strip::<K, true, false, SIMD_SCAN, GRAD_U>(k, ctx, src, n, s, out, nb),
+        (false, true) => strip::<K, false, true, SIMD_SCAN, GRAD_U>(k, ctx, src, n, s, out, nb),
+        (false, false) => strip::<K, false, false, SIMD_SCAN, GRAD_U>(k, ctx, src, n, s, out, nb),
     }
 }
 
@@ -395,7 +463,7 @@ fn strip_any<K: LaneKernel, const SIMD_SCAN: bool>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
-fn strip_avx2<K: LaneKernel>(
+fn strip_avx2<K: LaneKernel, const GRAD_U: bool>(
     k: &K,
     ctx: &Ctx,
     src: &SourceSet,
@@ -404,7 +472,7 @@ fn strip_avx2<K: LaneKernel>(
     out: &Out,
     nb: &mut (Nb, Shares),
 ) {
-    strip_any::<K, true>(k, ctx, src, n_fluid, s, out, nb)
+    strip_any::<K, true, GRAD_U>(k, ctx, src, n_fluid, s, out, nb)
 }
 
 /// Fluid index of a sorted slot, [`NOT_FLUID`] for images and dummies.
@@ -428,7 +496,14 @@ impl FluidOfSlot<'_> {
 /// Pushes the candidates `t .. min(t + LANES, end)` that lie inside the support (r² <
 /// `r2max`, r² > 0) onto the batch, in order; returns the lanes at r² = 0 as bits.
 #[inline(always)]
-fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: &mut Nb) -> u32 {
+pub(super) fn scan_group(
+    x: Vector,
+    spos: &[Vector],
+    t: usize,
+    end: usize,
+    r2max: f64,
+    nb: &mut Nb,
+) -> u32 {
     let mut zero = 0;
     for l in 0..LANES.min(end - t) {
         let slot = t + l;
@@ -481,7 +556,7 @@ static COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16]) = compress_tables();
 /// `nb.n ≤ BATCH − LANES`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn scan_group_avx2(
+pub(super) unsafe fn scan_group_avx2(
     x: Vector,
     spos: &[Vector],
     t: usize,
@@ -531,10 +606,28 @@ unsafe fn scan_group_avx2(
 }
 
 /// The fused pass with each pair evaluated once (same preconditions and outputs as
-/// [`super::passes::fused`]); `avx2` picks the AVX2 copy (only honoured where the
-/// processor has it).
+/// [`super::passes::fused`], but for ∇u, written only with `grad_u`); `avx2` picks the
+/// AVX2 copy (only honoured where the processor has it).
 #[allow(clippy::too_many_arguments)]
 pub fn fused_symmetric<K: LaneKernel>(
+    k: &K,
+    src: &SourceSet,
+    rp: &RatesParams,
+    mp: &MomentumParams,
+    walls: Option<&RepulsiveWall>,
+    fluid: &mut Fluid,
+    avx2: bool,
+    grad_u: bool,
+) {
+    if grad_u {
+        run::<K, true>(k, src, rp, mp, walls, fluid, avx2)
+    } else {
+        run::<K, false>(k, src, rp, mp, walls, fluid, avx2)
+    }
+}
+
+/// [`fused_symmetric`] with ∇u chosen at compile time.
+fn run<K: LaneKernel, const GRAD_U: bool>(
     k: &K,
     src: &SourceSet,
     rp: &RatesParams,
@@ -564,11 +657,22 @@ pub fn fused_symmetric<K: LaneKernel>(
     fluid.drho.par_iter_mut().for_each(|x| *x = 0.0);
     fluid.drdt.par_iter_mut().for_each(|x| *x = Vector::ZERO);
     fluid.acc.par_iter_mut().for_each(|x| *x = Vector::ZERO);
+    let grad = if GRAD_U {
+        assert_eq!(fluid.vel_grad.len(), nf, "∇u asked for but not held");
+        fluid
+            .vel_grad
+            .par_iter_mut()
+            .for_each(|x| *x = Tensor::ZERO);
+        fluid.vel_grad.as_mut_ptr()
+    } else {
+        std::ptr::null_mut()
+    };
     // drdt holds the XSPH sum until the end.
     let out = Out {
         drho: fluid.drho.as_mut_ptr(),
         xs: fluid.drdt.as_mut_ptr(),
         acc: fluid.acc.as_mut_ptr(),
+        grad,
         n: nf,
     };
     let reach = src.grid.reach();
@@ -582,12 +686,12 @@ pub fn fused_symmetric<K: LaneKernel>(
                 #[cfg(target_arch = "x86_64")]
                 if avx2 {
                     // SAFETY: `avx2` is only true where the processor has AVX2.
-                    unsafe { strip_avx2(k, &ctx, src, nf, s, &out, nb) }
+                    unsafe { strip_avx2::<K, GRAD_U>(k, &ctx, src, nf, s, &out, nb) }
                 } else {
-                    strip_any::<K, false>(k, &ctx, src, nf, s, &out, nb)
+                    strip_any::<K, false, GRAD_U>(k, &ctx, src, nf, s, &out, nb)
                 }
                 #[cfg(not(target_arch = "x86_64"))]
-                strip_any::<K, false>(k, &ctx, src, nf, s, &out, nb);
+                strip_any::<K, false, GRAD_U>(k, &ctx, src, nf, s, &out, nb);
             },
         );
     }

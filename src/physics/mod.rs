@@ -13,6 +13,7 @@ pub mod passes;
 pub mod sources;
 pub mod velocity_gradient;
 pub mod viscous;
+pub mod viscous_fast;
 pub mod xsph;
 
 pub use passes::{MomentumParams, RatesParams};

@@ -101,6 +101,46 @@ impl Hot {
     }
 }
 
+/// The fields of a source that the lane-wise viscous pass reads
+/// ([`super::viscous_fast`]), packed in one cache line (64 bytes). τ/ρ² is symmetric (it is
+/// μ (G + Gᵀ)/ρ² for the fluid and for images alike, and a + b = b + a in floating point),
+/// so its off-diagonal is held once.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(C, align(64))]
+pub struct ViscHot {
+    /// Velocity (m/s).
+    pub vel: Vector,
+    /// Density (kg/m³).
+    pub rho: f64,
+    /// Mass (kg/m).
+    pub m: f64,
+    /// Effective viscosity μ (Pa·s).
+    pub mu: f64,
+    /// τ/ρ² (m⁵/(kg s²)): the xx, xy (= yx) and yy components.
+    pub txx: f64,
+    /// See `txx`.
+    pub txy: f64,
+    /// See `txx`.
+    pub tyy: f64,
+}
+
+impl ViscHot {
+    #[inline(always)]
+    fn of(s: &Source) -> Self {
+        let t = s.tau_rho2;
+        debug_assert!(t.x_axis.y == t.y_axis.x, "τ/ρ² not symmetric: {t:?}");
+        Self {
+            vel: s.vel,
+            rho: s.rho,
+            m: s.m,
+            mu: s.mu,
+            txx: t.x_axis.x,
+            txy: t.y_axis.x,
+            tyy: t.y_axis.y,
+        }
+    }
+}
+
 /// How mirror images are given their pressure.
 #[derive(Debug, Clone, Copy)]
 pub struct ImageParams {
@@ -229,6 +269,9 @@ pub struct SourceSet {
     spos: Vec<Vector>,
     /// The fast pass's fields in sorted order.
     hot: Vec<Hot>,
+    /// The lane-wise viscous pass's fields in sorted order (filled by
+    /// [`SourceSet::refresh_viscous`], empty otherwise).
+    visc: Vec<ViscHot>,
     n_fluid: usize,
 }
 
@@ -483,6 +526,24 @@ impl SourceSet {
                     (g_img + g_img.transpose()) * (mu * inv_rho2)
                 };
             });
+        let n = self.pts.len();
+        self.visc.resize(n + 1, ViscHot::default());
+        self.pts
+            .par_iter()
+            .zip(self.visc[..n].par_iter_mut())
+            .with_min_len(4096)
+            .for_each(|(s, v)| *v = ViscHot::of(s));
+        // The null source that pads the lanes: no mass, so every term is exactly zero.
+        self.visc[n] = ViscHot {
+            rho: 1.0,
+            ..ViscHot::default()
+        };
+    }
+
+    /// The lane-wise viscous pass's fields in sorted order, as the last
+    /// [`SourceSet::refresh_viscous`] set them, followed by a null source (no mass).
+    pub fn visc_hot(&self) -> &[ViscHot] {
+        &self.visc
     }
 
     /// Heap bytes of the set (grid, packed sources, maps).
@@ -494,6 +555,7 @@ impl SourceSet {
             + vec_bytes(&self.dummy_slots)
             + vec_bytes(&self.spos)
             + vec_bytes(&self.hot)
+            + vec_bytes(&self.visc)
     }
 
     /// Number of sources (fluid and images).
