@@ -41,11 +41,13 @@ pub fn extremes(fluid: &Fluid, eos: &Tait) -> (f64, f64, f64) {
             || (f64::NEG_INFINITY, 0.0, 0.0),
             |a, b| (a.0.max(b.0), a.1.max(b.1), a.2.max(b.2)),
         );
-    let c_max = match (fluid.is_empty(), via_rho) {
-        (true, _) => 0.0,
-        (false, true) => eos.sound_speed(x_max).max(0.0),
-        (false, false) => x_max.max(0.0),
-    };
+    // An empty fluid leaves x_max = −∞, and c(−∞) = −∞: both give 0.
+    let c_max = if via_rho {
+        eos.sound_speed(x_max)
+    } else {
+        x_max
+    }
+    .max(0.0);
     (c_max, u2_max.sqrt(), a2_max.sqrt())
 }
 

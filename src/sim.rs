@@ -406,10 +406,14 @@ impl Simulation {
             !needs_switch && matches!(self.fused_impl, FusedImpl::Auto | FusedImpl::Baseline);
         self.fluid
             .hold_optional(!symmetric || viscous, !symmetric, viscous);
+        // The viscous term in lanes: everywhere but with the switch or the scalar passes.
+        let lane_viscous = mp
+            .viscous
+            .filter(|_| !needs_switch && self.fused_impl != FusedImpl::Scalar);
         let times = &mut self.times;
         let mut t0 = Instant::now();
         with_kernel!(kind, h, k => {
-            if viscous && !needs_switch && self.fused_impl != FusedImpl::Scalar {
+            if let Some(visc) = lane_viscous {
                 // Pass 1 in lanes (the fused pass without the viscous term, with ∇u: the
                 // symmetric one, or the gather one where asked for), the viscous state,
                 // then the viscous term in lanes.
@@ -425,7 +429,6 @@ impl Simulation {
                 self.viscous = viscous_state(rheology, &self.law, &mut self.fluid);
                 self.sources.refresh_viscous(&self.fluid, &self.images);
                 t0 = lap(&mut times.viscous, t0);
-                let visc = mp.viscous.expect("viscous");
                 add_viscous(&k, &self.sources, visc, mp.eta2, &mut self.fluid, avx2);
             } else if needs_switch || viscous {
                 rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);

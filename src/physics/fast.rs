@@ -13,9 +13,7 @@
 //! (per lane, then across lanes) and, for the Gaussian, in exp (a polynomial, relative error
 //! below 1e-14): the test `fast_pass_matches_the_scalar_pass` bounds the difference.
 
-use super::fast_sym::scan_group;
-#[cfg(target_arch = "x86_64")]
-use super::fast_sym::scan_group_avx2;
+use super::fast_sym::scan_group_any;
 use super::passes::{MomentumParams, RatesParams};
 use super::sources::{Hot, SourceSet};
 use crate::boundary::RepulsiveWall;
@@ -378,8 +376,8 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
 }
 
 /// One particle's sums. The candidates are scanned [`LANES`] at a time (the symmetric
-/// pass's [`scan_group`], or its AVX2 copy where `SIMD`: the same candidates in the same
-/// order, the batch flushed at the same points, so the same sums).
+/// pass's scan, [`scan_group_any`], in its AVX2 copy where `SIMD`: the same candidates in
+/// the same order, the batch flushed at the same points, so the same sums).
 #[inline(always)]
 fn particle<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD: bool>(
     k: &K,
@@ -389,7 +387,6 @@ fn particle<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD: bool
     r2max: f64,
     nb: &mut Nb,
 ) -> Out {
-    let spos = src.sorted_positions();
     let spos_padded = src.sorted_positions_padded();
     let hot = src.hot_padded();
     let pad_r2 = 0.25 * r2max;
@@ -404,16 +401,8 @@ fn particle<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD: bool
             if nb.n > BATCH - LANES {
                 flush::<K, DIFFUSE, AV>(k, ctx, me, hot, pad_r2, nb, &mut acc);
             }
-            #[cfg(target_arch = "x86_64")]
-            let zero = if SIMD {
-                // SAFETY: SIMD is only set in the AVX2 copy; `spos_padded` holds LANES
-                // entries after the sources, and the batch has room for LANES more.
-                unsafe { scan_group_avx2(me.x, spos_padded, t, run.end, r2max, nb) }
-            } else {
-                scan_group(me.x, spos, t, run.end, r2max, nb)
-            };
-            #[cfg(not(target_arch = "x86_64"))]
-            let zero = scan_group(me.x, spos, t, run.end, r2max, nb);
+            // SAFETY: SIMD is only set in the AVX2 copy; the batch has room for LANES more.
+            let zero = unsafe { scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, r2max, nb) };
             if zero != 0 {
                 for l in 0..LANES {
                     if zero & (1 << l) != 0 {

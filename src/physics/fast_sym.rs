@@ -364,16 +364,11 @@ fn strip<
                                 &fluid_of_slot,
                             );
                         }
-                        #[cfg(target_arch = "x86_64")]
-                        let zero = if SIMD_SCAN {
-                            // SAFETY: SIMD_SCAN is only set in the AVX2 copy; `spos_padded`
-                            // holds LANES entries after the sources.
-                            unsafe { scan_group_avx2(me.x, spos_padded, t, run.end, r2max, nb) }
-                        } else {
-                            scan_group(me.x, spos, t, run.end, r2max, nb)
+                        // SAFETY: SIMD_SCAN is only set in the AVX2 copy; the batch has
+                        // room for LANES more (flushed above).
+                        let zero = unsafe {
+                            scan_group_any::<SIMD_SCAN>(me.x, spos_padded, t, run.end, r2max, nb)
                         };
-                        #[cfg(not(target_arch = "x86_64"))]
-                        let zero = scan_group(me.x, spos, t, run.end, r2max, nb);
                         if zero != 0 {
                             for l in 0..LANES {
                                 if zero & (1 << l) == 0 {
@@ -496,14 +491,7 @@ impl FluidOfSlot<'_> {
 /// Pushes the candidates `t .. min(t + LANES, end)` that lie inside the support (r² <
 /// `r2max`, r² > 0) onto the batch, in order; returns the lanes at r² = 0 as bits.
 #[inline(always)]
-pub(super) fn scan_group(
-    x: Vector,
-    spos: &[Vector],
-    t: usize,
-    end: usize,
-    r2max: f64,
-    nb: &mut Nb,
-) -> u32 {
+fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: &mut Nb) -> u32 {
     let mut zero = 0;
     for l in 0..LANES.min(end - t) {
         let slot = t + l;
@@ -519,6 +507,30 @@ pub(super) fn scan_group(
         }
     }
     zero
+}
+
+/// [`scan_group_avx2`] where `SIMD`, [`scan_group`] otherwise (the same batch either way),
+/// on the padded sorted positions ([`SourceSet::sorted_positions_padded`]).
+///
+/// # Safety
+/// With `SIMD`, the processor must have AVX2 (the caller is its AVX2 copy); in any case
+/// `nb.n ≤ BATCH − LANES`.
+#[inline(always)]
+pub(super) unsafe fn scan_group_any<const SIMD: bool>(
+    x: Vector,
+    spos_padded: &[Vector],
+    t: usize,
+    end: usize,
+    r2max: f64,
+    nb: &mut Nb,
+) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    if SIMD {
+        // SAFETY: as the caller guarantees; `spos_padded` holds LANES entries after the
+        // sources.
+        return unsafe { scan_group_avx2(x, spos_padded, t, end, r2max, nb) };
+    }
+    scan_group(x, spos_padded, t, end, r2max, nb)
 }
 
 /// For the lane mask `m` (bit l: lane l is kept), the 32-bit lane indices that move the
@@ -556,7 +568,7 @@ static COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16]) = compress_tables();
 /// `nb.n ≤ BATCH − LANES`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-pub(super) unsafe fn scan_group_avx2(
+unsafe fn scan_group_avx2(
     x: Vector,
     spos: &[Vector],
     t: usize,

@@ -19,9 +19,7 @@
 //! fixed order, so the result does not depend on the number of threads.
 
 use super::fast::{BATCH, L, LANES, LaneKernel, Nb, hsum, lane, uses_avx2};
-use super::fast_sym::scan_group;
-#[cfg(target_arch = "x86_64")]
-use super::fast_sym::scan_group_avx2;
+use super::fast_sym::scan_group_any;
 use super::sources::{SourceSet, ViscHot};
 use crate::dim::{Tensor, Vector};
 use crate::particles::Fluid;
@@ -117,11 +115,11 @@ fn flush<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
     eta2: f64,
     me: &Me,
     pts: &[ViscHot],
+    pad_r2: f64,
     nb: &mut Nb,
     acc: &mut Acc,
 ) {
-    let radius = k.radius();
-    let end = nb.pad_to_lanes(pts.len() as u32 - 1, 0.25 * radius * radius);
+    let end = nb.pad_to_lanes(pts.len() as u32 - 1, pad_r2);
     let mut j = 0;
     while j < end {
         lanes::<K, FORM, HARMONIC>(k, eta2, me, pts, nb, j, acc);
@@ -131,8 +129,9 @@ fn flush<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
 }
 
 /// The viscous acceleration of one particle. The candidates are scanned [`LANES`] at a
-/// time ([`scan_group`], or its AVX2 copy where `SIMD`), which keep the same candidates in
-/// the same order and flush the batch at the same points, so the sums are the same.
+/// time ([`scan_group_any`], in its AVX2 copy where `SIMD`), which keeps the same
+/// candidates in the same order and flushes the batch at the same points, so the sums are
+/// the same.
 #[inline(always)]
 fn particle<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
     k: &K,
@@ -141,11 +140,11 @@ fn particle<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: boo
     me: &Me,
     nb: &mut Nb,
 ) -> Vector {
-    let spos = src.sorted_positions();
     let spos_padded = src.sorted_positions_padded();
     let pts = src.visc_hot();
     let radius = k.radius();
     let r2max = radius * radius;
+    let pad_r2 = 0.25 * r2max;
     let mut acc = Acc::default();
     nb.n = 0;
     // A loop, not a closure: a closure would not be compiled with the caller's AVX2.
@@ -153,25 +152,17 @@ fn particle<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: boo
         let mut t = run.start;
         while t < run.end {
             if nb.n > BATCH - LANES {
-                flush::<K, FORM, HARMONIC>(k, eta2, me, pts, nb, &mut acc);
+                flush::<K, FORM, HARMONIC>(k, eta2, me, pts, pad_r2, nb, &mut acc);
             }
             // r = 0 (the particle itself, an image on a wall) adds nothing: the zero lanes
-            // the scans return are left out.
-            #[cfg(target_arch = "x86_64")]
-            if SIMD {
-                // SAFETY: SIMD is only set in the AVX2 copy; `spos_padded` holds LANES
-                // entries after the sources, and the batch has room for LANES more.
-                unsafe { scan_group_avx2(me.x, spos_padded, t, run.end, r2max, nb) };
-            } else {
-                scan_group(me.x, spos, t, run.end, r2max, nb);
-            }
-            #[cfg(not(target_arch = "x86_64"))]
-            scan_group(me.x, spos, t, run.end, r2max, nb);
+            // the scan returns are left out.
+            // SAFETY: SIMD is only set in the AVX2 copy; the batch has room for LANES more.
+            unsafe { scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, r2max, nb) };
             t += LANES;
         }
     }
     if nb.n > 0 {
-        flush::<K, FORM, HARMONIC>(k, eta2, me, pts, nb, &mut acc);
+        flush::<K, FORM, HARMONIC>(k, eta2, me, pts, pad_r2, nb, &mut acc);
     }
     Vector::new(hsum(&acc.x), hsum(&acc.y))
 }
