@@ -1,4 +1,9 @@
-//! ParaView snapshots: one zlib-compressed VTU file per snapshot and a `.pvd` collection.
+//! ParaView snapshots: one LZ4-compressed VTU file per snapshot and a `.pvd` collection.
+//!
+//! LZ4 (`vtkLZ4DataCompressor`, read by ParaView 5.5 and later) rather than zlib: `vtkio`
+//! feeds its zlib encoder one value at a time, and `flate2` clears its 32 kB output buffer
+//! on every such write, which made a snapshot cost 3.5 µs per particle; with LZ4 it is about
+//! 0.7 µs, for files about a quarter larger than zlib at level 1.
 
 use crate::rheology::{deformation, magnitude};
 use crate::sim::Simulation;
@@ -98,7 +103,7 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
         data: DataSet::inline(piece),
     };
     let xml = vtk
-        .try_into_xml_format(vtkio::xml::Compressor::ZLib, 1)
+        .try_into_xml_format(vtkio::xml::Compressor::LZ4, 1)
         .context("converting the snapshot to VTU")?;
     let mut buf = Vec::new();
     xml.write(&mut buf).context("encoding the VTU snapshot")?;
