@@ -2,8 +2,8 @@
 //!
 //! Points are binned in square cells of side radius/s (s = `numerics.cells_per_support`),
 //! then counting-sorted by cell (x fastest), so the (2s+1)² cells around a point form 2s+1
-//! contiguous runs of the sorted order. s = 2 tests about 30 % fewer candidates than s = 1. Binning and key computation run in parallel; the
-//! counting sort is a linear pass. Queries only read, so any number of threads may query at
+//! contiguous runs of the sorted order. s = 2 tests about 30 % fewer candidates than s = 1. Binning, key computation and the
+//! counting sort (one range of cells a thread) run in parallel. Queries only read, so any number of threads may query at
 //! once, each particle gathering its own sums (no writes to shared data, no locks).
 
 use crate::dim::{DIM, Vector};
@@ -96,20 +96,8 @@ impl CellGrid {
 
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
-        for &k in &self.keys {
-            self.cell_start[k as usize + 1] += 1;
-        }
-        for c in 0..ncell {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
         self.order.resize(total, 0);
-        // Stable fill: within a cell, points keep their input order (determinism).
-        let mut next: Vec<u32> = self.cell_start[..ncell].to_vec();
-        for (i, &k) in self.keys.iter().enumerate() {
-            let slot = &mut next[k as usize];
-            self.order[*slot as usize] = i as u32;
-            *slot += 1;
-        }
+        counting_sort(&self.keys, &mut self.cell_start, &mut self.order);
     }
 
     /// Heap bytes of the grid's arrays.
@@ -192,6 +180,68 @@ impl CellGrid {
 #[inline(always)]
 fn cell_index(v: f64, n: isize) -> isize {
     (v.max(0.0) as isize).min(n - 1)
+}
+
+/// Stable counting sort of the points by cell: `cell_start` (zeroed, one more entry than
+/// there are cells) gets each cell's first slot and the total at its end, and `order` (one
+/// entry a point) the input index of the point in each slot, points of one cell in input order.
+///
+/// The cells are cut into as many contiguous ranges as there are threads, and each range is
+/// sorted by one thread: it reads all the keys, counts those in its range, and places them
+/// from the last to the first at its cells' ends less one (which leaves each cell's start
+/// behind). The ranges' slots are contiguous too, so the threads write disjoint parts of both
+/// arrays, and the result is the same for any number of threads.
+fn counting_sort(keys: &[u32], cell_start: &mut [u32], order: &mut [u32]) {
+    let ncell = cell_start.len() - 1;
+    let (counts, last) = cell_start.split_at_mut(ncell);
+    let ranges = rayon::current_num_threads().clamp(1, ncell.max(1));
+    let per = ncell.div_ceil(ranges).max(1);
+    let mut chunks: Vec<(u32, &mut [u32])> = counts
+        .chunks_mut(per)
+        .enumerate()
+        .map(|(r, c)| ((r * per) as u32, c))
+        .collect();
+    // Counts, and each range's number of points.
+    let totals: Vec<u32> = chunks
+        .par_iter_mut()
+        .map(|(lo, cells)| {
+            let (lo, n) = (*lo, cells.len() as u32);
+            for &k in keys {
+                if k.wrapping_sub(lo) < n {
+                    cells[(k - lo) as usize] += 1;
+                }
+            }
+            cells.iter().sum()
+        })
+        .collect();
+    let mut slices = Vec::with_capacity(chunks.len());
+    let mut rest = order;
+    let mut base = 0u32;
+    for &t in &totals {
+        let (mine, tail) = rest.split_at_mut(t as usize);
+        slices.push((base, mine));
+        rest = tail;
+        base += t;
+    }
+    last[0] = base;
+    chunks
+        .par_iter_mut()
+        .zip(slices.par_iter_mut())
+        .for_each(|((lo, cells), (base, slots))| {
+            let (lo, n, base) = (*lo, cells.len() as u32, *base);
+            let mut end = base;
+            for c in cells.iter_mut() {
+                end += *c;
+                *c = end;
+            }
+            for (i, &k) in keys.iter().enumerate().rev() {
+                if k.wrapping_sub(lo) < n {
+                    let c = &mut cells[(k - lo) as usize];
+                    *c -= 1;
+                    slots[(*c - base) as usize] = i as u32;
+                }
+            }
+        });
 }
 
 #[inline(always)]

@@ -258,13 +258,13 @@ impl MirrorWalls {
     /// Brings particles that left a periodic domain through one end back in at the other.
     pub fn wrap_periodic(&self, pos: &mut [Vector]) {
         if let Some(l) = self.period_x {
-            for x in pos.iter_mut() {
+            pos.par_iter_mut().with_min_len(8192).for_each(|x| {
                 if x.x < 0.0 {
                     x.x += l;
                 } else if x.x >= l {
                     x.x -= l;
                 }
-            }
+            });
         }
     }
 
@@ -274,18 +274,22 @@ impl MirrorWalls {
     /// is pulled towards its own image), so without this a splash can leak. Returns the
     /// number of particles reflected; `series.csv` reports it as `wall_reflections`.
     pub fn reflect_crossings(&self, pos: &mut [Vector], vel: &mut [Vector]) -> usize {
-        let mut n = 0;
-        for (x, u) in pos.iter_mut().zip(vel.iter_mut()) {
-            for wall in &self.walls {
-                if wall.distance(*x) < 0.0 {
-                    *x = wall.mirror_pos(*x);
-                    if u[wall.axis] * wall.inward < 0.0 {
-                        u[wall.axis] = -u[wall.axis];
+        pos.par_iter_mut()
+            .zip(vel.par_iter_mut())
+            .with_min_len(8192)
+            .map(|(x, u)| {
+                let mut n = 0;
+                for wall in &self.walls {
+                    if wall.distance(*x) < 0.0 {
+                        *x = wall.mirror_pos(*x);
+                        if u[wall.axis] * wall.inward < 0.0 {
+                            u[wall.axis] = -u[wall.axis];
+                        }
+                        n += 1;
                     }
-                    n += 1;
                 }
-            }
-        }
-        n
+                n
+            })
+            .sum()
     }
 }
