@@ -2,9 +2,10 @@
 //!
 //! Points are binned in square cells of side radius/s (s = `numerics.cells_per_support`),
 //! then counting-sorted by cell (x fastest), so the (2s+1)² cells around a point form 2s+1
-//! contiguous runs of the sorted order. s = 2 tests about 30 % fewer candidates than s = 1. Binning, key computation and the
-//! counting sort (one range of cells a thread) run in parallel. Queries only read, so any number of threads may query at
-//! once, each particle gathering its own sums (no writes to shared data, no locks).
+//! contiguous runs of the sorted order. s = 2 tests about 30 % fewer candidates than s = 1.
+//! Binning, key computation and the counting sort (one range of cells a thread) run in
+//! parallel. Queries only read, so any number of threads may query at once, each particle
+//! gathering its own sums (no writes to shared data, no locks).
 
 use crate::dim::{DIM, Vector};
 use rayon::prelude::*;
