@@ -1,5 +1,6 @@
 //! SPEC §8 predictor–corrector (Monaghan) and the SPEC §2 time step.
 
+use crate::dim::Vector;
 use crate::eos::Tait;
 use crate::particles::Fluid;
 use rayon::prelude::*;
@@ -54,7 +55,15 @@ pub fn extremes(fluid: &Fluid, eos: &Tait) -> (f64, f64, f64) {
 /// Sets the state to (start-of-step state) + `tau` × (last derivatives), and the pressure
 /// from the new density. With τ = Δt/2 this is the SPEC §8 predictor (and corrector); with
 /// τ = Δt it is the final advance, r^{n+1} = 2 r^{½} − r^n = r^n + Δt V^{½}.
-pub fn advance(fluid: &mut Fluid, eos: &Tait, tau: f64) {
+///
+/// `post` then sees each particle's new position, velocity and density, in the same pass:
+/// it may move the particle back into the domain, and returns the number of wall
+/// reflections and whether the particle fails a runtime guard. The sums of both over the
+/// fluid are returned (independent of the thread count).
+pub fn advance<F>(fluid: &mut Fluid, eos: &Tait, tau: f64, post: F) -> (usize, usize)
+where
+    F: Fn(&mut Vector, &mut Vector, f64) -> (usize, bool) + Sync,
+{
     let Fluid {
         pos,
         vel,
@@ -74,12 +83,15 @@ pub fn advance(fluid: &mut Fluid, eos: &Tait, tau: f64) {
         .zip(p.par_iter_mut())
         .enumerate()
         .with_min_len(4096)
-        .for_each(|(i, (((x, u), r), pr))| {
+        .map(|(i, (((x, u), r), pr))| {
             *x = pos_n[i] + drdt[i] * tau;
             *u = vel_n[i] + acc[i] * tau;
             *r = rho_n[i] + drho[i] * tau;
             *pr = eos.pressure(*r);
-        });
+            let (n, bad) = post(x, u, *r);
+            (n, usize::from(bad))
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
 }
 
 #[cfg(test)]

@@ -561,23 +561,31 @@ impl Simulation {
         if remaining > 0.0 && remaining < dt {
             dt = remaining;
         }
-        // Predictor: state at n + ½.
-        advance(&mut self.fluid, &self.eos, 0.5 * dt);
+        // Predictor: state at n + ½, particles kept in the domain.
+        let walls = Walls::of(self.mirror.as_ref(), &self.case);
+        let (mut reflections, _) = advance(&mut self.fluid, &self.eos, 0.5 * dt, |x, u, _| {
+            (walls.enforce(x, u), false)
+        });
         if let Some(b) = &mut self.body {
             b.advance(0.5 * dt);
         }
-        let mut reflections = self.enforce_walls();
         t0 = lap(&mut self.times.integrate, t0);
         self.prepare();
         lap(&mut self.times.neighbours, t0);
         self.derivatives();
         t0 = Instant::now();
-        // Corrector and advance: r^{n+1} = r^n + Δt V^{½}.
-        advance(&mut self.fluid, &self.eos, dt);
+        // Corrector and advance: r^{n+1} = r^n + Δt V^{½}, particles kept in the domain and
+        // the runtime guards applied in the same pass.
+        let walls = Walls::of(self.mirror.as_ref(), &self.case);
+        let guard = Guard::of(self);
+        let (n, bad) = advance(&mut self.fluid, &self.eos, dt, |x, u, r| {
+            let n = walls.enforce(x, u);
+            (n, guard.fault(*x, *u, r).is_some())
+        });
+        reflections += n;
         if let Some(b) = &mut self.body {
             b.advance(dt);
         }
-        reflections += self.enforce_walls();
         self.t += dt;
         self.step += 1;
         self.last = StepInfo {
@@ -586,23 +594,15 @@ impl Simulation {
             images: self.sources.n_images(),
             wall_reflections: reflections,
         };
-        let checked = self.check();
+        // The fluid's guards ran in the final advance; the full check names the offenders.
+        let checked = if bad > 0 {
+            self.check()
+        } else {
+            self.check_body()
+        };
         lap(&mut self.times.integrate, t0);
         checked?;
         Ok(self.last)
-    }
-
-    /// Reflects particles that crossed a mirror wall, when the case asks for it.
-    fn enforce_walls(&mut self) -> usize {
-        if let Some(m) = &self.mirror {
-            m.wrap_periodic(&mut self.fluid.pos);
-        }
-        match &self.mirror {
-            Some(m) if self.case.tank.reflect_crossings => {
-                m.reflect_crossings(&mut self.fluid.pos, &mut self.fluid.vel)
-            }
-            _ => 0,
-        }
     }
 
     /// Indices of the particles with the largest acceleration (diagnosis).
@@ -619,32 +619,9 @@ impl Simulation {
 
     /// Runtime guards: finite state, density band, particles inside the domain.
     pub fn check(&self) -> Result<(), Instability> {
-        let g = &self.case.guards;
-        let (lo_r, hi_r) = (
-            g.rho_ratio_min * self.eos.rho0,
-            g.rho_ratio_max * self.eos.rho0,
-        );
-        let (len, hgt) = (self.case.tank.length, self.case.tank.height);
-        // Repulsive tank walls stand dx/2 outside the inner faces (case::geometry).
-        let wall = match self.case.tank.walls {
-            WallModel::Mirror => 0.0,
-            WallModel::Repulsive => 0.5 * self.case.numerics.dx,
-        };
-        let periodic = self.case.tank.periodic_x;
-        let bad = |i: usize| -> Option<&'static str> {
-            let (x, u, r) = (self.fluid.pos[i], self.fluid.vel[i], self.fluid.rho[i]);
-            if !(x.is_finite() && u.is_finite() && r.is_finite()) {
-                Some("non-finite position, velocity or density")
-            } else if r < lo_r || r > hi_r {
-                Some("density left the band [guards.rho_ratio_min, guards.rho_ratio_max] × rho0")
-            } else if (!periodic && (x.x < -wall || x.x > len + wall)) || x.y < -wall {
-                Some("a particle crossed a tank wall")
-            } else if x.y > hgt {
-                Some("a particle left the domain through the top of the tank")
-            } else {
-                None
-            }
-        };
+        let guard = Guard::of(self);
+        let f = &self.fluid;
+        let bad = |i: usize| guard.fault(f.pos[i], f.vel[i], f.rho[i]);
         let offenders: Vec<usize> = (0..self.fluid.len())
             .into_par_iter()
             .filter(|&i| bad(i).is_some())
@@ -722,5 +699,75 @@ impl Simulation {
     /// Neighbour-set figures for diagnosis: the sources near `x` within the support.
     pub fn neighbours_of(&self, x: Vector) -> usize {
         self.sources.count_within(x, self.radius(), true) as usize
+    }
+}
+
+/// The mirror walls' hold on the fluid after a step ([`MirrorWalls::enforce`]): nothing
+/// without mirror walls; wall reflections when the case asks for them.
+#[derive(Clone, Copy)]
+struct Walls<'a> {
+    mirror: Option<&'a MirrorWalls>,
+    reflect: bool,
+}
+
+impl<'a> Walls<'a> {
+    fn of(mirror: Option<&'a MirrorWalls>, case: &Case) -> Self {
+        Self {
+            mirror,
+            reflect: case.tank.reflect_crossings,
+        }
+    }
+
+    /// See [`MirrorWalls::enforce`]; returns the number of reflections.
+    #[inline(always)]
+    fn enforce(&self, x: &mut Vector, u: &mut Vector) -> usize {
+        self.mirror.map_or(0, |m| m.enforce(x, u, self.reflect))
+    }
+}
+
+/// The fluid's runtime guards (`[guards]` and the tank), per particle.
+#[derive(Clone, Copy)]
+struct Guard {
+    lo_r: f64,
+    hi_r: f64,
+    len: f64,
+    hgt: f64,
+    wall: f64,
+    periodic: bool,
+}
+
+impl Guard {
+    fn of(sim: &Simulation) -> Self {
+        let g = &sim.case.guards;
+        // Repulsive tank walls stand dx/2 outside the inner faces (case::geometry).
+        let wall = match sim.case.tank.walls {
+            WallModel::Mirror => 0.0,
+            WallModel::Repulsive => 0.5 * sim.case.numerics.dx,
+        };
+        Self {
+            lo_r: g.rho_ratio_min * sim.eos.rho0,
+            hi_r: g.rho_ratio_max * sim.eos.rho0,
+            len: sim.case.tank.length,
+            hgt: sim.case.tank.height,
+            wall,
+            periodic: sim.case.tank.periodic_x,
+        }
+    }
+
+    /// What is wrong with a particle at `x` moving at `u` with density `r`, if anything.
+    #[inline(always)]
+    fn fault(&self, x: Vector, u: Vector, r: f64) -> Option<&'static str> {
+        let wall = self.wall;
+        if !(x.is_finite() && u.is_finite() && r.is_finite()) {
+            Some("non-finite position, velocity or density")
+        } else if r < self.lo_r || r > self.hi_r {
+            Some("density left the band [guards.rho_ratio_min, guards.rho_ratio_max] × rho0")
+        } else if (!self.periodic && (x.x < -wall || x.x > self.len + wall)) || x.y < -wall {
+            Some("a particle crossed a tank wall")
+        } else if x.y > self.hgt {
+            Some("a particle left the domain through the top of the tank")
+        } else {
+            None
+        }
     }
 }

@@ -255,41 +255,34 @@ impl MirrorWalls {
         }
     }
 
-    /// Brings particles that left a periodic domain through one end back in at the other.
-    pub fn wrap_periodic(&self, pos: &mut [Vector]) {
-        if let Some(l) = self.period_x {
-            pos.par_iter_mut().with_min_len(8192).for_each(|x| {
-                if x.x < 0.0 {
-                    x.x += l;
-                } else if x.x >= l {
-                    x.x -= l;
-                }
-            });
-        }
-    }
-
-    /// Puts back a particle that a step carried across a wall: its position is mirrored
+    /// Keeps one particle in the domain after a step moved it: in a periodic domain a
+    /// particle that left through one end comes back in at the other; then, with `reflect`,
+    /// a particle that the step carried across a wall is put back: its position mirrored
     /// into the fluid and its normal velocity reversed. Mirror images do not make a wall
     /// impermeable in the discrete scheme (a free-surface particle with negative pressure
     /// is pulled towards its own image), so without this a splash can leak. Returns the
-    /// number of particles reflected; `series.csv` reports it as `wall_reflections`.
-    pub fn reflect_crossings(&self, pos: &mut [Vector], vel: &mut [Vector]) -> usize {
-        pos.par_iter_mut()
-            .zip(vel.par_iter_mut())
-            .with_min_len(8192)
-            .map(|(x, u)| {
-                let mut n = 0;
-                for wall in &self.walls {
-                    if wall.distance(*x) < 0.0 {
-                        *x = wall.mirror_pos(*x);
-                        if u[wall.axis] * wall.inward < 0.0 {
-                            u[wall.axis] = -u[wall.axis];
-                        }
-                        n += 1;
+    /// number of reflections; `series.csv` reports their sum as `wall_reflections`.
+    #[inline(always)]
+    pub fn enforce(&self, x: &mut Vector, u: &mut Vector, reflect: bool) -> usize {
+        if let Some(l) = self.period_x {
+            if x.x < 0.0 {
+                x.x += l;
+            } else if x.x >= l {
+                x.x -= l;
+            }
+        }
+        let mut n = 0;
+        if reflect {
+            for wall in &self.walls {
+                if wall.distance(*x) < 0.0 {
+                    *x = wall.mirror_pos(*x);
+                    if u[wall.axis] * wall.inward < 0.0 {
+                        u[wall.axis] = -u[wall.axis];
                     }
+                    n += 1;
                 }
-                n
-            })
-            .sum()
+            }
+        }
+        n
     }
 }
