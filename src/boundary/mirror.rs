@@ -189,12 +189,17 @@ impl MirrorWalls {
     pub fn generate(&self, pos: &[Vector], vel: &[Vector], radius: f64, out: &mut Images) {
         let mut parts = std::mem::take(&mut out.parts);
         parts.resize_with(pos.len().div_ceil(IMAGE_BLOCK), Images::default);
+        let (inner_lo, inner_hi) = self.imageless_box(radius);
         parts.par_iter_mut().enumerate().for_each(|(b, part)| {
             part.clear();
             let lo = b * IMAGE_BLOCK;
             let hi = (lo + IMAGE_BLOCK).min(pos.len());
             for i in lo..hi {
-                self.images_of(i, pos[i], vel[i], radius, part);
+                let x = pos[i];
+                let inside = (0..DIM).all(|d| x[d] > inner_lo[d] && x[d] < inner_hi[d]);
+                if !inside {
+                    self.images_of(i, x, vel[i], radius, part);
+                }
             }
         });
         out.clear();
@@ -202,6 +207,28 @@ impl MirrorWalls {
             out.extend(part);
         }
         out.parts = parts;
+    }
+
+    /// A box whose particles have no image and no periodic copy: farther than `radius` from
+    /// every wall and from both periodic ends, with a margin of 1e-9 `radius` so that the
+    /// exact tests of [`MirrorWalls::images_of`] (which particles outside it go through)
+    /// would give none either, whatever the rounding.
+    fn imageless_box(&self, radius: f64) -> (Vector, Vector) {
+        let reach = radius * (1.0 + 1e-9);
+        let mut lo = Vector::splat(f64::NEG_INFINITY);
+        let mut hi = Vector::splat(f64::INFINITY);
+        for w in &self.walls {
+            if w.inward > 0.0 {
+                lo[w.axis] = lo[w.axis].max(w.coord + reach);
+            } else {
+                hi[w.axis] = hi[w.axis].min(w.coord - reach);
+            }
+        }
+        if let Some(l) = self.period_x {
+            lo.x = lo.x.max(reach);
+            hi.x = hi.x.min(l - reach);
+        }
+        (lo, hi)
     }
 
     /// The images of fluid particle `i` (at `x`, moving at `u`), periodic copies included.
