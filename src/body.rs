@@ -435,26 +435,28 @@ impl Body {
     pub fn repel(&mut self, fluid: &mut Fluid) {
         let (lo, hi) = (self.repel_box.0 + self.pos, self.repel_box.1 + self.pos);
         let wall = &self.wall;
-        self.repel_buf.resize(fluid.len(), Vector::ZERO);
-        self.repel_buf
-            .par_iter_mut()
-            .zip(fluid.acc.par_iter_mut())
-            .zip(fluid.pos.par_iter())
-            .with_min_len(4096)
-            .for_each(|((buf, acc), &x)| {
-                *buf = if x.cmpge(lo).all() && x.cmple(hi).all() {
-                    wall.acceleration(x)
-                } else {
-                    Vector::ZERO
-                };
-                *acc += *buf;
-            });
-        // Serial sum in index order: the same result for any thread count.
+        // The particles the body pushes, m_i a_i in index order (rayon keeps the order of
+        // an indexed iterator), summed serially below: the same result for any thread count.
+        self.repel_buf.clear();
+        self.repel_buf.par_extend(
+            fluid
+                .acc
+                .par_iter_mut()
+                .zip(fluid.pos.par_iter())
+                .zip(fluid.mass.par_iter())
+                .with_min_len(4096)
+                .filter_map(|((acc, &x), &m)| {
+                    if !(x.cmpge(lo).all() && x.cmple(hi).all()) {
+                        return None;
+                    }
+                    let a = wall.acceleration(x);
+                    *acc += a;
+                    (a != Vector::ZERO).then(|| a * m)
+                }),
+        );
         let mut f = Vector::ZERO;
-        for (a, m) in self.repel_buf.iter().zip(&fluid.mass) {
-            if *a != Vector::ZERO {
-                f -= *a * *m;
-            }
+        for am in &self.repel_buf {
+            f -= *am;
         }
         self.force_interaction = f;
     }
