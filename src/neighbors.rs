@@ -283,7 +283,46 @@ pub fn bounding_box(points: &[Vector]) -> (Vector, Vector) {
 
 #[cfg(test)]
 mod tests {
-    use super::cell_index;
+    use super::{cell_index, counting_sort};
+
+    /// The counting sort equals a stable sort of the input indices by key, for any number
+    /// of threads (ranges of cells), including ranges with no points and more threads than
+    /// the work needs.
+    #[test]
+    fn counting_sort_is_stable_and_thread_independent() {
+        let ncell = 1000;
+        // Keys clustered in runs (as after a reorder) with scattered ones between.
+        let keys: Vec<u32> = (0..20_000u32)
+            .map(|i| {
+                let h = i.wrapping_mul(2_654_435_761) >> 7;
+                if h % 5 == 0 {
+                    h % ncell
+                } else {
+                    (i / 37) % 600
+                }
+            })
+            .collect();
+        let mut want: Vec<u32> = (0..keys.len() as u32).collect();
+        want.sort_by_key(|&i| keys[i as usize]);
+        for threads in [1, 2, 3, 7] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut start = vec![0u32; ncell as usize + 1];
+            let mut order = vec![0u32; keys.len()];
+            pool.install(|| counting_sort(&keys, &mut start, &mut order));
+            assert_eq!(order, want, "{threads} threads");
+            for c in 0..ncell as usize {
+                let run = &order[start[c] as usize..start[c + 1] as usize];
+                assert!(
+                    run.iter().all(|&i| keys[i as usize] == c as u32),
+                    "cell {c}"
+                );
+            }
+            assert_eq!(start[ncell as usize] as usize, keys.len());
+        }
+    }
 
     #[test]
     fn cell_index_is_the_clamped_floor() {
