@@ -435,8 +435,9 @@ impl Body {
     pub fn repel(&mut self, fluid: &mut Fluid) {
         let (lo, hi) = (self.repel_box.0 + self.pos, self.repel_box.1 + self.pos);
         let wall = &self.wall;
-        // The particles the body pushes, m_i a_i in index order (rayon keeps the order of
-        // an indexed iterator), summed serially below: the same result for any thread count.
+        // The particles the body pushes, m_i a_i in index order (rayon's `par_extend` keeps
+        // the items in the iterator's order), summed serially below: the same result for
+        // any thread count.
         self.repel_buf.clear();
         self.repel_buf.par_extend(
             fluid
