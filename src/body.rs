@@ -203,6 +203,8 @@ pub struct Body {
     sensor_depth: f64,
     repulsive_local: Vec<Vector>,
     wall: RepulsiveWall,
+    /// m_i a_i of the fluid particles the last [`Body::repel`] pushed, in index order
+    /// (reused between evaluations).
     repel_buf: Vec<Vector>,
     /// Bounding box of the repulsive particles grown by r0, relative to the reference point:
     /// fluid outside it feels no repulsion.

@@ -562,9 +562,9 @@ impl Simulation {
             dt = remaining;
         }
         // Predictor: state at n + ½, particles kept in the domain.
-        let walls = Walls::of(self.mirror.as_ref(), &self.case);
+        let walls = self.mirror.as_ref();
         let (mut reflections, _) = advance(&mut self.fluid, &self.eos, 0.5 * dt, |x, u, _| {
-            (walls.enforce(x, u), false)
+            (walls.map_or(0, |m| m.enforce(x, u)), false)
         });
         if let Some(b) = &mut self.body {
             b.advance(0.5 * dt);
@@ -576,10 +576,10 @@ impl Simulation {
         t0 = Instant::now();
         // Corrector and advance: r^{n+1} = r^n + Δt V^{½}, particles kept in the domain and
         // the runtime guards applied in the same pass.
-        let walls = Walls::of(self.mirror.as_ref(), &self.case);
+        let walls = self.mirror.as_ref();
         let guard = Guard::of(self);
         let (n, bad) = advance(&mut self.fluid, &self.eos, dt, |x, u, r| {
-            let n = walls.enforce(x, u);
+            let n = walls.map_or(0, |m| m.enforce(x, u));
             (n, guard.fault(*x, *u, r).is_some())
         });
         reflections += n;
@@ -699,29 +699,6 @@ impl Simulation {
     /// Neighbour-set figures for diagnosis: the sources near `x` within the support.
     pub fn neighbours_of(&self, x: Vector) -> usize {
         self.sources.count_within(x, self.radius(), true) as usize
-    }
-}
-
-/// The mirror walls' hold on the fluid after a step ([`MirrorWalls::enforce`]): nothing
-/// without mirror walls; wall reflections when the case asks for them.
-#[derive(Clone, Copy)]
-struct Walls<'a> {
-    mirror: Option<&'a MirrorWalls>,
-    reflect: bool,
-}
-
-impl<'a> Walls<'a> {
-    fn of(mirror: Option<&'a MirrorWalls>, case: &Case) -> Self {
-        Self {
-            mirror,
-            reflect: case.tank.reflect_crossings,
-        }
-    }
-
-    /// See [`MirrorWalls::enforce`]; returns the number of reflections.
-    #[inline(always)]
-    fn enforce(&self, x: &mut Vector, u: &mut Vector) -> usize {
-        self.mirror.map_or(0, |m| m.enforce(x, u, self.reflect))
     }
 }
 

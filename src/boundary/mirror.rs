@@ -74,6 +74,9 @@ pub struct MirrorWalls {
     pub slip: Slip,
     /// Period along x (m) when the domain is periodic in x (then there are no x walls).
     pub period_x: Option<f64>,
+    /// Whether a particle that a step carried across a wall is put back
+    /// ([`MirrorWalls::enforce`]; `tank.reflect_crossings`).
+    pub reflect: bool,
 }
 
 /// Image particles of one evaluation: `source[k]` is the fluid particle image `k` mirrors.
@@ -150,7 +153,7 @@ impl Images {
 
 impl MirrorWalls {
     /// The walls of a rectangular tank `[lo, hi]`: both side walls and the bottom, plus the
-    /// lid when `closed_top`.
+    /// lid when `closed_top`; crossings reflected.
     pub fn rectangular_tank(lo: Vector, hi: Vector, closed_top: bool, slip: Slip) -> Self {
         let mut walls = Vec::new();
         for axis in 0..DIM {
@@ -172,7 +175,14 @@ impl MirrorWalls {
             walls,
             slip,
             period_x: None,
+            reflect: true,
         }
+    }
+
+    /// The same walls with crossings reflected or not ([`MirrorWalls::enforce`]).
+    pub fn reflecting(mut self, reflect: bool) -> Self {
+        self.reflect = reflect;
+        self
     }
 
     /// The same walls made periodic along x with period `length` (m): the x walls go.
@@ -283,14 +293,14 @@ impl MirrorWalls {
     }
 
     /// Keeps one particle in the domain after a step moved it: in a periodic domain a
-    /// particle that left through one end comes back in at the other; then, with `reflect`,
-    /// a particle that the step carried across a wall is put back: its position mirrored
+    /// particle that left through one end comes back in at the other; then, when the walls
+    /// `reflect`, a particle that the step carried across a wall is put back: its position mirrored
     /// into the fluid and its normal velocity reversed. Mirror images do not make a wall
     /// impermeable in the discrete scheme (a free-surface particle with negative pressure
     /// is pulled towards its own image), so without this a splash can leak. Returns the
     /// number of reflections; `series.csv` reports their sum as `wall_reflections`.
     #[inline(always)]
-    pub fn enforce(&self, x: &mut Vector, u: &mut Vector, reflect: bool) -> usize {
+    pub fn enforce(&self, x: &mut Vector, u: &mut Vector) -> usize {
         if let Some(l) = self.period_x {
             if x.x < 0.0 {
                 x.x += l;
@@ -299,7 +309,7 @@ impl MirrorWalls {
             }
         }
         let mut n = 0;
-        if reflect {
+        if self.reflect {
             for wall in &self.walls {
                 if wall.distance(*x) < 0.0 {
                     *x = wall.mirror_pos(*x);

@@ -58,7 +58,8 @@ pub fn mirror_walls(case: &Case) -> Option<MirrorWalls> {
             Vector::new(case.tank.length, case.tank.height),
             case.tank.closed_top,
             case.tank.slip,
-        );
+        )
+        .reflecting(case.tank.reflect_crossings);
         if case.tank.periodic_x {
             walls.periodic_x(case.tank.length)
         } else {
