@@ -55,6 +55,9 @@ pub struct BenchRow {
     pub output_ns_per_particle: Option<f64>,
     /// Heap bytes of the simulation's per-particle arrays, per fluid particle.
     pub bytes_per_particle: f64,
+    /// `bytes_per_particle` by part (fluid arrays, images, the neighbour set's grid,
+    /// sorted positions, hot line, packed sources, viscous line and maps, reorder scratch).
+    pub bytes_by_part: Vec<(String, f64)>,
 }
 
 /// A set-up to measure: a label and the case.
@@ -218,6 +221,11 @@ pub fn measure(
             None => None,
         };
         let bytes = sim.heap_bytes() as f64 / n as f64;
+        let bytes_by_part = sim
+            .heap_parts()
+            .into_iter()
+            .map(|(name, b)| (name.to_string(), b as f64 / n as f64))
+            .collect();
         let nb = sim.mean_neighbours();
         let particle_steps = n as f64 * steps as f64;
         let psps = particle_steps / wall;
@@ -241,6 +249,7 @@ pub fn measure(
             stage_ns_per_particle_step: stage_ns(&times, particle_steps),
             output_ns_per_particle: output,
             bytes_per_particle: bytes,
+            bytes_by_part,
         })
     })
 }

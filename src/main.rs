@@ -488,6 +488,15 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
         {
             println!("{:<26} one VTU snapshot: {o:.0} ns per particle", "");
         }
+        if let Some(r) = rows.iter().rev().find(|r| r.label == bc.label) {
+            let parts: Vec<String> = r
+                .bytes_by_part
+                .iter()
+                .filter(|(_, b)| *b >= 0.05)
+                .map(|(n, b)| format!("{n} {b:.1}"))
+                .collect();
+            println!("{:<26} bytes/particle: {}", "", parts.join(", "));
+        }
     }
     // Speed-up of the largest thread count over one thread, per set-up.
     let mut speedups = Vec::new();

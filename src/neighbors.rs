@@ -8,6 +8,7 @@
 //! gathering its own sums (no writes to shared data, no locks).
 
 use crate::dim::{DIM, Vector};
+use crate::particles::resize_tight;
 use rayon::prelude::*;
 
 /// The candidate rows of one query point ([`CellGrid::candidate_rows`]).
@@ -60,6 +61,22 @@ impl CellGrid {
     /// [`CellGrid::build`] over the concatenation of `parts` (input index runs through the
     /// parts in order), without copying them into one array.
     pub fn build_parts(&mut self, parts: &[&[Vector]], radius: f64, per_radius: usize) {
+        let mut keys = std::mem::take(&mut self.keys);
+        self.build_parts_with_keys(parts, radius, per_radius, &mut keys);
+        self.keys = keys;
+    }
+
+    /// [`CellGrid::build_parts`] with the points' cell keys in `keys`, a buffer the caller
+    /// lends (its contents are overwritten and of no use after the build): the neighbour
+    /// set lends its fluid map, which it fills only after the sort, so the grid holds no
+    /// key array of its own (4 bytes per source).
+    pub fn build_parts_with_keys(
+        &mut self,
+        parts: &[&[Vector]],
+        radius: f64,
+        per_radius: usize,
+        keys: &mut Vec<u32>,
+    ) {
         assert!(radius > 0.0 && radius.is_finite() && per_radius >= 1);
         let cell_size = radius / per_radius as f64;
         self.reach = per_radius as isize;
@@ -84,8 +101,8 @@ impl CellGrid {
         );
         let (origin, inv, dims) = (self.origin, self.inv_cell, self.dims);
         let total: usize = parts.iter().map(|p| p.len()).sum();
-        self.keys.resize(total, 0);
-        let mut rest = &mut self.keys[..];
+        resize_tight(keys, total, 0);
+        let mut rest = &mut keys[..];
         for part in parts {
             let (keys, tail) = rest.split_at_mut(part.len());
             part.par_iter()
@@ -96,9 +113,9 @@ impl CellGrid {
         }
 
         self.cell_start.clear();
-        self.cell_start.resize(ncell + 1, 0);
-        self.order.resize(total, 0);
-        counting_sort(&self.keys, &mut self.cell_start, &mut self.order);
+        resize_tight(&mut self.cell_start, ncell + 1, 0);
+        resize_tight(&mut self.order, total, 0);
+        counting_sort(keys, &mut self.cell_start, &mut self.order);
     }
 
     /// Heap bytes of the grid's arrays.
@@ -115,11 +132,6 @@ impl CellGrid {
     /// Side of a cell (m).
     pub fn cell_size(&self) -> f64 {
         self.cell_size
-    }
-
-    /// Cell key of each input point, as computed by the last build.
-    pub fn keys(&self) -> &[u32] {
-        &self.keys
     }
 
     /// Cells along x and z.

@@ -225,6 +225,16 @@ impl Fluid {
     }
 }
 
+/// Resizes `v` to `n` (new entries `fill`), growing its allocation to n and 1/64 more
+/// rather than doubling it as `Vec::resize` may: the per-source arrays grow by a few images
+/// between builds, and a doubled capacity would be held from then on.
+pub fn resize_tight<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
+    if n > v.capacity() {
+        v.reserve_exact(n + n / 64 - v.len());
+    }
+    v.resize(n, fill);
+}
+
 /// Heap bytes a vector holds (its capacity, not its length).
 pub fn vec_bytes<T>(v: &Vec<T>) -> usize {
     v.capacity() * std::mem::size_of::<T>()

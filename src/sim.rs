@@ -272,10 +272,9 @@ impl Simulation {
     /// evaluation builds it anew, as it would have to anyway (the fluid indices changed).
     pub fn reorder(&mut self) {
         let (radius, per) = (self.radius(), self.case.numerics.cells_per_support);
-        let grid = &mut self.sources.grid;
-        grid.build(&self.fluid.pos, radius, per);
-        self.fluid.permute(grid.order(), &mut self.scratch);
-        self.sources.invalidate();
+        self.sources.sort_into_grid(&self.fluid.pos, radius, per);
+        self.fluid
+            .permute(self.sources.grid.order(), &mut self.scratch);
     }
 
     /// How images get their pressure (`tank.image_pressure`, `tank.wall_tension`).
@@ -668,10 +667,19 @@ impl Simulation {
     /// the neighbour set, the sort grid and the scratch buffers (the body's and the walls'
     /// few arrays are left out).
     pub fn heap_bytes(&self) -> usize {
-        self.fluid.heap_bytes()
-            + self.images.heap_bytes()
-            + self.sources.heap_bytes()
-            + self.scratch.heap_bytes()
+        self.heap_parts().iter().map(|p| p.1).sum()
+    }
+
+    /// [`Simulation::heap_bytes`] by part: the fluid arrays, the images, the neighbour
+    /// set's parts ([`SourceSet::heap_parts`]) and the reorder scratch.
+    pub fn heap_parts(&self) -> Vec<(&'static str, usize)> {
+        let mut parts = vec![
+            ("fluid", self.fluid.heap_bytes()),
+            ("images", self.images.heap_bytes()),
+        ];
+        parts.extend(self.sources.heap_parts());
+        parts.push(("reorder scratch", self.scratch.heap_bytes()));
+        parts
     }
 
     /// Mean number of neighbours within the support per fluid particle (self excluded), on

@@ -137,11 +137,13 @@ pub(super) struct Ctx {
     pub(super) beta: f64,
     pub(super) xsph_eps: f64,
     pub(super) gravity: Vector,
+    /// The images' and dummies' pressure-sum floor ([`SourceSet::wall_floor`]).
+    pub(super) wall_floor: f64,
 }
 
 impl Ctx {
     /// The constants of one evaluation with smoothing length `h` (m).
-    pub(super) fn new(h: f64, rp: &RatesParams, mp: &MomentumParams) -> Self {
+    pub(super) fn new(h: f64, rp: &RatesParams, mp: &MomentumParams, wall_floor: f64) -> Self {
         Self {
             h,
             eta2: (rp.av.eta_over_h * h).powi(2),
@@ -153,6 +155,7 @@ impl Ctx {
             beta: mp.av.beta,
             xsph_eps: rp.xsph_eps,
             gravity: mp.gravity,
+            wall_floor,
         }
     }
 }
@@ -251,17 +254,27 @@ pub(super) struct HotLanes {
 
 impl HotLanes {
     #[inline(always)]
-    pub(super) fn gather(hot: &[Hot], nb: &Nb, j: usize) -> Self {
+    pub(super) fn gather(hot: &[Hot], nb: &Nb, j: usize, wall_floor: f64) -> Self {
         let h: [&Hot; LANES] = std::array::from_fn(|l| &hot[nb.slot[j + l] as usize]);
+        let rho: L = std::array::from_fn(|l| h[l].rho);
+        let m: L = std::array::from_fn(|l| h[l].m);
+        let c: L = std::array::from_fn(|l| h[l].c_signed());
         Self {
             ux: std::array::from_fn(|l| h[l].vel.x),
             uy: std::array::from_fn(|l| h[l].vel.y),
-            rho: std::array::from_fn(|l| h[l].rho),
-            m: std::array::from_fn(|l| h[l].m),
-            vol: std::array::from_fn(|l| h[l].vol),
+            rho,
+            m,
+            // Hot::vol, Hot::c and Hot::p_sum_floor lane-wise.
+            vol: std::array::from_fn(|l| m[l] / rho[l]),
             p_rho2: std::array::from_fn(|l| h[l].p_rho2),
-            c: std::array::from_fn(|l| h[l].c),
-            floor: std::array::from_fn(|l| h[l].p_sum_floor),
+            c: std::array::from_fn(|l| c[l].abs()),
+            floor: std::array::from_fn(|l| {
+                if c[l].is_sign_negative() {
+                    wall_floor
+                } else {
+                    f64::NEG_INFINITY
+                }
+            }),
         }
     }
 }
@@ -292,7 +305,7 @@ fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
         p_rho2,
         c: cs,
         floor,
-    } = HotLanes::gather(hot, nb, j);
+    } = HotLanes::gather(hot, nb, j, ctx.wall_floor);
     let (w, f) = k.w_and_f_lanes(&r2);
     for l in 0..LANES {
         let gx = rx[l] * f[l];
@@ -447,7 +460,7 @@ fn run<K: LaneKernel>(
     fluid: &mut Fluid,
     avx2: bool,
 ) {
-    let ctx = Ctx::new(k.h(), rp, mp);
+    let ctx = Ctx::new(k.h(), rp, mp, src.wall_floor());
     let radius = k.radius();
     let r2max = radius * radius;
     let (pos, vel, rho, p) = (&fluid.pos, &fluid.vel, &fluid.rho, &fluid.p);

@@ -164,7 +164,7 @@ fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const GRAD_U: bool>
         p_rho2,
         c: cs,
         floor,
-    } = HotLanes::gather(hot, nb, j);
+    } = HotLanes::gather(hot, nb, j, ctx.wall_floor);
     let (w, f) = k.w_and_f_lanes(&r2);
     let mut o = [[0.0; LANES]; J_FIELDS];
     for l in 0..LANES {
@@ -332,10 +332,10 @@ fn strip<
                     u: hs.vel,
                     rho: hs.rho,
                     p_rho2: hs.p_rho2,
-                    c: hs.c,
+                    c: hs.c(),
                     m: hs.m,
-                    vol: hs.vol,
-                    floor: hs.p_sum_floor,
+                    vol: hs.vol(),
+                    floor: hs.p_sum_floor(ctx.wall_floor),
                 };
                 let mut acc = Acc::default();
                 let mut xs_zero = Vector::ZERO;
@@ -653,7 +653,7 @@ fn run<K: LaneKernel, const GRAD_U: bool>(
         "the fused pass needs k_j = 1 and no physical viscosity"
     );
     let avx2 = avx2 && uses_avx2();
-    let ctx = Ctx::new(k.h(), rp, mp);
+    let ctx = Ctx::new(k.h(), rp, mp, src.wall_floor());
     let nf = fluid.len();
     assert!(
         fluid.drho.len() == nf && fluid.drdt.len() == nf && fluid.acc.len() == nf,

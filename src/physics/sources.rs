@@ -66,9 +66,12 @@ impl Default for Source {
     }
 }
 
-/// The fields of a source that the fused pass reads, packed in one cache line (64 bytes).
+/// The fields of a source that the fused pass reads, packed in 48 bytes. The volume m/ρ
+/// and the pressure-sum floor are not held: the volume is computed from m and ρ (the same
+/// division as [`Source`]'s, so the same value), and the floor, the same for every source
+/// it applies to ([`SourceSet::wall_floor`]), is marked by the sign of the sound speed.
 #[derive(Debug, Clone, Copy, Default)]
-#[repr(C, align(64))]
+#[repr(C, align(16))]
 pub struct Hot {
     /// Velocity (m/s).
     pub vel: Vector,
@@ -76,14 +79,11 @@ pub struct Hot {
     pub rho: f64,
     /// Mass (kg/m).
     pub m: f64,
-    /// Volume m/ρ.
-    pub vol: f64,
     /// p/ρ².
     pub p_rho2: f64,
-    /// Sound speed (m/s).
-    pub c: f64,
-    /// Lower bound of the pressure sum (see [`Source::p_sum_floor`]).
-    pub p_sum_floor: f64,
+    /// Sound speed (m/s), negated for a source whose pair pressure sum is bounded below by
+    /// the wall floor (an image or a dummy when walls may not pull).
+    c_signed: f64,
 }
 
 impl Hot {
@@ -93,10 +93,41 @@ impl Hot {
             vel: s.vel,
             rho: s.rho,
             m: s.m,
-            vol: s.vol,
             p_rho2: s.p_rho2,
-            c: s.c,
-            p_sum_floor: s.p_sum_floor,
+            c_signed: if s.p_sum_floor > f64::NEG_INFINITY {
+                -s.c
+            } else {
+                s.c
+            },
+        }
+    }
+
+    /// Volume m/ρ (m² in 2D), as [`Source::vol`].
+    #[inline(always)]
+    pub fn vol(&self) -> f64 {
+        self.m / self.rho
+    }
+
+    /// Sound speed (m/s).
+    #[inline(always)]
+    pub fn c(&self) -> f64 {
+        self.c_signed.abs()
+    }
+
+    /// The sound speed with its sign: negative where the wall floor applies.
+    #[inline(always)]
+    pub fn c_signed(&self) -> f64 {
+        self.c_signed
+    }
+
+    /// Lower bound of the pressure sum ([`Source::p_sum_floor`]), `wall_floor` being the
+    /// set's [`SourceSet::wall_floor`].
+    #[inline(always)]
+    pub fn p_sum_floor(&self, wall_floor: f64) -> f64 {
+        if self.c_signed.is_sign_negative() {
+            wall_floor
+        } else {
+            f64::NEG_INFINITY
         }
     }
 }
@@ -273,6 +304,8 @@ pub struct SourceSet {
     /// [`SourceSet::refresh_viscous`], empty otherwise).
     visc: Vec<ViscHot>,
     n_fluid: usize,
+    /// The pressure-sum floor of the images and dummies ([`ImageParams::pressure_floor`]).
+    wall_floor: f64,
 }
 
 impl SourceSet {
@@ -296,17 +329,20 @@ impl SourceSet {
         full: bool,
     ) {
         self.full = full;
+        self.wall_floor = img.pressure_floor;
         let nf = fluid.len();
         self.n_fluid = nf;
         self.n_images = images.len();
         let first_dummy = nf + images.len();
-        self.grid.build_parts(
+        // The fluid map is filled only after the sort: it lends its buffer for the keys.
+        self.grid.build_parts_with_keys(
             &[&fluid.pos, &images.pos, &dummies.pos],
             radius,
             cells_per_radius,
+            &mut self.fluid_of,
         );
         let n = first_dummy + dummies.len();
-        self.fluid_of.resize(n, 0);
+        debug_assert_eq!(self.fluid_of.len(), n);
         if !full {
             self.pts = Vec::new();
             self.size_hot(n);
@@ -380,6 +416,12 @@ impl SourceSet {
     /// [`crate::body::Body::extrapolate_dummies`]); `dummies` must be those the set was
     /// built with.
     pub fn refresh_dummies(&mut self, dummies: &Dummies, eos: &Tait, img: ImageParams) {
+        assert!(
+            img.pressure_floor.to_bits() == self.wall_floor.to_bits(),
+            "dummies refreshed with floor {}, the set was built with {}",
+            img.pressure_floor,
+            self.wall_floor
+        );
         for (k, &slot) in self.dummy_slots.iter().enumerate() {
             let s = dummies.source(k, eos, img.pressure_floor);
             let slot = slot as usize;
@@ -400,10 +442,8 @@ impl SourceSet {
             vel: Vector::ZERO,
             rho: 1.0,
             m: 0.0,
-            vol: 0.0,
             p_rho2: 0.0,
-            c: 1.0,
-            p_sum_floor: f64::NEG_INFINITY,
+            c_signed: 1.0,
         };
     }
 
@@ -440,6 +480,12 @@ impl SourceSet {
         &self.hot
     }
 
+    /// The lower bound of the pair pressure sum of the images and dummies of the last build
+    /// ([`ImageParams::pressure_floor`]; see [`Hot::p_sum_floor`]).
+    pub fn wall_floor(&self) -> f64 {
+        self.wall_floor
+    }
+
     /// Copies density and pressure from the fluid again (after a density
     /// re-initialisation changed them), with the same image pressure correction as `build`.
     pub fn refresh_density(&mut self, fluid: &Fluid, eos: &Tait, img: ImageParams) {
@@ -458,6 +504,7 @@ impl SourceSet {
             return;
         }
         let n = self.fluid_of.len();
+        let wall_floor = self.wall_floor;
         self.hot[..n]
             .par_iter_mut()
             .zip(self.spos.par_iter())
@@ -471,7 +518,7 @@ impl SourceSet {
                     pos: x,
                     vel: h.vel,
                     m: h.m,
-                    p_sum_floor: h.p_sum_floor,
+                    p_sum_floor: h.p_sum_floor(wall_floor),
                     ..Source::default()
                 };
                 s.set_image_density(fluid.rho[i], fluid.p[i], dp, eos);
@@ -548,14 +595,24 @@ impl SourceSet {
 
     /// Heap bytes of the set (grid, packed sources, maps).
     pub fn heap_bytes(&self) -> usize {
+        self.heap_parts().iter().map(|p| p.1).sum()
+    }
+
+    /// Heap bytes of the set's parts: the grid, the sorted positions, the hot line, the
+    /// packed sources, the viscous line and the maps back to the fluid.
+    pub fn heap_parts(&self) -> [(&'static str, usize); 6] {
         use crate::particles::vec_bytes;
-        self.grid.heap_bytes()
-            + vec_bytes(&self.pts)
-            + vec_bytes(&self.fluid_of)
-            + vec_bytes(&self.dummy_slots)
-            + vec_bytes(&self.spos)
-            + vec_bytes(&self.hot)
-            + vec_bytes(&self.visc)
+        [
+            ("grid", self.grid.heap_bytes()),
+            ("sorted positions", vec_bytes(&self.spos)),
+            ("hot line", vec_bytes(&self.hot)),
+            ("packed sources", vec_bytes(&self.pts)),
+            ("viscous line", vec_bytes(&self.visc)),
+            (
+                "maps",
+                vec_bytes(&self.fluid_of) + vec_bytes(&self.dummy_slots),
+            ),
+        ]
     }
 
     /// Number of sources (fluid and images).
@@ -566,6 +623,14 @@ impl SourceSet {
     /// True when empty.
     pub fn is_empty(&self) -> bool {
         self.fluid_of.is_empty()
+    }
+
+    /// Bins `points` in the set's grid (no grid of its own for a sort of the fluid) and marks
+    /// the set empty: the grid's order is then that of `points`.
+    pub fn sort_into_grid(&mut self, points: &[Vector], radius: f64, cells_per_radius: usize) {
+        self.grid
+            .build_parts_with_keys(&[points], radius, cells_per_radius, &mut self.fluid_of);
+        self.invalidate();
     }
 
     /// Marks the set empty, keeping its buffers for the next build (after the fluid was

@@ -35,7 +35,7 @@ pub fn from_sources<K: Kernel>(k: &K, src: &SourceSet, n_fluid: usize) -> Vec<Te
             src.for_each_hot_neighbor(x, radius, |h, rij, r2| {
                 if r2 > 0.0 {
                     let grad_w = rij * k.w_and_f(r2).1;
-                    g += velocity_gradient_term(h.vol, h.vel - ui, grad_w);
+                    g += velocity_gradient_term(h.vol(), h.vel - ui, grad_w);
                 }
             });
             g
