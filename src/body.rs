@@ -412,10 +412,11 @@ impl Body {
                 let mut p_min = f64::INFINITY;
                 sources.for_each_fluid_neighbor(xw, radius, |xf, f| {
                     let w = kernel.w((xw - xf).length());
-                    sp += fluid.p[f] * w;
+                    let pf = eos.pressure(fluid.rho[f]);
+                    sp += pf * w;
                     sr += (xw - xf) * (fluid.rho[f] * w);
                     sw += w;
-                    p_min = p_min.min(fluid.p[f]);
+                    p_min = p_min.min(pf);
                 });
                 let pw = if sw > 0.0 {
                     let pw = (sp + ga.dot(sr)) / sw;
@@ -468,7 +469,7 @@ impl Body {
     /// along the wall and depth d on the fluid side of wall particle M is projected onto the
     /// wall (i'), corrected hydrostatically, p_i' = p_i + ρ_i g·(x_i' − x_i), and averaged
     /// with its projected length dS_i' = sqrt(m_i/ρ_i); then F = −Σ_M (p_M − P0) n_M dS_M.
-    pub fn sense(&mut self, sources: &SourceSet, fluid: &Fluid) {
+    pub fn sense(&mut self, sources: &SourceSet, fluid: &Fluid, eos: &Tait) {
         let (hl, d, g) = (self.sensor_half_length, self.sensor_depth, self.gravity);
         let reach = (hl * hl + 0.25 * d * d).sqrt();
         let p0 = self.p0;
@@ -486,7 +487,7 @@ impl Body {
                     let rel = x - xm;
                     let dn = rel.dot(n);
                     if dn > 0.0 && dn <= d && rel.dot(t).abs() <= hl {
-                        let (rho, p) = (fluid.rho[i], fluid.p[i]);
+                        let (rho, p) = (fluid.rho[i], eos.pressure(fluid.rho[i]));
                         let p = p - rho * dn * g.dot(n);
                         // The source's volume m/ρ, as the neighbour set computes it.
                         let w = (fluid.mass[i] / rho).sqrt();

@@ -52,15 +52,15 @@ pub fn extremes(fluid: &Fluid, eos: &Tait) -> (f64, f64, f64) {
     (c_max, u2_max.sqrt(), a2_max.sqrt())
 }
 
-/// Sets the state to (start-of-step state) + `tau` × (last derivatives), and the pressure
-/// from the new density. With τ = Δt/2 this is the SPEC §8 predictor (and corrector); with
+/// Sets the state to (start-of-step state) + `tau` × (last derivatives) (the pressure is the
+/// equation of state's at the new density, computed where it is read). With τ = Δt/2 this is the SPEC §8 predictor (and corrector); with
 /// τ = Δt it is the final advance, r^{n+1} = 2 r^{½} − r^n = r^n + Δt V^{½}.
 ///
 /// `post` then sees each particle's new position, velocity and density, in the same pass:
 /// it may move the particle back into the domain, and returns the number of wall
 /// reflections and whether the particle fails a runtime guard. The sums of both over the
 /// fluid are returned (independent of the thread count).
-pub fn advance<F>(fluid: &mut Fluid, eos: &Tait, tau: f64, post: F) -> (usize, usize)
+pub fn advance<F>(fluid: &mut Fluid, tau: f64, post: F) -> (usize, usize)
 where
     F: Fn(&mut Vector, &mut Vector, f64) -> (usize, bool) + Sync,
 {
@@ -68,7 +68,6 @@ where
         pos,
         vel,
         rho,
-        p,
         pos_n,
         vel_n,
         rho_n,
@@ -80,14 +79,12 @@ where
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
         .zip(rho.par_iter_mut())
-        .zip(p.par_iter_mut())
         .enumerate()
         .with_min_len(4096)
-        .map(|(i, (((x, u), r), pr))| {
+        .map(|(i, ((x, u), r))| {
             *x = pos_n[i] + drdt[i] * tau;
             *u = vel_n[i] + acc[i] * tau;
             *r = rho_n[i] + drho[i] * tau;
-            *pr = eos.pressure(*r);
             let (n, bad) = post(x, u, *r);
             (n, usize::from(bad))
         })
@@ -109,7 +106,7 @@ mod tests {
             // A deterministic scramble of densities, speeds and accelerations.
             let s = (i.wrapping_mul(2_654_435_761) >> 8) as f64 / (1u32 << 24) as f64;
             let t = (i.wrapping_mul(40_503) % 9973) as f64 / 9973.0;
-            f.push(0, Vector::new(s, t), 990.0 + 25.0 * s, 0.0, 1.0);
+            f.push(0, Vector::new(s, t), 990.0 + 25.0 * s, 1.0);
             let n = f.len() - 1;
             f.vel[n] = Vector::new(3.0 * t - 1.5, 2.0 * s - 0.7);
             f.acc[n] = Vector::new(100.0 * s * t, -9.81 + 40.0 * (t - s));

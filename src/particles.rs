@@ -1,6 +1,7 @@
 //! Structure-of-arrays particle storage.
 
 use crate::dim::{Tensor, Vector};
+use crate::eos::Tait;
 
 /// The fluid particles: state, the state at the start of the step, and the time
 /// derivatives of the last force evaluation. Every array has one entry per particle.
@@ -16,8 +17,6 @@ pub struct Fluid {
     pub vel: Vec<Vector>,
     /// Density ρ (kg/m³).
     pub rho: Vec<f64>,
-    /// Pressure p (Pa), from the equation of state.
-    pub p: Vec<f64>,
     /// Mass m (kg per metre of span in 2D). Constant in time.
     pub mass: Vec<f64>,
 
@@ -56,6 +55,19 @@ impl Fluid {
     /// True when there are no particles.
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
+    }
+
+    /// Pressure p_i (Pa): the equation of state at ρ_i (SPEC §2), computed where it is read
+    /// (no array of its own: 8 bytes per particle).
+    #[inline]
+    pub fn pressure(&self, i: usize, eos: &Tait) -> f64 {
+        eos.pressure(self.rho[i])
+    }
+
+    /// Every particle's [`Fluid::pressure`], in index order.
+    pub fn pressures(&self, eos: &Tait) -> Vec<f64> {
+        use rayon::prelude::*;
+        self.rho.par_iter().map(|&r| eos.pressure(r)).collect()
     }
 
     /// The switch k_i (1 where the array is not held: no term reads it).
@@ -102,7 +114,6 @@ impl Fluid {
         self.pos.shrink_to_fit();
         self.vel.shrink_to_fit();
         self.rho.shrink_to_fit();
-        self.p.shrink_to_fit();
         self.mass.shrink_to_fit();
         self.pos_n.shrink_to_fit();
         self.vel_n.shrink_to_fit();
@@ -117,13 +128,12 @@ impl Fluid {
     }
 
     /// Appends one particle at rest.
-    pub fn push(&mut self, block: u16, pos: Vector, rho: f64, p: f64, mass: f64) {
+    pub fn push(&mut self, block: u16, pos: Vector, rho: f64, mass: f64) {
         self.id.push(self.pos.len() as u32);
         self.block.push(block);
         self.pos.push(pos);
         self.vel.push(Vector::ZERO);
         self.rho.push(rho);
-        self.p.push(p);
         self.mass.push(mass);
         self.pos_n.push(pos);
         self.vel_n.push(Vector::ZERO);
@@ -187,7 +197,6 @@ impl Fluid {
         gather_swap(&mut self.acc, &mut self.pos_n, order);
         gather_swap(&mut self.drdt, &mut self.vel_n, order);
         gather_swap(&mut self.rho, &mut self.rho_n, order);
-        gather_swap(&mut self.p, &mut self.rho_n, order);
         gather_swap(&mut self.mass, &mut self.rho_n, order);
         gather_swap(&mut self.drho, &mut self.rho_n, order);
         let seen = &mut scratch.seen;
@@ -248,7 +257,6 @@ impl Fluid {
             + vec_bytes(&self.pos)
             + vec_bytes(&self.vel)
             + vec_bytes(&self.rho)
-            + vec_bytes(&self.p)
             + vec_bytes(&self.mass)
             + vec_bytes(&self.pos_n)
             + vec_bytes(&self.vel_n)

@@ -418,7 +418,7 @@ fn initial_pressure(case: &Case, figs: &Path) -> Result<()> {
     let rho0 = case.fluid.rho0;
     let pts: Vec<(f64, f64)> = (0..f.len())
         .step_by(40)
-        .map(|i| (h - f.pos[i].y, f.p[i]))
+        .map(|i| (h - f.pos[i].y, f.pressure(i, &sim.eos)))
         .collect();
     Plot {
         title: format!(
@@ -450,7 +450,7 @@ fn initial_pressure(case: &Case, figs: &Path) -> Result<()> {
         &format!("{}: pressure at t = 0", case.name),
         "p (Pa)",
         &xy,
-        &f.p,
+        &f.pressures(&sim.eos),
         &outline,
         (0.0, case.tank.length, 0.0, case.tank.height),
     )

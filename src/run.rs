@@ -594,7 +594,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         &format!("{} at t = {:.4} s", case.name, sim.t),
         "p (Pa)",
         &pts,
-        &sim.fluid.p,
+        &sim.fluid.pressures(&sim.eos),
         &[],
         (
             0.0,
@@ -715,7 +715,7 @@ fn write_diagnosis(sim: &Simulation, e: &Instability, path: &Path) -> Result<()>
             f.vel[i].x,
             f.vel[i].y,
             f.rho[i],
-            f.p[i],
+            f.pressure(i, &sim.eos),
             sim.neighbours_of(f.pos[i])
         )?;
     }
@@ -743,7 +743,7 @@ fn write_diagnosis(sim: &Simulation, e: &Instability, path: &Path) -> Result<()>
                 f.vel[j].x,
                 f.vel[j].y,
                 f.rho[j],
-                f.p[j]
+                f.pressure(j, &sim.eos)
             )?;
         }
     }

@@ -357,16 +357,11 @@ impl Simulation {
             reinit_density(&k, method, cond, &self.sources, &self.fluid, &mut new_rho)
         });
         self.fluid.rho_n = new_rho;
-        let eos = self.eos;
         self.fluid
             .rho
             .par_iter_mut()
-            .zip(self.fluid.p.par_iter_mut())
             .zip(self.fluid.rho_n.par_iter())
-            .for_each(|((r, p), &new)| {
-                *r = new;
-                *p = eos.pressure(new);
-            });
+            .for_each(|(r, &new)| *r = new);
         self.sources
             .refresh_density(&self.fluid, &self.eos, self.image_params());
         self.extrapolate_dummies();
@@ -470,7 +465,7 @@ impl Simulation {
                     dummy_reaction(&k, &self.sources, &self.eos, &mp, &self.fluid, &b.dummies, floor)
                 });
             }
-            b.sense(&self.sources, &self.fluid);
+            b.sense(&self.sources, &self.fluid, &self.eos);
             lap(&mut times.bodies, t0);
         }
     }
@@ -562,7 +557,7 @@ impl Simulation {
         }
         // Predictor: state at n + ½, particles kept in the domain.
         let walls = self.mirror.as_ref();
-        let (mut reflections, _) = advance(&mut self.fluid, &self.eos, 0.5 * dt, |x, u, _| {
+        let (mut reflections, _) = advance(&mut self.fluid, 0.5 * dt, |x, u, _| {
             (walls.map_or(0, |m| m.enforce(x, u)), false)
         });
         if let Some(b) = &mut self.body {
@@ -577,7 +572,7 @@ impl Simulation {
         // the runtime guards applied in the same pass.
         let walls = self.mirror.as_ref();
         let guard = Guard::of(self);
-        let (n, bad) = advance(&mut self.fluid, &self.eos, dt, |x, u, r| {
+        let (n, bad) = advance(&mut self.fluid, dt, |x, u, r| {
             let n = walls.map_or(0, |m| m.enforce(x, u));
             (n, guard.fault(*x, *u, r).is_some())
         });

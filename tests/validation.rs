@@ -38,7 +38,7 @@ fn hydrostatic_tank_stays_at_rest() {
         sim.check().expect("all particles inside the tank");
         let bottom: Vec<f64> = (0..sim.fluid.len())
             .filter(|&i| sim.fluid.pos[i].y < dx)
-            .map(|i| sim.fluid.p[i])
+            .map(|i| sim.fluid.pressure(i, &sim.eos))
             .collect();
         assert_eq!(bottom.len(), (width / dx).round() as usize, "bottom layer count");
         let p_mean = bottom.iter().sum::<f64>() / bottom.len() as f64;

@@ -7,8 +7,9 @@ use crate::eos::Tait;
 use crate::particles::Fluid;
 
 /// Fills the fluid blocks on a square lattice of spacing dx, the first row and column dx/2
-/// inside each block's edges. With `fluid.hydrostatic` the pressure and density follow
-/// SPEC §5 with the depth measured from the top of the particle's block; each particle's
+/// inside each block's edges. With `fluid.hydrostatic` the density follows SPEC §5 with
+/// the depth measured from the top of the particle's block (otherwise ρ0), the pressure the
+/// equation of state (SPEC §2) at that density; each particle's
 /// mass is ρ dx² (its lattice cell), so the SPH density sum starts at ρ.
 pub fn fill_fluid(case: &Case, eos: &Tait) -> Fluid {
     let dx = case.numerics.dx;
@@ -19,14 +20,14 @@ pub fn fill_fluid(case: &Case, eos: &Tait) -> Fluid {
         let nz = ((blk.z[1] - blk.z[0]) / dx).round().max(1.0) as usize;
         for iz in 0..nz {
             let z = blk.z[0] + (iz as f64 + 0.5) * dx;
-            let (p, rho) = if case.fluid.hydrostatic {
-                eos.hydrostatic(blk.z[1] - z, g)
+            let rho = if case.fluid.hydrostatic {
+                eos.hydrostatic(blk.z[1] - z, g).1
             } else {
-                (eos.p0, eos.rho0)
+                eos.rho0
             };
             for ix in 0..nx {
                 let x = blk.x[0] + (ix as f64 + 0.5) * dx;
-                fluid.push(b as u16, Vector::new(x, z), rho, p, rho * dx * dx);
+                fluid.push(b as u16, Vector::new(x, z), rho, rho * dx * dx);
             }
         }
     }
@@ -38,13 +39,7 @@ pub fn carve(fluid: &Fluid, keep: impl Fn(Vector) -> bool) -> Fluid {
     let mut out = Fluid::default();
     for i in 0..fluid.len() {
         if keep(fluid.pos[i]) {
-            out.push(
-                fluid.block[i],
-                fluid.pos[i],
-                fluid.rho[i],
-                fluid.p[i],
-                fluid.mass[i],
-            );
+            out.push(fluid.block[i], fluid.pos[i], fluid.rho[i], fluid.mass[i]);
         }
     }
     out

@@ -625,7 +625,7 @@ fn write_field(sim: &Simulation, t: f64, dir: &Path) -> Result<()> {
         zs + 0.6 * half,
     );
     let (mut pts, mut vals) = (Vec::new(), Vec::new());
-    for (x, p) in sim.fluid.pos.iter().zip(&sim.fluid.p) {
+    for (x, p) in sim.fluid.pos.iter().zip(&sim.fluid.pressures(&sim.eos)) {
         if x.x >= extent.0 && x.x <= extent.1 && x.y >= extent.2 && x.y <= extent.3 {
             pts.push((x.x, x.y));
             vals.push(*p);

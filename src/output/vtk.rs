@@ -43,7 +43,7 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
         shear.push(magnitude(&deformation(g)));
         points.extend([f.pos[i].x, 0.0, f.pos[i].y]);
         vel.extend([f.vel[i].x, 0.0, f.vel[i].y]);
-        p.push(f.p[i]);
+        p.push(f.pressure(i, &sim.eos));
         rho.push(f.rho[i]);
         kind.push(KIND_FLUID);
         id.push(f.id[i]);

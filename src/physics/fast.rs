@@ -463,7 +463,7 @@ fn run<K: LaneKernel>(
     let ctx = Ctx::new(k.h(), rp, mp, src.wall_floor());
     let radius = k.radius();
     let r2max = radius * radius;
-    let (pos, vel, rho, p) = (&fluid.pos, &fluid.vel, &fluid.rho, &fluid.p);
+    let (pos, vel, rho) = (&fluid.pos, &fluid.vel, &fluid.rho);
     fluid
         .drho
         .par_iter_mut()
@@ -480,7 +480,7 @@ fn run<K: LaneKernel>(
                     x: pos[i],
                     u: vel[i],
                     rho: rho[i],
-                    p_rho2: p[i] / (rho[i] * rho[i]),
+                    p_rho2: eos.pressure(rho[i]) / (rho[i] * rho[i]),
                     c: eos.sound_speed(rho[i]),
                 };
                 #[cfg(target_arch = "x86_64")]

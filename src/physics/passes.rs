@@ -266,7 +266,7 @@ pub fn momentum<K: Kernel>(
     // acc is taken out so that the optional arrays can be read through their accessors.
     let mut out = std::mem::take(&mut fluid.acc);
     let f = &*fluid;
-    let (pos, vel, rho, p) = (&f.pos, &f.vel, &f.rho, &f.p);
+    let (pos, vel, rho) = (&f.pos, &f.vel, &f.rho);
     out.par_iter_mut()
         .enumerate()
         .with_min_len(PAR_CHUNK)
@@ -275,7 +275,7 @@ pub fn momentum<K: Kernel>(
             let mi = MomentumI {
                 u: vel[i],
                 rho: rho[i],
-                p_rho2: p[i] / rho2,
+                p_rho2: f.pressure(i, eos) / rho2,
                 c: eos.sound_speed(rho[i]),
                 k: f.switch_of(i),
                 visc: ViscousI {
@@ -317,7 +317,7 @@ pub fn fused<K: Kernel>(
     let radius = kernel.radius();
     let h = kernel.h();
     let ctx = RatesCtx::new(rp, h);
-    let (pos, vel, rho, p) = (&fluid.pos, &fluid.vel, &fluid.rho, &fluid.p);
+    let (pos, vel, rho) = (&fluid.pos, &fluid.vel, &fluid.rho);
     fluid
         .drho
         .par_iter_mut()
@@ -332,7 +332,7 @@ pub fn fused<K: Kernel>(
             let mi = MomentumI {
                 u: ui,
                 rho: rhoi,
-                p_rho2: p[i] / (rhoi * rhoi),
+                p_rho2: eos.pressure(rhoi) / (rhoi * rhoi),
                 c: eos.sound_speed(rhoi),
                 k: 1.0,
                 visc: ViscousI {
@@ -387,7 +387,7 @@ pub fn dummy_reaction<K: Kernel>(
                 if r2 == 0.0 {
                     return;
                 }
-                let (rho, p) = (fluid.rho[i], fluid.p[i]);
+                let (rho, p) = (fluid.rho[i], fluid.pressure(i, eos));
                 let rho2 = rho * rho;
                 let mi = MomentumI {
                     u: fluid.vel[i],
@@ -434,7 +434,7 @@ mod tests {
             for j in 0..15 {
                 let x = Vector::new(i as f64 * dx + 1e-3 * ((i * j) % 7) as f64, j as f64 * dx);
                 let rho = 1000.0 + 0.5 * ((i + 3 * j) % 5) as f64;
-                f.push(0, x, rho, 7.0 * (rho - 1000.0), rho * dx * dx);
+                f.push(0, x, rho, rho * dx * dx);
                 let n = f.len() - 1;
                 f.vel[n] =
                     Vector::new(0.1 * (j as f64 * 0.3).sin(), -0.05 * (i as f64 * 0.2).cos());
@@ -474,9 +474,6 @@ mod tests {
             eta2: 0.0,
         };
         let base = block();
-        for f in base.p.iter() {
-            assert!(f.is_finite());
-        }
         let mut src = SourceSet::default();
         src.build(
             &base,

@@ -375,7 +375,7 @@ impl SourceSet {
                 },
                 ..Source::default()
             };
-            s.set_image_density(fluid.rho[src], fluid.p[src], dp, eos);
+            s.set_image_density(fluid.rho[src], fluid.pressure(src, eos), dp, eos);
             (src as u32, s)
         };
         self.dummy_slots.clear();
@@ -498,7 +498,7 @@ impl SourceSet {
                 .for_each(|(s, &i)| {
                     let i = i as usize;
                     let dp = img.pressure_offset(fluid.rho[i], s.pos - fluid.pos[i]);
-                    s.set_image_density(fluid.rho[i], fluid.p[i], dp, eos);
+                    s.set_image_density(fluid.rho[i], fluid.pressure(i, eos), dp, eos);
                 });
             self.refresh_hot();
             return;
@@ -521,7 +521,7 @@ impl SourceSet {
                     p_sum_floor: h.p_sum_floor(wall_floor),
                     ..Source::default()
                 };
-                s.set_image_density(fluid.rho[i], fluid.p[i], dp, eos);
+                s.set_image_density(fluid.rho[i], fluid.pressure(i, eos), dp, eos);
                 *h = Hot::of(&s);
             });
     }
