@@ -1,7 +1,8 @@
 //! Checkpoint files: a run's whole state in one compact binary file, so that
 //! `rheosph resume DIR` continues it bit for bit.
 //!
-//! Layout: the 8-byte magic `RHEOCKP1`, the FNV-1a 64-bit hash of the payload
+//! Layout: the 8-byte magic `RHEOCKP2` (its last character the format number: 2 since
+//! the fluid holds no pressure array), the FNV-1a 64-bit hash of the payload
 //! (little-endian), then the payload in postcard's serde encoding (f64 stored as their
 //! 8 IEEE bytes, so nothing is rounded). The file is written to a temporary name and
 //! renamed, so a crash while writing leaves the previous checkpoint intact.
@@ -15,7 +16,7 @@ use std::path::Path;
 /// File name of a run's checkpoint inside its output folder.
 pub const FILE: &str = "checkpoint.bin";
 
-const MAGIC: &[u8; 8] = b"RHEOCKP1";
+const MAGIC: &[u8; 8] = b"RHEOCKP2";
 
 /// FNV-1a, 64 bit: a stable hash (unlike `std`'s, it does not change between Rust
 /// releases), for the case text and for the payload check.
@@ -43,6 +44,15 @@ pub fn write<T: Serialize>(path: &Path, value: &T) -> Result<u64> {
 pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T> {
     let bytes = std::fs::read(path)
         .with_context(|| format!("reading the checkpoint {}", path.display()))?;
+    if bytes.len() >= 16 && bytes[..7] == MAGIC[..7] && bytes[7] != MAGIC[7] {
+        bail!(
+            "the checkpoint {} has format {}, this build reads format {}: resume it with the \
+             rheosph build that wrote it, or run the case again",
+            path.display(),
+            char::from(bytes[7]),
+            char::from(MAGIC[7])
+        );
+    }
     if bytes.len() < 16 || &bytes[..8] != MAGIC {
         bail!(
             "{} is not a rheosph checkpoint (it does not start with {:?})",
@@ -64,4 +74,29 @@ pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T> {
             path.display()
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A checkpoint of another format is refused with both format numbers named; the
+    /// current format reads back what was written.
+    #[test]
+    fn other_formats_are_refused_by_number() {
+        let dir = std::env::temp_dir().join(format!("rheosph-ckp-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(FILE);
+        write(&path, &vec![1.5f64, -2.0]).unwrap();
+        assert_eq!(read::<Vec<f64>>(&path).unwrap(), vec![1.5, -2.0]);
+        let mut bytes = std::fs::read(&path).unwrap();
+        bytes[7] = b'1';
+        std::fs::write(&path, &bytes).unwrap();
+        let err = format!("{:#}", read::<Vec<f64>>(&path).unwrap_err());
+        assert!(
+            err.contains("has format 1, this build reads format 2"),
+            "{err}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

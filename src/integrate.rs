@@ -106,7 +106,7 @@ mod tests {
             // A deterministic scramble of densities, speeds and accelerations.
             let s = (i.wrapping_mul(2_654_435_761) >> 8) as f64 / (1u32 << 24) as f64;
             let t = (i.wrapping_mul(40_503) % 9973) as f64 / 9973.0;
-            f.push(0, Vector::new(s, t), 990.0 + 25.0 * s, 1.0);
+            f.push(Vector::new(s, t), 990.0 + 25.0 * s, 1.0);
             let n = f.len() - 1;
             f.vel[n] = Vector::new(3.0 * t - 1.5, 2.0 * s - 0.7);
             f.acc[n] = Vector::new(100.0 * s * t, -9.81 + 40.0 * (t - s));

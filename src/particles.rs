@@ -9,8 +9,6 @@ use crate::eos::Tait;
 pub struct Fluid {
     /// Stable particle id (its index at creation); survives reordering.
     pub id: Vec<u32>,
-    /// Index of the fluid block the particle was created in.
-    pub block: Vec<u16>,
     /// Position r (m).
     pub pos: Vec<Vector>,
     /// Velocity u (m/s).
@@ -110,7 +108,6 @@ impl Fluid {
     /// Gives back the spare capacity of every array (after the particles are created).
     pub fn shrink_to_fit(&mut self) {
         self.id.shrink_to_fit();
-        self.block.shrink_to_fit();
         self.pos.shrink_to_fit();
         self.vel.shrink_to_fit();
         self.rho.shrink_to_fit();
@@ -128,9 +125,8 @@ impl Fluid {
     }
 
     /// Appends one particle at rest.
-    pub fn push(&mut self, block: u16, pos: Vector, rho: f64, mass: f64) {
+    pub fn push(&mut self, pos: Vector, rho: f64, mass: f64) {
         self.id.push(self.pos.len() as u32);
-        self.block.push(block);
         self.pos.push(pos);
         self.vel.push(Vector::ZERO);
         self.rho.push(rho);
@@ -186,7 +182,7 @@ impl Fluid {
     ///
     /// The start-of-step arrays are rewritten from the state at the end (as after any
     /// reorder), so until then they serve as the buffers of a parallel gather for the
-    /// vector and scalar arrays; the rest (ids, blocks, and the optional arrays where held)
+    /// vector and scalar arrays; the rest (the ids, and the optional arrays where held)
     /// are permuted in place, following the cycles.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
         let n = self.len();
@@ -201,7 +197,6 @@ impl Fluid {
         gather_swap(&mut self.drho, &mut self.rho_n, order);
         let seen = &mut scratch.seen;
         permute_in_place(&mut self.id, order, seen);
-        permute_in_place(&mut self.block, order, seen);
         // Empty where no pass writes them (see `hold_optional`).
         if !self.vel_grad.is_empty() {
             permute_in_place(&mut self.vel_grad, order, seen);
@@ -253,7 +248,6 @@ impl Fluid {
     /// Heap bytes of all per-particle arrays.
     pub fn heap_bytes(&self) -> usize {
         vec_bytes(&self.id)
-            + vec_bytes(&self.block)
             + vec_bytes(&self.pos)
             + vec_bytes(&self.vel)
             + vec_bytes(&self.rho)

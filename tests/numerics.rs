@@ -56,7 +56,7 @@ fn linear_field(n: usize, dx: f64) -> (Fluid, Vec<f64>) {
         for j in 0..n {
             let x = Vector::new((i as f64 + 0.2 * rnd()) * dx, (j as f64 + 0.2 * rnd()) * dx);
             let rho = 1000.0 + 300.0 * x.x - 500.0 * x.y;
-            fluid.push(0, x, rho, rho * dx * dx);
+            fluid.push(x, rho, rho * dx * dx);
             exact.push(rho);
         }
     }
@@ -106,7 +106,7 @@ fn mls_falls_back_to_shepard_for_isolated_particles() {
     let mut fluid = Fluid::default();
     // Three collinear particles: the MLS matrix is singular.
     for i in 0..3 {
-        fluid.push(0, Vector::new(i as f64 * dx, 0.0), 1000.0, 1000.0 * dx * dx);
+        fluid.push(Vector::new(i as f64 * dx, 0.0), 1000.0, 1000.0 * dx * dx);
     }
     let k = Gaussian::new(1.3 * dx);
     let mut src = SourceSet::default();

@@ -15,7 +15,7 @@ pub fn fill_fluid(case: &Case, eos: &Tait) -> Fluid {
     let dx = case.numerics.dx;
     let g = case.gravity_magnitude();
     let mut fluid = Fluid::default();
-    for (b, blk) in case.fluid.blocks.iter().enumerate() {
+    for blk in &case.fluid.blocks {
         let nx = ((blk.x[1] - blk.x[0]) / dx).round().max(1.0) as usize;
         let nz = ((blk.z[1] - blk.z[0]) / dx).round().max(1.0) as usize;
         for iz in 0..nz {
@@ -27,7 +27,7 @@ pub fn fill_fluid(case: &Case, eos: &Tait) -> Fluid {
             };
             for ix in 0..nx {
                 let x = blk.x[0] + (ix as f64 + 0.5) * dx;
-                fluid.push(b as u16, Vector::new(x, z), rho, rho * dx * dx);
+                fluid.push(Vector::new(x, z), rho, rho * dx * dx);
             }
         }
     }
@@ -39,7 +39,7 @@ pub fn carve(fluid: &Fluid, keep: impl Fn(Vector) -> bool) -> Fluid {
     let mut out = Fluid::default();
     for i in 0..fluid.len() {
         if keep(fluid.pos[i]) {
-            out.push(fluid.block[i], fluid.pos[i], fluid.rho[i], fluid.mass[i]);
+            out.push(fluid.pos[i], fluid.rho[i], fluid.mass[i]);
         }
     }
     out

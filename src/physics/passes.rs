@@ -434,7 +434,7 @@ mod tests {
             for j in 0..15 {
                 let x = Vector::new(i as f64 * dx + 1e-3 * ((i * j) % 7) as f64, j as f64 * dx);
                 let rho = 1000.0 + 0.5 * ((i + 3 * j) % 5) as f64;
-                f.push(0, x, rho, rho * dx * dx);
+                f.push(x, rho, rho * dx * dx);
                 let n = f.len() - 1;
                 f.vel[n] =
                     Vector::new(0.1 * (j as f64 * 0.3).sin(), -0.05 * (i as f64 * 0.2).cos());
