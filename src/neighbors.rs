@@ -62,20 +62,21 @@ impl CellGrid {
     /// parts in order), without copying them into one array.
     pub fn build_parts(&mut self, parts: &[&[Vector]], radius: f64, per_radius: usize) {
         let mut keys = std::mem::take(&mut self.keys);
+        resize_tight(&mut keys, parts.iter().map(|p| p.len()).sum(), 0);
         self.build_parts_with_keys(parts, radius, per_radius, &mut keys);
         self.keys = keys;
     }
 
     /// [`CellGrid::build_parts`] with the points' cell keys in `keys`, a buffer the caller
-    /// lends (its contents are overwritten and of no use after the build): the neighbour
-    /// set lends its fluid map, which it fills only after the sort, so the grid holds no
-    /// key array of its own (4 bytes per source).
+    /// lends, at least as long as the points (its contents are overwritten and of no use
+    /// after the build): the neighbour set lends its hot line, which it fills only after
+    /// the sort, so the grid holds no key array of its own (4 bytes per source).
     pub fn build_parts_with_keys(
         &mut self,
         parts: &[&[Vector]],
         radius: f64,
         per_radius: usize,
-        keys: &mut Vec<u32>,
+        keys: &mut [u32],
     ) {
         assert!(radius > 0.0 && radius.is_finite() && per_radius >= 1);
         let cell_size = radius / per_radius as f64;
@@ -101,7 +102,12 @@ impl CellGrid {
         );
         let (origin, inv, dims) = (self.origin, self.inv_cell, self.dims);
         let total: usize = parts.iter().map(|p| p.len()).sum();
-        resize_tight(keys, total, 0);
+        assert!(
+            keys.len() >= total,
+            "key buffer of {} for {total} points",
+            keys.len()
+        );
+        let keys = &mut keys[..total];
         let mut rest = &mut keys[..];
         for part in parts {
             let (keys, tail) = rest.split_at_mut(part.len());

@@ -229,12 +229,12 @@ impl Fluid {
     }
 }
 
-/// Resizes `v` to `n` (new entries `fill`), growing its allocation to n and 1/64 more
+/// Resizes `v` to `n` (new entries `fill`), growing its allocation to n and 1/256 more
 /// rather than doubling it as `Vec::resize` may: the per-source arrays grow by a few images
 /// between builds, and a doubled capacity would be held from then on.
 pub fn resize_tight<T: Clone>(v: &mut Vec<T>, n: usize, fill: T) {
     if n > v.capacity() {
-        v.reserve_exact(n + n / 64 - v.len());
+        v.reserve_exact(n + n / 256 - v.len());
     }
     v.resize(n, fill);
 }

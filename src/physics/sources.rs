@@ -10,7 +10,7 @@ use crate::boundary::Images;
 use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::neighbors::CellGrid;
-use crate::particles::Fluid;
+use crate::particles::{Fluid, resize_tight};
 use rayon::prelude::*;
 
 /// Padding of the sorted positions for whole-vector loads (the fast passes' lanes).
@@ -70,7 +70,7 @@ impl Default for Source {
 /// and the pressure-sum floor are not held: the volume is computed from m and ρ (the same
 /// division as [`Source`]'s, so the same value), and the floor, the same for every source
 /// it applies to ([`SourceSet::wall_floor`]), is marked by the sign of the sound speed.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
 #[repr(C, align(16))]
 pub struct Hot {
     /// Velocity (m/s).
@@ -280,6 +280,30 @@ impl Source {
     }
 }
 
+/// The fluid particle a source stands for, from its input index (the grid's order).
+#[derive(Clone, Copy)]
+struct FluidMap<'a> {
+    n_fluid: usize,
+    image_source: &'a [u32],
+}
+
+impl FluidMap<'_> {
+    /// The fluid particle input index `idx` stands for: itself, the image's source, or
+    /// [`NO_FLUID`] for a dummy.
+    #[inline(always)]
+    fn of(&self, idx: u32) -> u32 {
+        let idx = idx as usize;
+        if idx < self.n_fluid {
+            idx as u32
+        } else {
+            self.image_source
+                .get(idx - self.n_fluid)
+                .copied()
+                .unwrap_or(NO_FLUID)
+        }
+    }
+}
+
 /// Fluid and images, in cell order.
 #[derive(Debug, Default, Clone)]
 pub struct SourceSet {
@@ -289,9 +313,12 @@ pub struct SourceSet {
     pub pts: Vec<Source>,
     /// Whether `pts` was filled by the last build.
     full: bool,
-    /// Fluid particle each sorted source stands for (itself, or the image's source;
-    /// [`NO_FLUID`] for a dummy).
-    pub fluid_of: Vec<u32>,
+    /// Fluid particle each image stands for, in the images' order (a copy of the images'
+    /// sources: with the grid's order it gives the fluid particle of every source without an
+    /// array per source).
+    image_source: Vec<u32>,
+    /// Number of sources (0 while the set is invalid).
+    n_sources: usize,
     /// Sorted slot of each dummy particle, in the dummies' order.
     dummy_slots: Vec<u32>,
     /// Number of images.
@@ -334,26 +361,27 @@ impl SourceSet {
         self.n_fluid = nf;
         self.n_images = images.len();
         let first_dummy = nf + images.len();
-        // The fluid map is filled only after the sort: it lends its buffer for the keys.
+        let n = first_dummy + dummies.len();
+        self.n_sources = n;
+        self.image_source.clear();
+        self.image_source.extend_from_slice(&images.source);
+        // The hot line is filled only after the sort: its buffer holds the keys.
+        self.size_hot(n);
         self.grid.build_parts_with_keys(
             &[&fluid.pos, &images.pos, &dummies.pos],
             radius,
             cells_per_radius,
-            &mut self.fluid_of,
+            bytemuck::cast_slice_mut(&mut self.hot[..]),
         );
-        let n = first_dummy + dummies.len();
-        debug_assert_eq!(self.fluid_of.len(), n);
         if !full {
             self.pts = Vec::new();
-            self.size_hot(n);
         }
         let order = self.grid.order();
-        // Source `slot` of the sorted order (and the fluid particle it stands for).
-        let source_at = |idx: u32| -> (u32, Source) {
+        // Source `slot` of the sorted order.
+        let source_at = |idx: u32| -> Source {
             let idx = idx as usize;
             if idx >= first_dummy {
-                let s = dummies.source(idx - first_dummy, eos, img.pressure_floor);
-                return (NO_FLUID, s);
+                return dummies.source(idx - first_dummy, eos, img.pressure_floor);
             }
             let (src, pos, vel, dp) = if idx < nf {
                 (idx, fluid.pos[idx], fluid.vel[idx], 0.0)
@@ -376,7 +404,7 @@ impl SourceSet {
                 ..Source::default()
             };
             s.set_image_density(fluid.rho[src], fluid.pressure(src, eos), dp, eos);
-            (src as u32, s)
+            s
         };
         self.dummy_slots.clear();
         if !dummies.is_empty() {
@@ -388,24 +416,21 @@ impl SourceSet {
             }
         }
         if full {
-            self.pts.resize(n, Source::default());
+            resize_tight(&mut self.pts, n, Source::default());
             self.pts
                 .par_iter_mut()
-                .zip(self.fluid_of.par_iter_mut())
                 .zip(order.par_iter())
                 .with_min_len(2048)
-                .for_each(|((s, f), &idx)| (*f, *s) = source_at(idx));
+                .for_each(|(s, &idx)| *s = source_at(idx));
             self.refresh_hot();
         } else {
             self.spos
                 .par_iter_mut()
                 .zip(self.hot[..n].par_iter_mut())
-                .zip(self.fluid_of.par_iter_mut())
                 .zip(order.par_iter())
                 .with_min_len(2048)
-                .for_each(|(((x, h), f), &idx)| {
-                    let (src, s) = source_at(idx);
-                    *f = src;
+                .for_each(|((x, h), &idx)| {
+                    let s = source_at(idx);
                     *x = s.pos;
                     *h = Hot::of(&s);
                 });
@@ -435,9 +460,9 @@ impl SourceSet {
     /// Sizes `spos` and `hot` for `n` sources and sets the null source after them (and,
     /// in `spos`, [`LANES`] positions far outside every support, read by whole-vector loads).
     fn size_hot(&mut self, n: usize) {
-        self.spos.resize(n + LANES, Vector::ZERO);
+        resize_tight(&mut self.spos, n + LANES, Vector::ZERO);
         self.spos[n..].fill(Vector::splat(0.25 * f64::MAX.sqrt()));
-        self.hot.resize(n + 1, Hot::default());
+        resize_tight(&mut self.hot, n + 1, Hot::default());
         self.hot[n] = Hot {
             vel: Vector::ZERO,
             rho: 1.0,
@@ -466,7 +491,7 @@ impl SourceSet {
 
     /// Source positions in sorted order.
     pub fn sorted_positions(&self) -> &[Vector] {
-        &self.spos[..self.fluid_of.len()]
+        &self.spos[..self.n_sources]
     }
 
     /// [`SourceSet::sorted_positions`] followed by [`LANES`] positions far outside every
@@ -489,13 +514,19 @@ impl SourceSet {
     /// Copies density and pressure from the fluid again (after a density
     /// re-initialisation changed them), with the same image pressure correction as `build`.
     pub fn refresh_density(&mut self, fluid: &Fluid, eos: &Tait, img: ImageParams) {
+        let map = FluidMap {
+            n_fluid: self.n_fluid,
+            image_source: &self.image_source,
+        };
+        let order = self.grid.order();
         if self.full {
             self.pts
                 .par_iter_mut()
-                .zip(self.fluid_of.par_iter())
+                .zip(order.par_iter())
                 .with_min_len(2048)
-                .filter(|(_, i)| **i != NO_FLUID)
-                .for_each(|(s, &i)| {
+                .map(|(s, &idx)| (s, map.of(idx)))
+                .filter(|(_, i)| *i != NO_FLUID)
+                .for_each(|(s, i)| {
                     let i = i as usize;
                     let dp = img.pressure_offset(fluid.rho[i], s.pos - fluid.pos[i]);
                     s.set_image_density(fluid.rho[i], fluid.pressure(i, eos), dp, eos);
@@ -503,15 +534,16 @@ impl SourceSet {
             self.refresh_hot();
             return;
         }
-        let n = self.fluid_of.len();
+        let n = self.n_sources;
         let wall_floor = self.wall_floor;
         self.hot[..n]
             .par_iter_mut()
             .zip(self.spos.par_iter())
-            .zip(self.fluid_of.par_iter())
+            .zip(order.par_iter())
             .with_min_len(2048)
-            .filter(|(_, i)| **i != NO_FLUID)
-            .for_each(|((h, &x), &i)| {
+            .map(|((h, x), &idx)| (h, x, map.of(idx)))
+            .filter(|(_, _, i)| *i != NO_FLUID)
+            .for_each(|(h, &x, i)| {
                 let i = i as usize;
                 let dp = img.pressure_offset(fluid.rho[i], x - fluid.pos[i]);
                 let mut s = Source {
@@ -528,12 +560,17 @@ impl SourceSet {
 
     /// Copies the switch k from the fluid (after the first pass computed it).
     pub fn refresh_switch(&mut self, fluid: &Fluid) {
+        let map = FluidMap {
+            n_fluid: self.n_fluid,
+            image_source: &self.image_source,
+        };
         self.pts
             .par_iter_mut()
-            .zip(self.fluid_of.par_iter())
+            .zip(self.grid.order().par_iter())
             .with_min_len(2048)
-            .filter(|(_, i)| **i != NO_FLUID)
-            .for_each(|(s, &i)| s.k = fluid.switch[i as usize]);
+            .map(|(s, &idx)| (s, map.of(idx)))
+            .filter(|(_, i)| *i != NO_FLUID)
+            .for_each(|(s, i)| s.k = fluid.switch[i as usize]);
     }
 
     /// Copies the effective viscosity μ and the stress τ/ρ² from the fluid (after the first
@@ -543,12 +580,16 @@ impl SourceSet {
     /// `images` must be those the set was built with.
     pub fn refresh_viscous(&mut self, fluid: &Fluid, images: &Images) {
         let (order, nf) = (self.grid.order(), self.n_fluid);
+        let map = FluidMap {
+            n_fluid: nf,
+            image_source: &self.image_source,
+        };
         self.pts
             .par_iter_mut()
-            .zip(self.fluid_of.par_iter())
             .zip(order.par_iter())
             .with_min_len(2048)
-            .for_each(|((s, &i), &idx)| {
+            .for_each(|(s, &idx)| {
+                let i = map.of(idx);
                 if i == NO_FLUID {
                     // A dummy: no viscosity of its own (the body is free-slip in the
                     // viscous stress of its neighbours, but for the velocity difference of
@@ -574,7 +615,7 @@ impl SourceSet {
                 };
             });
         let n = self.pts.len();
-        self.visc.resize(n + 1, ViscHot::default());
+        resize_tight(&mut self.visc, n + 1, ViscHot::default());
         self.pts
             .par_iter()
             .zip(self.visc[..n].par_iter_mut())
@@ -610,33 +651,40 @@ impl SourceSet {
             ("viscous line", vec_bytes(&self.visc)),
             (
                 "maps",
-                vec_bytes(&self.fluid_of) + vec_bytes(&self.dummy_slots),
+                vec_bytes(&self.image_source) + vec_bytes(&self.dummy_slots),
             ),
         ]
     }
 
     /// Number of sources (fluid and images).
     pub fn len(&self) -> usize {
-        self.fluid_of.len()
+        self.n_sources
     }
 
     /// True when empty.
     pub fn is_empty(&self) -> bool {
-        self.fluid_of.is_empty()
+        self.n_sources == 0
     }
 
     /// Bins `points` in the set's grid (no grid of its own for a sort of the fluid) and marks
     /// the set empty: the grid's order is then that of `points`.
     pub fn sort_into_grid(&mut self, points: &[Vector], radius: f64, cells_per_radius: usize) {
-        self.grid
-            .build_parts_with_keys(&[points], radius, cells_per_radius, &mut self.fluid_of);
+        // The hot line's buffer holds the keys (it is sized as the next build needs it).
+        self.size_hot(points.len());
+        self.grid.build_parts_with_keys(
+            &[points],
+            radius,
+            cells_per_radius,
+            bytemuck::cast_slice_mut(&mut self.hot[..]),
+        );
         self.invalidate();
     }
 
     /// Marks the set empty, keeping its buffers for the next build (after the fluid was
     /// reordered, or its grid lent out for another sort).
     pub fn invalidate(&mut self) {
-        self.fluid_of.clear();
+        self.n_sources = 0;
+        self.image_source.clear();
         self.dummy_slots.clear();
         self.n_images = 0;
         self.n_fluid = 0;
