@@ -309,7 +309,7 @@ impl Simulation {
             radius,
             self.case.numerics.cells_per_support,
             self.image_params(),
-            self.needs_separate_passes() || self.fused_impl == FusedImpl::Scalar,
+            self.needs_packed_sources(),
         );
         self.extrapolate_dummies();
     }
@@ -330,11 +330,11 @@ impl Simulation {
         self.sources.refresh_dummies(&b.dummies, &self.eos, img);
     }
 
-    /// Whether a force evaluation runs pass 1 and pass 2 apart (the SPEC §2 switch with
-    /// artificial viscosity, or physical viscosity), which read the packed sources (as the
-    /// scalar fused pass does).
-    fn needs_separate_passes(&self) -> bool {
-        self.needs_switch() || self.case.rheology.is_viscous()
+    /// Whether a force evaluation reads the packed sources: the scalar passes do (the SPEC
+    /// §2 switch with artificial viscosity, or `FusedImpl::Scalar`); the lane passes, the
+    /// viscous one included, read the hot and viscous lines.
+    fn needs_packed_sources(&self) -> bool {
+        self.needs_switch() || self.fused_impl == FusedImpl::Scalar
     }
 
     /// Whether the momentum pass uses the neighbours' SPEC §2 switch k_j.

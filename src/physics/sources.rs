@@ -584,43 +584,69 @@ impl SourceSet {
             n_fluid: nf,
             image_source: &self.image_source,
         };
-        self.pts
-            .par_iter_mut()
-            .zip(order.par_iter())
-            .with_min_len(2048)
-            .for_each(|(s, &idx)| {
-                let i = map.of(idx);
-                if i == NO_FLUID {
-                    // A dummy: no viscosity of its own (the body is free-slip in the
-                    // viscous stress of its neighbours, but for the velocity difference of
-                    // the Morris form).
-                    return;
-                }
-                let i = i as usize;
-                let idx = idx as usize;
-                let (r, v) = if idx < nf {
-                    (Vector::ONE, Vector::ONE)
-                } else {
-                    (images.sign_pos[idx - nf], images.sign_vel[idx - nf])
-                };
-                let mu = fluid.mu[i];
-                s.mu = mu;
-                let inv_rho2 = 1.0 / (s.rho * s.rho);
-                s.tau_rho2 = if r == Vector::ONE && v == Vector::ONE {
-                    fluid.tau[i] * inv_rho2
-                } else {
-                    let g = fluid.vel_grad[i];
-                    let g_img = Tensor::from_cols(v * g.x_axis * r.x, v * g.y_axis * r.y);
-                    (g_img + g_img.transpose()) * (mu * inv_rho2)
-                };
-            });
-        let n = self.pts.len();
+        // μ and τ/ρ² of the source of input index `idx` and density `rho`; None for a dummy
+        // (no viscosity of its own: the body is free-slip in the viscous stress of its
+        // neighbours, but for the velocity difference of the Morris form).
+        let viscous_of = |idx: u32, rho: f64| -> Option<(f64, Tensor)> {
+            let i = map.of(idx);
+            if i == NO_FLUID {
+                return None;
+            }
+            let (i, idx) = (i as usize, idx as usize);
+            let (r, v) = if idx < nf {
+                (Vector::ONE, Vector::ONE)
+            } else {
+                (images.sign_pos[idx - nf], images.sign_vel[idx - nf])
+            };
+            let mu = fluid.mu[i];
+            let inv_rho2 = 1.0 / (rho * rho);
+            let tau_rho2 = if r == Vector::ONE && v == Vector::ONE {
+                fluid.tau[i] * inv_rho2
+            } else {
+                let g = fluid.vel_grad[i];
+                let g_img = Tensor::from_cols(v * g.x_axis * r.x, v * g.y_axis * r.y);
+                (g_img + g_img.transpose()) * (mu * inv_rho2)
+            };
+            Some((mu, tau_rho2))
+        };
+        let n = self.n_sources;
         resize_tight(&mut self.visc, n + 1, ViscHot::default());
-        self.pts
-            .par_iter()
-            .zip(self.visc[..n].par_iter_mut())
-            .with_min_len(4096)
-            .for_each(|(s, v)| *v = ViscHot::of(s));
+        if self.full {
+            // The packed sources carry μ and τ/ρ² too (the scalar momentum pass reads them).
+            self.pts
+                .par_iter_mut()
+                .zip(order.par_iter())
+                .with_min_len(2048)
+                .for_each(|(s, &idx)| {
+                    if let Some((mu, tau_rho2)) = viscous_of(idx, s.rho) {
+                        (s.mu, s.tau_rho2) = (mu, tau_rho2);
+                    }
+                });
+            self.pts
+                .par_iter()
+                .zip(self.visc[..n].par_iter_mut())
+                .with_min_len(4096)
+                .for_each(|(s, v)| *v = ViscHot::of(s));
+        } else {
+            // From the hot line: the same velocity, density and mass as the packed sources
+            // would hold.
+            self.hot[..n]
+                .par_iter()
+                .zip(order.par_iter())
+                .zip(self.visc[..n].par_iter_mut())
+                .with_min_len(4096)
+                .for_each(|((h, &idx), v)| {
+                    let (mu, tau_rho2) = viscous_of(idx, h.rho).unwrap_or((0.0, Tensor::ZERO));
+                    *v = ViscHot::of(&Source {
+                        vel: h.vel,
+                        rho: h.rho,
+                        m: h.m,
+                        mu,
+                        tau_rho2,
+                        ..Source::default()
+                    });
+                });
+        }
         // The null source that pads the lanes: no mass, so every term is exactly zero.
         self.visc[n] = ViscHot {
             rho: 1.0,
