@@ -2,6 +2,7 @@
 
 use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
+use crate::rheology::deformation;
 
 /// The fluid particles: state, the state at the start of the step, and the time
 /// derivatives of the last force evaluation. Every array has one entry per particle.
@@ -39,9 +40,6 @@ pub struct Fluid {
     /// Effective viscosity μ(|D|) of the last evaluation (Pa·s), SPEC §7. Empty without
     /// physical viscosity (μ = 0); read it with [`Fluid::mu_of`].
     pub mu: Vec<f64>,
-    /// Viscous stress τ = μ D of the last evaluation (Pa), SPEC §7. Empty without physical
-    /// viscosity (τ = 0); read it with [`Fluid::tau_of`].
-    pub tau: Vec<Tensor>,
 }
 
 impl Fluid {
@@ -80,13 +78,18 @@ impl Fluid {
         self.mu.get(i).copied().unwrap_or(0.0)
     }
 
-    /// τ_i (0 where the array is not held: no physical viscosity).
+    /// Viscous stress τ_i = μ_i D_i of the last evaluation (Pa), SPEC §7, with D = ∇u + ∇uᵀ:
+    /// computed from ∇u and μ as the viscous state computes it (no array of its own: 32
+    /// bytes per particle); 0 without physical viscosity (μ not held).
     #[inline]
     pub fn tau_of(&self, i: usize) -> Tensor {
-        self.tau.get(i).copied().unwrap_or(Tensor::ZERO)
+        match self.mu.get(i) {
+            Some(&mu) => deformation(&self.vel_grad[i]) * mu,
+            None => Tensor::ZERO,
+        }
     }
 
-    /// Holds the arrays that only some passes write (∇u, the switch, μ and τ) exactly when
+    /// Holds the arrays that only some passes write (∇u, the switch, μ) exactly when
     /// they are needed: sized to the particles (new entries zero) or freed. The passes that
     /// write an array need it sized; the rest read the accessors' defaults.
     pub fn hold_optional(&mut self, grad_u: bool, switch: bool, viscous: bool) {
@@ -102,7 +105,6 @@ impl Fluid {
         hold(&mut self.vel_grad, n, grad_u, Tensor::ZERO);
         hold(&mut self.switch, n, switch, 0.0);
         hold(&mut self.mu, n, viscous, 0.0);
-        hold(&mut self.tau, n, viscous, Tensor::ZERO);
     }
 
     /// Gives back the spare capacity of every array (after the particles are created).
@@ -121,7 +123,6 @@ impl Fluid {
         self.vel_grad.shrink_to_fit();
         self.switch.shrink_to_fit();
         self.mu.shrink_to_fit();
-        self.tau.shrink_to_fit();
     }
 
     /// Appends one particle at rest.
@@ -147,9 +148,6 @@ impl Fluid {
         }
         if self.mu.len() == n {
             self.mu.push(0.0);
-        }
-        if self.tau.len() == n {
-            self.tau.push(Tensor::ZERO);
         }
     }
 
@@ -207,9 +205,6 @@ impl Fluid {
         if !self.mu.is_empty() {
             permute_in_place(&mut self.mu, order, seen);
         }
-        if !self.tau.is_empty() {
-            permute_in_place(&mut self.tau, order, seen);
-        }
         // The start-of-step copies are rewritten at the start of every step.
         self.save_step_start();
     }
@@ -261,7 +256,6 @@ impl Fluid {
             + vec_bytes(&self.vel_grad)
             + vec_bytes(&self.switch)
             + vec_bytes(&self.mu)
-            + vec_bytes(&self.tau)
     }
 }
 

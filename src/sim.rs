@@ -395,7 +395,7 @@ impl Simulation {
         let viscous = mp.viscous.is_some();
         // ∇u and the switch are held only for the passes that write them (the symmetric
         // fused pass writes the switch never, ∇u only with physical viscosity: 40 bytes
-        // per particle), μ and τ only with physical viscosity (40 bytes).
+        // per particle), μ only with physical viscosity (8 bytes; τ follows from ∇u and μ).
         let symmetric =
             !needs_switch && matches!(self.fused_impl, FusedImpl::Auto | FusedImpl::Baseline);
         self.fluid

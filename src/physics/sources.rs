@@ -601,7 +601,7 @@ impl SourceSet {
             let mu = fluid.mu[i];
             let inv_rho2 = 1.0 / (rho * rho);
             let tau_rho2 = if r == Vector::ONE && v == Vector::ONE {
-                fluid.tau[i] * inv_rho2
+                fluid.tau_of(i) * inv_rho2
             } else {
                 let g = fluid.vel_grad[i];
                 let g_img = Tensor::from_cols(v * g.x_axis * r.x, v * g.y_axis * r.y);

@@ -15,21 +15,19 @@ pub struct ViscousExtremes {
     pub nu_max: f64,
 }
 
-/// Sets μ_i = μ(|D_i|) (capped) and τ_i = μ_i D_i from the velocity gradient of the last
-/// first pass, D = ∇u + ∇uᵀ (SPEC §7). Returns the extremes (exact maxima, so independent
-/// of the thread count).
+/// Sets μ_i = μ(|D_i|) (capped) from the velocity gradient of the last first pass,
+/// D = ∇u + ∇uᵀ (SPEC §7); τ_i = μ_i D_i follows ([`Fluid::tau_of`]). Returns the extremes
+/// (exact maxima, so independent of the thread count).
 pub fn viscous_state(rheology: &Rheology, law: &Law, fluid: &mut Fluid) -> ViscousExtremes {
     let (grad, rho) = (&fluid.vel_grad, &fluid.rho);
     fluid
         .mu
         .par_iter_mut()
-        .zip(fluid.tau.par_iter_mut())
         .enumerate()
         .with_min_len(2048)
-        .map(|(i, (mu, tau))| {
+        .map(|(i, mu)| {
             let d = deformation(&grad[i]);
             *mu = rheology.viscosity(law, magnitude(&d));
-            *tau = d * *mu;
             ViscousExtremes {
                 mu_max: *mu,
                 nu_max: *mu / rho[i],

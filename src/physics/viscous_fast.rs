@@ -207,8 +207,8 @@ fn particle_avx2<K: LaneKernel>(
 
 /// Adds the SPEC §7 viscous acceleration Σ_j (the [`super::viscous::viscous_term`] of the
 /// pair) to `fluid.acc`, on a neighbour set built with the packed sources and refreshed
-/// with μ and τ ([`SourceSet::refresh_viscous`]); `fluid.mu` and `fluid.tau` hold this
-/// evaluation's μ_i and τ_i. `eta2` = η² of the Morris forms (m²); `avx2` picks the AVX2
+/// with μ and τ ([`SourceSet::refresh_viscous`]); `fluid.mu` and `fluid.vel_grad` hold
+/// this evaluation's μ_i and ∇u_i (τ_i from them: [`Fluid::tau_of`]). `eta2` = η² of the Morris forms (m²); `avx2` picks the AVX2
 /// copy (only honoured where the processor has it).
 pub fn add_viscous<K: LaneKernel>(
     k: &K,
@@ -220,7 +220,7 @@ pub fn add_viscous<K: LaneKernel>(
 ) {
     let nf = fluid.len();
     assert!(
-        src.visc_hot().len() == src.len() + 1 && fluid.mu.len() == nf && fluid.tau.len() == nf,
+        src.visc_hot().len() == src.len() + 1 && fluid.mu.len() == nf && fluid.vel_grad.len() == nf,
         "the viscous pass needs the packed sources and this evaluation's μ and τ"
     );
     let avx2 = avx2 && uses_avx2();
@@ -236,7 +236,7 @@ pub fn add_viscous<K: LaneKernel>(
                 u: f.vel[i],
                 rho,
                 mu: f.mu[i],
-                tau_rho2: f.tau[i] * (1.0 / (rho * rho)),
+                tau_rho2: f.tau_of(i) * (1.0 / (rho * rho)),
             };
             #[cfg(target_arch = "x86_64")]
             let a = if avx2 {
