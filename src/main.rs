@@ -461,12 +461,7 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
         for (k, &t) in a.threads.iter().enumerate() {
             let vtu = (k == 0).then_some(a.output.as_path());
             let r = bench::measure(bc, t, 2, a.steps, a.repeat, a.quick, vtu, imp)?;
-            let stages: Vec<String> = r
-                .stage_ns_per_particle_step
-                .iter()
-                .filter(|(_, ns)| *ns >= 0.5)
-                .map(|(n, ns)| format!("{n} {ns:.0}"))
-                .collect();
+            let stages = named_figures(&r.stage_ns_per_particle_step, 0.5, 0);
             println!(
                 "{:<26} {:>9} {:>3} {:>6.1} {:>11.3} {:>13.1} {:>9.0} {:>6.0}  {}",
                 r.label,
@@ -477,7 +472,7 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
                 r.pair_interactions_per_s / 1e6,
                 r.ns_per_particle_step,
                 r.bytes_per_particle,
-                stages.join(", ")
+                stages
             );
             rows.push(r);
         }
@@ -489,13 +484,8 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
             println!("{:<26} one VTU snapshot: {o:.0} ns per particle", "");
         }
         if let Some(r) = rows.iter().rev().find(|r| r.label == bc.label) {
-            let parts: Vec<String> = r
-                .bytes_by_part
-                .iter()
-                .filter(|(_, b)| *b >= 0.05)
-                .map(|(n, b)| format!("{n} {b:.1}"))
-                .collect();
-            println!("{:<26} bytes/particle: {}", "", parts.join(", "));
+            let parts = named_figures(&r.bytes_by_part, 0.05, 1);
+            println!("{:<26} bytes/particle: {parts}", "");
         }
     }
     // Speed-up of the largest thread count over one thread, per set-up.
@@ -545,4 +535,15 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
         started.elapsed().as_secs_f64()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// `name value` pairs of the figures at least `min`, with `decimals` decimals, joined by
+/// commas (the bench table's stage and memory columns).
+fn named_figures(figures: &[(String, f64)], min: f64, decimals: usize) -> String {
+    figures
+        .iter()
+        .filter(|(_, v)| *v >= min)
+        .map(|(n, v)| format!("{n} {v:.decimals$}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
