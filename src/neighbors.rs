@@ -36,6 +36,42 @@ impl Iterator for CandidateRows<'_> {
     }
 }
 
+/// The forward half of the stencil of one cell ([`CellGrid::half_stencil`]): what a pass
+/// that evaluates each pair once scans for a slot of that cell.
+#[derive(Clone, Copy)]
+pub struct HalfStencil {
+    /// First and last cell column of the stencil.
+    x0: usize,
+    x1: usize,
+    /// The cell's row and the number of rows scanned (its own and those above it).
+    cz: usize,
+    rows: usize,
+    /// The slot after the last of the stencil's cells in the cell's own row.
+    own_end: usize,
+}
+
+impl HalfStencil {
+    /// Rows of cells scanned: the cell's own row, then the rows above it within reach.
+    #[inline(always)]
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The slots that slot `s` of the cell pairs with in row `dz` of the stencil: in its own
+    /// row (dz = 0) the slots after it up to the stencil's last column, above it (dz > 0)
+    /// the stencil's whole row. Over all rows and all slots every pair of slots within
+    /// reach of each other is visited once, by the one that comes first in the cell order.
+    #[inline(always)]
+    pub fn run(&self, grid: &CellGrid, s: usize, dz: usize) -> std::ops::Range<usize> {
+        if dz == 0 {
+            s + 1..self.own_end
+        } else {
+            let r = (self.cz + dz) * grid.dims[0];
+            grid.slots_of_cells(r + self.x0, r + self.x1 + 1)
+        }
+    }
+}
+
 /// A cell grid over a set of points, rebuilt whenever the points move.
 #[derive(Debug, Default, Clone)]
 pub struct CellGrid {
@@ -155,6 +191,49 @@ impl CellGrid {
     #[inline(always)]
     pub fn slots_of_cells(&self, c0: usize, c1: usize) -> std::ops::Range<usize> {
         self.cell_start[c0] as usize..self.cell_start[c1] as usize
+    }
+
+    /// The forward half of the stencil of cell (`cx`, `cz`): the rest of its own row of
+    /// cells and the whole rows above it, `reach` cells to each side.
+    #[inline(always)]
+    pub fn half_stencil(&self, cx: usize, cz: usize) -> HalfStencil {
+        let [nx, nz] = self.dims;
+        let reach = self.reach as usize;
+        let x1 = (cx + reach).min(nx - 1);
+        let row = cz * nx;
+        HalfStencil {
+            x0: cx.saturating_sub(reach),
+            x1,
+            cz,
+            rows: (cz + reach).min(nz - 1) - cz + 1,
+            own_end: self.slots_of_cells(row + x1 + 1, row + x1 + 1).start,
+        }
+    }
+
+    /// Calls `f(strip)` for every strip of `reach` cell rows, in two colours (the even
+    /// strips, then the odd ones), the strips of one colour in parallel with one `S` a
+    /// thread. A pass over the [`CellGrid::half_stencil`]s of a strip's cells writes only to
+    /// that strip and the next, so strips of one colour never write to the same slot, and
+    /// each strip runs in cell order on one thread: the sums come out in one order for any
+    /// number of threads.
+    pub fn for_each_strip_coloured<S: Default + Send>(&self, f: impl Fn(&mut S, usize) + Sync) {
+        let reach = self.reach as usize;
+        let n_strips = self.dims[1].div_ceil(reach);
+        for colour in 0..2 {
+            let count = (n_strips + 1 - colour) / 2;
+            (0..count)
+                .into_par_iter()
+                .with_max_len(1)
+                .for_each_init(S::default, |state, q| f(state, 2 * q + colour));
+        }
+    }
+
+    /// Cell rows of strip `strip` ([`CellGrid::for_each_strip_coloured`]).
+    #[inline(always)]
+    pub fn strip_rows(&self, strip: usize) -> std::ops::Range<usize> {
+        let reach = self.reach as usize;
+        let z0 = strip * reach;
+        z0..(z0 + reach).min(self.dims[1])
     }
 
     /// Calls `f(range)` for each row of cells within the query radius of `x`'s cell, with

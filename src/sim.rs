@@ -14,7 +14,7 @@ use crate::physics::fast_sym::fused_symmetric;
 use crate::physics::passes::{count_pairs, dummy_reaction, fused, momentum, rates};
 use crate::physics::sources::Dummies;
 use crate::physics::viscous::{ViscousExtremes, viscous_state};
-use crate::physics::viscous_fast::add_viscous;
+use crate::physics::viscous_fast::{add_viscous, add_viscous_symmetric};
 use crate::physics::{ImageParams, MomentumParams, RatesParams, SourceSet};
 use crate::rheology::Law;
 use crate::with_kernel;
@@ -408,9 +408,9 @@ impl Simulation {
         let mut t0 = Instant::now();
         with_kernel!(kind, h, k => {
             if let Some(visc) = lane_viscous {
-                // Pass 1 in lanes (the fused pass without the viscous term, with ∇u: the
-                // symmetric one, or the gather one where asked for), the viscous state,
-                // then the viscous term in lanes.
+                // Pass 1 in lanes (the fused pass without the viscous term, with ∇u), the
+                // viscous state, then the viscous term in lanes: each pair once, or, where
+                // the gather pass is asked for, each pair from both sides.
                 let walls = self.repulsive.as_ref();
                 let avx2 = self.fused_impl != FusedImpl::Baseline;
                 let mp1 = MomentumParams { viscous: None, ..mp };
@@ -423,7 +423,11 @@ impl Simulation {
                 self.viscous = viscous_state(rheology, &self.law, &mut self.fluid);
                 self.sources.refresh_viscous(&self.fluid, &self.images);
                 t0 = lap(&mut times.viscous, t0);
-                add_viscous(&k, &self.sources, visc, mp.eta2, &mut self.fluid, avx2);
+                if symmetric {
+                    add_viscous_symmetric(&k, &self.sources, visc, mp.eta2, &mut self.fluid, avx2);
+                } else {
+                    add_viscous(&k, &self.sources, visc, mp.eta2, &mut self.fluid, avx2);
+                }
             } else if needs_switch || viscous {
                 rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);
                 if needs_switch {

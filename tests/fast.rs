@@ -59,6 +59,10 @@ fn cases() -> Vec<(String, Case)> {
         v.push((format!("dambreak {kernel:?}"), c));
     }
     v.push(("wedge".into(), wedge_case(8_000.0).unwrap()));
+    // The wedge into Herschel–Bulkley fluid 1: the viscous pass with the body's dummies.
+    let (mut c, _) = rheosph::case::load("wedge-hb1", &[], None, None).unwrap();
+    c.numerics.dx = wedge_case(8_000.0).unwrap().numerics.dx;
+    v.push(("wedge-hb1".into(), c));
     // The Herschel–Bulkley mud dam break: the lane-wise viscous pass
     // (`physics::viscous_fast`) after the fused pass, in every stress form.
     for (form, mean) in [

@@ -551,7 +551,8 @@ fn repeat_runs_and_thread_counts_give_identical_results() {
     }
     assert_same_files(&outs[0], &outs[1], &["series.csv", "front.csv"]);
     assert_same_files(&outs[0], &outs[2], &["series.csv", "front.csv"]);
-    // The viscous passes too (the symmetric pass with ∇u, then the lane-wise viscous term).
+    // The viscous passes too (the symmetric pass with ∇u, then the viscous term, each pair
+    // once: strips of two colours, as the fused pass).
     let mud: Vec<PathBuf> = ["m2", "m1"].iter().map(|n| dir.join(n)).collect();
     for (o, threads) in mud.iter().zip(["2", "1"]) {
         run_ok(&[

@@ -36,7 +36,7 @@ use crate::particles::Fluid;
 use rayon::prelude::*;
 
 /// Marks a sorted slot that is not a fluid particle (an image or a dummy).
-const NOT_FLUID: u32 = u32::MAX;
+pub(super) const NOT_FLUID: u32 = u32::MAX;
 
 /// The particle whose pairs are evaluated.
 #[derive(Clone, Copy)]
@@ -300,8 +300,7 @@ fn strip<
     (nb, shares): &mut (Nb, Shares),
 ) {
     let grid = &src.grid;
-    let [nx, nz] = grid.dims();
-    let reach = grid.reach();
+    let nx = grid.dims()[0];
     let spos = src.sorted_positions();
     let spos_padded = src.sorted_positions_padded();
     let hot = src.hot_padded();
@@ -311,19 +310,14 @@ fn strip<
     let pad_r2 = 0.25 * r2max;
     let w0 = k.w(0.0);
     let fluid_of_slot = FluidOfSlot { order, n_fluid };
-    let z0 = strip * reach;
-    let z1 = (z0 + reach).min(nz);
-    for cz in z0..z1 {
-        let top = (cz + reach).min(nz - 1);
+    for cz in grid.strip_rows(strip) {
         let row = cz * nx;
         for cx in 0..nx {
             let cell = grid.slots_of_cells(row + cx, row + cx + 1);
             if cell.is_empty() {
                 continue;
             }
-            let x0 = cx.saturating_sub(reach);
-            let x1 = (cx + reach).min(nx - 1);
-            let own_end = grid.slots_of_cells(row + x1 + 1, row + x1 + 1).start;
+            let stencil = grid.half_stencil(cx, cz);
             for s in cell {
                 let fi = fluid_of_slot.get(s);
                 let hs = &hot[s];
@@ -340,13 +334,8 @@ fn strip<
                 let mut acc = Acc::default();
                 let mut xs_zero = Vector::ZERO;
                 nb.n = 0;
-                for dz in 0..=(top - cz) {
-                    let run = if dz == 0 {
-                        s + 1..own_end
-                    } else {
-                        let r = (cz + dz) * nx;
-                        grid.slots_of_cells(r + x0, r + x1 + 1)
-                    };
+                for dz in 0..stencil.rows() {
+                    let run = stencil.run(grid, s, dz);
                     // Groups of LANES candidates; the batch is flushed at the same points
                     // by both scans, so the lanes (and the sums) are the same.
                     let mut t = run.start;
@@ -471,14 +460,14 @@ fn strip_avx2<K: LaneKernel, const GRAD_U: bool>(
 }
 
 /// Fluid index of a sorted slot, [`NOT_FLUID`] for images and dummies.
-struct FluidOfSlot<'a> {
-    order: &'a [u32],
-    n_fluid: usize,
+pub(super) struct FluidOfSlot<'a> {
+    pub(super) order: &'a [u32],
+    pub(super) n_fluid: usize,
 }
 
 impl FluidOfSlot<'_> {
     #[inline(always)]
-    fn get(&self, slot: usize) -> u32 {
+    pub(super) fn get(&self, slot: usize) -> u32 {
         let idx = self.order[slot];
         if (idx as usize) < self.n_fluid {
             idx
@@ -687,26 +676,18 @@ fn run<K: LaneKernel, const GRAD_U: bool>(
         grad,
         n: nf,
     };
-    let reach = src.grid.reach();
-    let n_strips = src.grid.dims()[1].div_ceil(reach);
-    for colour in 0..2 {
-        let count = (n_strips + 1 - colour) / 2;
-        (0..count).into_par_iter().with_max_len(1).for_each_init(
-            <(Nb, Shares)>::default,
-            |nb, q| {
-                let s = 2 * q + colour;
-                #[cfg(target_arch = "x86_64")]
-                if avx2 {
-                    // SAFETY: `avx2` is only true where the processor has AVX2.
-                    unsafe { strip_avx2::<K, GRAD_U>(k, &ctx, src, nf, s, &out, nb) }
-                } else {
-                    strip_any::<K, false, GRAD_U>(k, &ctx, src, nf, s, &out, nb)
-                }
-                #[cfg(not(target_arch = "x86_64"))]
-                strip_any::<K, false, GRAD_U>(k, &ctx, src, nf, s, &out, nb);
-            },
-        );
-    }
+    src.grid
+        .for_each_strip_coloured(|nb: &mut (Nb, Shares), s| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: `avx2` is only true where the processor has AVX2.
+                unsafe { strip_avx2::<K, GRAD_U>(k, &ctx, src, nf, s, &out, nb) }
+            } else {
+                strip_any::<K, false, GRAD_U>(k, &ctx, src, nf, s, &out, nb)
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            strip_any::<K, false, GRAD_U>(k, &ctx, src, nf, s, &out, nb);
+        });
     let (pos, vel) = (&fluid.pos, &fluid.vel);
     fluid
         .drdt

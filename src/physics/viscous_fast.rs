@@ -3,7 +3,8 @@
 //!
 //! A viscous evaluation needs ∇u of every particle before any viscous force (μ and τ
 //! follow from it), so it runs as two passes. Without the SPEC §2 switch the first pass
-//! is the lane-wise fused pass ([`super::fast::fused_fast`]: continuity, XSPH, ∇u, δ-SPH,
+//! is the lane-wise fused pass with ∇u ([`super::fast_sym::fused_symmetric`], or
+//! [`super::fast::fused_fast`] with `--pass gather`: continuity, XSPH, ∇u, δ-SPH,
 //! pressure and artificial viscosity), and this pass adds the viscous term
 //! ([`super::viscous::viscous_term`], every stress form and pair mean) to its
 //! acceleration. The scalar passes ([`super::passes::rates`] and
@@ -11,17 +12,25 @@
 //! added pair by pair; here the viscous sum is a sum of its own, in lanes, so the two
 //! differ by the order of the additions (test `fast_pass_matches_the_scalar_pass`).
 //!
-//! Each particle gathers its neighbours within the support (r > 0: the term vanishes at
-//! r = 0, as the scalar pass skips it) in batches ([`Nb`]) and evaluates them [`LANES`] at
-//! a time from [`ViscHot`], one cache line a source with u_j, ρ_j, m_j, μ_j and τ_j/ρ_j²
-//! (images with their mirrored stress, dummies with none). The baseline and AVX2 copies do the same IEEE
-//! operations, so they give identical results, and each particle sums its own pairs in a
-//! fixed order, so the result does not depend on the number of threads.
+//! The pairs within the support (r > 0: the term vanishes at r = 0, as the scalar pass
+//! skips it) are taken in batches ([`Nb`]) and evaluated [`LANES`] at a time from
+//! [`ViscHot`], one cache line a source with u_j, ρ_j, m_j, μ_j and τ_j/ρ_j² (images with
+//! their mirrored stress, dummies with none). Two passes do this:
+//!
+//! - [`add_viscous_symmetric`], the default: every form of the term is antisymmetric in the
+//!   pair with the masses swapped, so each pair is evaluated once, by the particle that
+//!   comes first in the cell order, over its half stencil, and the second particle's share
+//!   is added to it directly, in the strips of two colours of the symmetric fused pass
+//!   (half the candidate scan and half the pair arithmetic of the gather);
+//! - [`add_viscous`] (`--pass gather`): each particle gathers all its pairs.
+//!
+//! The baseline and AVX2 copies do the same IEEE operations, so they give identical
+//! results, and every sum is taken in one order whatever the number of threads.
 
 use super::fast::{BATCH, L, LANES, LaneKernel, Nb, hsum, lane, uses_avx2};
-use super::fast_sym::scan_group_any;
+use super::fast_sym::{FluidOfSlot, NOT_FLUID, scan_group_any};
 use super::sources::{SourceSet, ViscHot};
-use crate::dim::{Tensor, Vector};
+use crate::dim::Vector;
 use crate::particles::Fluid;
 use crate::rheology::{PairMean, StressForm};
 use rayon::prelude::*;
@@ -34,14 +43,37 @@ const TAU: u8 = 0;
 const MORRIS: u8 = 1;
 const MORRIS_SPEC: u8 = 2;
 
-/// The particle whose viscous sum is gathered (the scalar pass's `ViscousI` and u_i).
+/// The particle whose viscous sum is taken (the scalar pass's `ViscousI` and u_i), with
+/// τ_i/ρ_i² by its three components (it is symmetric, see [`ViscHot`]).
 #[derive(Clone, Copy)]
 struct Me {
     x: Vector,
     u: Vector,
     rho: f64,
     mu: f64,
-    tau_rho2: Tensor,
+    /// m_i (read by the symmetric pass only).
+    m: f64,
+    txx: f64,
+    txy: f64,
+    tyy: f64,
+}
+
+impl Me {
+    /// The source in sorted slot `s`, as the viscous line holds it.
+    #[inline(always)]
+    fn of_slot(spos: &[Vector], pts: &[ViscHot], s: usize) -> Self {
+        let v = &pts[s];
+        Self {
+            x: spos[s],
+            u: v.vel,
+            rho: v.rho,
+            mu: v.mu,
+            m: v.m,
+            txx: v.txx,
+            txy: v.txy,
+            tyy: v.tyy,
+        }
+    }
 }
 
 /// Lane accumulators of the viscous acceleration.
@@ -49,6 +81,90 @@ struct Me {
 struct Acc {
     x: L,
     y: L,
+}
+
+/// The [`ViscHot`] fields of the neighbours `nb.slot[j .. j + LANES]`, one lane each (so
+/// that the lane arithmetic reads whole vectors).
+struct ViscLanes {
+    ux: L,
+    uy: L,
+    rho: L,
+    m: L,
+    mu: L,
+    txx: L,
+    txy: L,
+    tyy: L,
+}
+
+impl ViscLanes {
+    #[inline(always)]
+    fn gather(pts: &[ViscHot], nb: &Nb, j: usize) -> Self {
+        let v: [&ViscHot; LANES] = std::array::from_fn(|l| &pts[nb.slot[j + l] as usize]);
+        Self {
+            ux: std::array::from_fn(|l| v[l].vel.x),
+            uy: std::array::from_fn(|l| v[l].vel.y),
+            rho: std::array::from_fn(|l| v[l].rho),
+            m: std::array::from_fn(|l| v[l].m),
+            mu: std::array::from_fn(|l| v[l].mu),
+            txx: std::array::from_fn(|l| v[l].txx),
+            txy: std::array::from_fn(|l| v[l].txy),
+            tyy: std::array::from_fn(|l| v[l].tyy),
+        }
+    }
+}
+
+/// The SPEC §7 viscous terms of the pairs (i, j) of the lanes `j .. j + LANES` without their
+/// mass factor: the term of i is this times m_j, that of j this times −m_i (the τ form
+/// m_j (τ_i/ρ_i² + τ_j/ρ_j²)·∇_i W_ij and both Morris forms are antisymmetric in the pair
+/// with the masses swapped: r_ji = −r_ij, u_ji = −u_ij, ∇_j W_ji = −∇_i W_ij). Padding
+/// lanes hold the null source (no mass, ρ = 1), whose term is finite.
+#[inline(always)]
+fn unit_terms<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
+    k: &K,
+    eta2: f64,
+    me: &Me,
+    sj: &ViscLanes,
+    nb: &Nb,
+    j: usize,
+) -> (L, L) {
+    let (rx, ry, r2) = (lane(&nb.rx, j), lane(&nb.ry, j), lane(&nb.r2, j));
+    let (_, f) = k.w_and_f_lanes(&r2);
+    let mut ax = [0.0; LANES];
+    let mut ay = [0.0; LANES];
+    for l in 0..LANES {
+        let gx = rx[l] * f[l];
+        let gy = ry[l] * f[l];
+        (ax[l], ay[l]) = if FORM == TAU {
+            // (τ_i/ρ_i² + τ_j/ρ_j²)·∇W, the tensor applied as glam does (columns).
+            let tx = (me.txx + sj.txx[l]) * gx + (me.txy + sj.txy[l]) * gy;
+            let ty = (me.txy + sj.txy[l]) * gx + (me.tyy + sj.tyy[l]) * gy;
+            (tx, ty)
+        } else {
+            let uij_x = me.u.x - sj.ux[l];
+            let uij_y = me.u.y - sj.uy[l];
+            let mu_sum = if HARMONIC {
+                // The quotient taken unconditionally and selected (no branch in the lanes).
+                let s = me.mu + sj.mu[l];
+                let q = 4.0 * me.mu * sj.mu[l] / s;
+                if s > 0.0 { q } else { 0.0 }
+            } else {
+                me.mu + sj.mu[l]
+            };
+            let fac = mu_sum / (me.rho * sj.rho[l] * (r2[l] + eta2));
+            let rg = rx[l] * gx + ry[l] * gy;
+            if FORM == MORRIS {
+                let q = fac * rg;
+                (uij_x * q, uij_y * q)
+            } else {
+                let ug = uij_x * gx + uij_y * gy;
+                (
+                    (uij_x * rg + rx[l] * ug) * fac,
+                    (uij_y * rg + ry[l] * ug) * fac,
+                )
+            }
+        };
+    }
+    (ax, ay)
 }
 
 /// The viscous terms of the lanes `j .. j + LANES` of the batch (straight-line code, so
@@ -65,45 +181,11 @@ fn lanes<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
     j: usize,
     acc: &mut Acc,
 ) {
-    let (rx, ry, r2) = (lane(&nb.rx, j), lane(&nb.ry, j), lane(&nb.r2, j));
-    let s: [&ViscHot; LANES] = std::array::from_fn(|l| &pts[nb.slot[j + l] as usize]);
-    let (_, f) = k.w_and_f_lanes(&r2);
+    let sj = ViscLanes::gather(pts, nb, j);
+    let (ax, ay) = unit_terms::<K, FORM, HARMONIC>(k, eta2, me, &sj, nb, j);
     for l in 0..LANES {
-        let sj = s[l];
-        let gx = rx[l] * f[l];
-        let gy = ry[l] * f[l];
-        let (ax, ay) = if FORM == TAU {
-            // m_j (τ_i/ρ_i² + τ_j/ρ_j²)·∇W, the tensor applied as glam does (columns).
-            let ti = &me.tau_rho2;
-            let tx = (ti.x_axis.x + sj.txx) * gx + (ti.y_axis.x + sj.txy) * gy;
-            let ty = (ti.x_axis.y + sj.txy) * gx + (ti.y_axis.y + sj.tyy) * gy;
-            (tx * sj.m, ty * sj.m)
-        } else {
-            let uij_x = me.u.x - sj.vel.x;
-            let uij_y = me.u.y - sj.vel.y;
-            let mu_sum = if HARMONIC {
-                // The quotient taken unconditionally and selected (no branch in the lanes).
-                let s = me.mu + sj.mu;
-                let q = 4.0 * me.mu * sj.mu / s;
-                if s > 0.0 { q } else { 0.0 }
-            } else {
-                me.mu + sj.mu
-            };
-            let fac = sj.m * mu_sum / (me.rho * sj.rho * (r2[l] + eta2));
-            let rg = rx[l] * gx + ry[l] * gy;
-            if FORM == MORRIS {
-                let q = fac * rg;
-                (uij_x * q, uij_y * q)
-            } else {
-                let ug = uij_x * gx + uij_y * gy;
-                (
-                    (uij_x * rg + rx[l] * ug) * fac,
-                    (uij_y * rg + ry[l] * ug) * fac,
-                )
-            }
-        };
-        acc.x[l] += ax;
-        acc.y[l] += ay;
+        acc.x[l] += ax[l] * sj.m[l];
+        acc.y[l] += ay[l] * sj.m[l];
     }
 }
 
@@ -231,12 +313,16 @@ pub fn add_viscous<K: LaneKernel>(
         .with_min_len(PAR_CHUNK)
         .for_each_init(Nb::default, |nb, (i, acc)| {
             let rho = f.rho[i];
+            let t = f.tau_of(i) * (1.0 / (rho * rho));
             let me = Me {
                 x: f.pos[i],
                 u: f.vel[i],
                 rho,
                 mu: f.mu[i],
-                tau_rho2: f.tau_of(i) * (1.0 / (rho * rho)),
+                m: f.mass[i],
+                txx: t.x_axis.x,
+                txy: t.y_axis.x,
+                tyy: t.y_axis.y,
             };
             #[cfg(target_arch = "x86_64")]
             let a = if avx2 {
@@ -250,4 +336,336 @@ pub fn add_viscous<K: LaneKernel>(
             *acc += a;
         });
     fluid.acc = out;
+}
+
+/// The second particles' terms of one batch of forward neighbours ([`Nb`]): x, then y.
+struct Shares([[f64; BATCH]; 2]);
+
+impl Default for Shares {
+    fn default() -> Self {
+        Self([[0.0; BATCH]; 2])
+    }
+}
+
+/// The fluid's acceleration, written through a raw pointer by the strips of one colour at
+/// a time (they write to disjoint particles: [`crate::neighbors::CellGrid::for_each_strip_coloured`]).
+#[derive(Clone, Copy)]
+struct AccOut {
+    acc: *mut Vector,
+    n: usize,
+}
+
+// SAFETY: the pointer is only dereferenced by strips of one colour, which write to disjoint
+// particles, while `add_viscous_symmetric` holds the array borrowed mutably.
+unsafe impl Send for AccOut {}
+unsafe impl Sync for AccOut {}
+
+impl AccOut {
+    /// Adds to particle `i`'s acceleration.
+    ///
+    /// # Safety
+    /// `i < self.n`, and no other thread may touch particle `i` meanwhile.
+    #[inline(always)]
+    unsafe fn add(&self, i: usize, a: Vector) {
+        debug_assert!(i < self.n);
+        // SAFETY: in bounds and unshared, as the caller guarantees.
+        unsafe { *self.acc.add(i) += a };
+    }
+}
+
+/// [`lanes`] for both particles of each pair: the first's terms into the lane accumulators,
+/// the second's into `shares`.
+#[inline(always)]
+fn lanes_sym<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
+    k: &K,
+    eta2: f64,
+    me: &Me,
+    pts: &[ViscHot],
+    (nb, shares): (&Nb, &mut Shares),
+    j: usize,
+    acc: &mut Acc,
+) {
+    let sj = ViscLanes::gather(pts, nb, j);
+    let (ax, ay) = unit_terms::<K, FORM, HARMONIC>(k, eta2, me, &sj, nb, j);
+    let mut o = [[0.0; LANES]; 2];
+    for l in 0..LANES {
+        acc.x[l] += ax[l] * sj.m[l];
+        acc.y[l] += ay[l] * sj.m[l];
+        o[0][l] = -(ax[l] * me.m);
+        o[1][l] = -(ay[l] * me.m);
+    }
+    shares.0[0][j..j + LANES].copy_from_slice(&o[0]);
+    shares.0[1][j..j + LANES].copy_from_slice(&o[1]);
+}
+
+/// Evaluates the first `nb.n` pairs (padding the last lanes), adds the second particles'
+/// terms to them and empties the batch.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn flush_sym<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
+    k: &K,
+    eta2: f64,
+    me: &Me,
+    pts: &[ViscHot],
+    pad_r2: f64,
+    (nb, shares): (&mut Nb, &mut Shares),
+    acc: &mut Acc,
+    out: &AccOut,
+    fluid_of_slot: &FluidOfSlot,
+) {
+    let n = nb.n;
+    let end = nb.pad_to_lanes(pts.len() as u32 - 1, pad_r2);
+    let mut j = 0;
+    while j < end {
+        lanes_sym::<K, FORM, HARMONIC>(k, eta2, me, pts, (nb, shares), j, acc);
+        j += LANES;
+    }
+    for q in 0..n {
+        let fj = fluid_of_slot.get(nb.slot[q] as usize);
+        if fj != NOT_FLUID {
+            let a = Vector::new(shares.0[0][q], shares.0[1][q]);
+            // SAFETY: fj is a fluid index of a particle in this strip or the next, which no
+            // strip of the same colour touches.
+            unsafe { out.add(fj as usize, a) };
+        }
+    }
+    nb.n = 0;
+}
+
+/// [`flush_sym`] compiled for AVX2 as a function of its own: inlined into the strip loop,
+/// the lane arithmetic is not vectorised (measured: scalar code, 20 % slower than the
+/// gather pass), compiled on its own it is; one call per batch of up to [`BATCH`] pairs.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn flush_sym_avx2<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
+    k: &K,
+    eta2: f64,
+    me: &Me,
+    pts: &[ViscHot],
+    pad_r2: f64,
+    batch: (&mut Nb, &mut Shares),
+    acc: &mut Acc,
+    out: &AccOut,
+    fluid_of_slot: &FluidOfSlot,
+) {
+    flush_sym::<K, FORM, HARMONIC>(k, eta2, me, pts, pad_r2, batch, acc, out, fluid_of_slot)
+}
+
+/// [`flush_sym_avx2`] where `SIMD`, [`flush_sym`] otherwise.
+///
+/// # Safety
+/// With `SIMD`, the processor must have AVX2.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn flush_sym_any<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
+    k: &K,
+    eta2: f64,
+    me: &Me,
+    pts: &[ViscHot],
+    pad_r2: f64,
+    batch: (&mut Nb, &mut Shares),
+    acc: &mut Acc,
+    out: &AccOut,
+    fluid_of_slot: &FluidOfSlot,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if SIMD {
+        // SAFETY: as the caller guarantees.
+        return unsafe {
+            flush_sym_avx2::<K, FORM, HARMONIC>(
+                k,
+                eta2,
+                me,
+                pts,
+                pad_r2,
+                batch,
+                acc,
+                out,
+                fluid_of_slot,
+            )
+        };
+    }
+    flush_sym::<K, FORM, HARMONIC>(k, eta2, me, pts, pad_r2, batch, acc, out, fluid_of_slot)
+}
+
+/// All viscous pairs whose first particle (in cell order) lies in strip `strip`, over each
+/// cell's [`crate::neighbors::HalfStencil`], the candidates scanned as [`particle`] scans
+/// them (r = 0 left out).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn strip<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
+    k: &K,
+    eta2: f64,
+    src: &SourceSet,
+    n_fluid: usize,
+    strip: usize,
+    out: &AccOut,
+    (nb, shares): &mut (Nb, Shares),
+) {
+    let grid = &src.grid;
+    let nx = grid.dims()[0];
+    let spos = src.sorted_positions();
+    let spos_padded = src.sorted_positions_padded();
+    let pts = src.visc_hot();
+    let radius = k.radius();
+    let r2max = radius * radius;
+    let pad_r2 = 0.25 * r2max;
+    let fluid_of_slot = FluidOfSlot {
+        order: grid.order(),
+        n_fluid,
+    };
+    for cz in grid.strip_rows(strip) {
+        let row = cz * nx;
+        for cx in 0..nx {
+            let cell = grid.slots_of_cells(row + cx, row + cx + 1);
+            if cell.is_empty() {
+                continue;
+            }
+            let stencil = grid.half_stencil(cx, cz);
+            for s in cell {
+                let me = Me::of_slot(spos, pts, s);
+                let mut acc = Acc::default();
+                nb.n = 0;
+                for dz in 0..stencil.rows() {
+                    let run = stencil.run(grid, s, dz);
+                    let mut t = run.start;
+                    while t < run.end {
+                        if nb.n > BATCH - LANES {
+                            // SAFETY: SIMD is only set in the AVX2 copy.
+                            unsafe {
+                                flush_sym_any::<K, FORM, HARMONIC, SIMD>(
+                                    k,
+                                    eta2,
+                                    &me,
+                                    pts,
+                                    pad_r2,
+                                    (&mut *nb, &mut *shares),
+                                    &mut acc,
+                                    out,
+                                    &fluid_of_slot,
+                                )
+                            };
+                        }
+                        // SAFETY: SIMD is only set in the AVX2 copy; the batch has room
+                        // for LANES more.
+                        unsafe { scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, r2max, nb) };
+                        t += LANES;
+                    }
+                }
+                if nb.n > 0 {
+                    // SAFETY: as above.
+                    unsafe {
+                        flush_sym_any::<K, FORM, HARMONIC, SIMD>(
+                            k,
+                            eta2,
+                            &me,
+                            pts,
+                            pad_r2,
+                            (&mut *nb, &mut *shares),
+                            &mut acc,
+                            out,
+                            &fluid_of_slot,
+                        )
+                    };
+                }
+                let fi = fluid_of_slot.get(s);
+                if fi != NOT_FLUID {
+                    // SAFETY: fi is a fluid particle of this strip.
+                    unsafe { out.add(fi as usize, Vector::new(hsum(&acc.x), hsum(&acc.y))) };
+                }
+            }
+        }
+    }
+}
+
+/// [`strip`] with the form and the mean chosen at compile time.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn strip_any<K: LaneKernel, const SIMD: bool>(
+    k: &K,
+    visc: (StressForm, PairMean),
+    eta2: f64,
+    src: &SourceSet,
+    n_fluid: usize,
+    s: usize,
+    out: &AccOut,
+    nb: &mut (Nb, Shares),
+) {
+    let h = visc.1 == PairMean::Harmonic;
+    let (e, n) = (eta2, n_fluid);
+    match (visc.0, h) {
+        (StressForm::Tau, _) => strip::<K, TAU, false, SIMD>(k, e, src, n, s, out, nb),
+        (StressForm::Morris, true) => strip::<K, MORRIS, true, SIMD>(k, e, src, n, s, out, nb),
+        (StressForm::Morris, false) => strip::<K, MORRIS, false, SIMD>(k, e, src, n, s, out, nb),
+        (StressForm::MorrisSpec, true) => {
+            strip::<K, MORRIS_SPEC, true, SIMD>(k, e, src, n, s, out, nb)
+        }
+        (StressForm::MorrisSpec, false) => {
+            strip::<K, MORRIS_SPEC, false, SIMD>(k, e, src, n, s, out, nb)
+        }
+    }
+}
+
+/// [`strip_any`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn strip_avx2<K: LaneKernel>(
+    k: &K,
+    visc: (StressForm, PairMean),
+    eta2: f64,
+    src: &SourceSet,
+    n_fluid: usize,
+    s: usize,
+    out: &AccOut,
+    nb: &mut (Nb, Shares),
+) {
+    strip_any::<K, true>(k, visc, eta2, src, n_fluid, s, out, nb)
+}
+
+/// [`add_viscous`] with each pair evaluated once: the pair's first particle in the cell
+/// order computes the term over its half stencil and adds the second particle's share
+/// (the term with the masses swapped and the sign flipped) to it directly, as the
+/// symmetric fused pass does ([`super::fast_sym`]), with the same strips in two colours,
+/// so the sums are taken in one order for any number of threads. Reads only the sorted
+/// positions and the viscous line ([`SourceSet::refresh_viscous`]).
+pub fn add_viscous_symmetric<K: LaneKernel>(
+    k: &K,
+    src: &SourceSet,
+    visc: (StressForm, PairMean),
+    eta2: f64,
+    fluid: &mut Fluid,
+    avx2: bool,
+) {
+    let nf = fluid.len();
+    assert!(
+        src.visc_hot().len() == src.len() + 1 && fluid.acc.len() == nf,
+        "the viscous pass needs this evaluation's viscous line"
+    );
+    // The fluid indices the set maps slots to must be this fluid's (the writes are
+    // unchecked).
+    assert_eq!(
+        src.len() - src.n_images() - src.n_dummies(),
+        nf,
+        "the neighbour set was built for another fluid"
+    );
+    let avx2 = avx2 && uses_avx2();
+    let out = AccOut {
+        acc: fluid.acc.as_mut_ptr(),
+        n: nf,
+    };
+    src.grid
+        .for_each_strip_coloured(|nb: &mut (Nb, Shares), s| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: `avx2` is only true where the processor has AVX2.
+                unsafe { strip_avx2(k, visc, eta2, src, nf, s, &out, nb) }
+            } else {
+                strip_any::<K, false>(k, visc, eta2, src, nf, s, &out, nb)
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            strip_any::<K, false>(k, visc, eta2, src, nf, s, &out, nb);
+        });
 }
