@@ -32,8 +32,8 @@ pub struct BenchRow {
     pub steps: u64,
     /// Force evaluations per step (predictor–corrector: 2).
     pub evaluations_per_step: u32,
-    /// The fused pass the Newtonian set-ups ran (`Auto`: each pair once; `Gather`: each
-    /// pair from both sides; `Scalar`: the reference pass).
+    /// The passes the set-ups ran (`Auto`: each pair once, the viscous term included;
+    /// `Gather`: each pair from both sides; `Scalar`: the reference passes).
     pub pass: String,
     /// Mean neighbours within the support per particle (self and nothing beyond the
     /// support counted; images included).

@@ -178,8 +178,9 @@ struct BenchArgs {
     /// Timed blocks of `--steps` steps per set-up; the fastest is reported.
     #[arg(long, default_value_t = 3)]
     repeat: usize,
-    /// Which fused pass the Newtonian set-ups run: `symmetric` (each pair once, the
-    /// default), `gather` (each pair from both sides), `scalar` (the reference pass).
+    /// Which passes the set-ups run: `symmetric` (each pair once, the default; the viscous
+    /// term of the mud set-up too), `gather` (each pair from both sides), `scalar` (the
+    /// reference passes).
     #[arg(long, default_value = "symmetric", value_parser = ["symmetric", "gather", "scalar"])]
     pass: String,
     /// List the set-ups and exit.

@@ -85,17 +85,20 @@ impl StageTimes {
 }
 
 /// Which code computes the fused pass (continuity, XSPH, ∇u, diffusion, pressure and
-/// artificial viscosity in one sweep). All give the same physics; they differ in the order
-/// of the additions (and the Gaussian's exp), bounded by the tests.
+/// artificial viscosity in one sweep) and, in viscous cases, the SPEC §7 viscous term. All
+/// give the same physics; they differ in the order of the additions (and the Gaussian's
+/// exp), bounded by the tests.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FusedImpl {
-    /// The lane-wise pass with each pair evaluated once ([`crate::physics::fast_sym`]), in
-    /// its AVX2 copy where the processor has AVX2.
+    /// The lane-wise passes with each pair evaluated once ([`crate::physics::fast_sym`],
+    /// [`crate::physics::viscous_fast::add_viscous_symmetric`]), in their AVX2 copies where
+    /// the processor has AVX2.
     #[default]
     Auto,
     /// The same, x86-64 baseline instructions only.
     Baseline,
-    /// The lane-wise gather pass ([`crate::physics::fast`]: each particle evaluates all its
+    /// The lane-wise gather passes ([`crate::physics::fast`],
+    /// [`crate::physics::viscous_fast::add_viscous`]: each particle evaluates all its
     /// pairs, so each pair is evaluated twice), AVX2 where the processor has it.
     Gather,
     /// The scalar reference pass ([`crate::physics::passes::fused`]).
