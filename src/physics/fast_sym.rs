@@ -94,51 +94,75 @@ impl Default for Shares {
     }
 }
 
-/// The fluid's output arrays, written through raw pointers by the strips of one colour at
-/// a time (see the module documentation for why no two threads touch the same particle).
+/// One of the fluid's arrays, added to through a raw pointer by the strips of one colour
+/// at a time (see the module documentation for why no two threads touch the same
+/// particle); the pass that makes it holds the array borrowed mutably while the strips run.
 #[derive(Clone, Copy)]
-struct Out {
-    drho: *mut f64,
-    xs: *mut Vector,
-    acc: *mut Vector,
-    /// ∇u (null without `GRAD_U`).
-    grad: *mut Tensor,
+pub(super) struct Scatter<T> {
+    ptr: *mut T,
     n: usize,
 }
 
-// SAFETY: the pointers are only dereferenced by strips of one colour, which write to
-// disjoint particles, while `fused_symmetric` holds the arrays borrowed mutably.
-unsafe impl Send for Out {}
-unsafe impl Sync for Out {}
+// SAFETY: the pointer is only dereferenced by strips of one colour, which write to
+// disjoint particles, while the pass that made it holds the array borrowed mutably.
+unsafe impl<T: Send> Send for Scatter<T> {}
+unsafe impl<T: Send> Sync for Scatter<T> {}
+
+impl<T: Copy + std::ops::AddAssign> Scatter<T> {
+    /// The array `v`, which the caller must not touch while the strips run.
+    pub(super) fn new(v: &mut [T]) -> Self {
+        Self {
+            ptr: v.as_mut_ptr(),
+            n: v.len(),
+        }
+    }
+
+    /// Adds `x` to entry `i`.
+    ///
+    /// # Safety
+    /// `i` is below the array's length, and no other thread touches entry `i` meanwhile.
+    #[inline(always)]
+    pub(super) unsafe fn add(&self, i: usize, x: T) {
+        debug_assert!(i < self.n);
+        // SAFETY: in bounds and unshared, as the caller guarantees.
+        unsafe { *self.ptr.add(i) += x };
+    }
+}
+
+/// The fluid's output arrays of the fused pass.
+#[derive(Clone, Copy)]
+struct Out {
+    drho: Scatter<f64>,
+    xs: Scatter<Vector>,
+    acc: Scatter<Vector>,
+    /// ∇u (empty without `GRAD_U`).
+    grad: Scatter<Tensor>,
+}
 
 impl Out {
     /// Adds one particle's terms.
     ///
     /// # Safety
-    /// `i < self.n`, and no other thread may touch particle `i` meanwhile.
+    /// As [`Scatter::add`].
     #[inline(always)]
     unsafe fn add(&self, i: usize, drho: f64, xs: Vector, a: Vector) {
-        debug_assert!(i < self.n);
-        // SAFETY: in bounds and unshared, as the caller guarantees.
+        // SAFETY: as the caller guarantees.
         unsafe {
-            *self.drho.add(i) += drho;
-            *self.xs.add(i) += xs;
-            *self.acc.add(i) += a;
+            self.drho.add(i, drho);
+            self.xs.add(i, xs);
+            self.acc.add(i, a);
         }
     }
 
     /// Adds one particle's ∇u term (components 00, 10, 01, 11).
     ///
     /// # Safety
-    /// As [`Out::add`], and `grad` must not be null.
+    /// As [`Scatter::add`] (so ∇u must be held).
     #[inline(always)]
     unsafe fn add_grad(&self, i: usize, g: [f64; 4]) {
-        debug_assert!(i < self.n && !self.grad.is_null());
+        let g = Tensor::from_cols(Vector::new(g[0], g[1]), Vector::new(g[2], g[3]));
         // SAFETY: as the caller guarantees.
-        unsafe {
-            *self.grad.add(i) +=
-                Tensor::from_cols(Vector::new(g[0], g[1]), Vector::new(g[2], g[3]));
-        }
+        unsafe { self.grad.add(i, g) };
     }
 }
 
@@ -459,7 +483,18 @@ fn strip_avx2<K: LaneKernel, const GRAD_U: bool>(
     strip_any::<K, true, GRAD_U>(k, ctx, src, n_fluid, s, out, nb)
 }
 
+/// Checks that `src` was built for a fluid of `nf` particles: the fluid indices it maps
+/// slots to are written to without bounds checks by the passes of each pair once.
+pub(super) fn assert_built_for(src: &SourceSet, nf: usize) {
+    assert_eq!(
+        src.len() - src.n_images() - src.n_dummies(),
+        nf,
+        "the neighbour set was built for another fluid"
+    );
+}
+
 /// Fluid index of a sorted slot, [`NOT_FLUID`] for images and dummies.
+#[derive(Clone, Copy)]
 pub(super) struct FluidOfSlot<'a> {
     pub(super) order: &'a [u32],
     pub(super) n_fluid: usize,
@@ -648,13 +683,7 @@ fn run<K: LaneKernel, const GRAD_U: bool>(
         fluid.drho.len() == nf && fluid.drdt.len() == nf && fluid.acc.len() == nf,
         "fluid arrays of unequal length"
     );
-    // The fluid indices the set maps slots to must be this fluid's (the writes below are
-    // unchecked).
-    assert_eq!(
-        src.len() - src.n_images() - src.n_dummies(),
-        nf,
-        "the neighbour set was built for another fluid"
-    );
+    assert_built_for(src, nf);
     fluid.drho.par_iter_mut().for_each(|x| *x = 0.0);
     fluid.drdt.par_iter_mut().for_each(|x| *x = Vector::ZERO);
     fluid.acc.par_iter_mut().for_each(|x| *x = Vector::ZERO);
@@ -664,17 +693,16 @@ fn run<K: LaneKernel, const GRAD_U: bool>(
             .vel_grad
             .par_iter_mut()
             .for_each(|x| *x = Tensor::ZERO);
-        fluid.vel_grad.as_mut_ptr()
+        Scatter::new(&mut fluid.vel_grad)
     } else {
-        std::ptr::null_mut()
+        Scatter::new(&mut [])
     };
     // drdt holds the XSPH sum until the end.
     let out = Out {
-        drho: fluid.drho.as_mut_ptr(),
-        xs: fluid.drdt.as_mut_ptr(),
-        acc: fluid.acc.as_mut_ptr(),
+        drho: Scatter::new(&mut fluid.drho),
+        xs: Scatter::new(&mut fluid.drdt),
+        acc: Scatter::new(&mut fluid.acc),
         grad,
-        n: nf,
     };
     src.grid
         .for_each_strip_coloured(|nb: &mut (Nb, Shares), s| {

@@ -28,7 +28,7 @@
 //! results, and every sum is taken in one order whatever the number of threads.
 
 use super::fast::{BATCH, L, LANES, LaneKernel, Nb, hsum, lane, uses_avx2};
-use super::fast_sym::{FluidOfSlot, NOT_FLUID, scan_group_any};
+use super::fast_sym::{FluidOfSlot, NOT_FLUID, Scatter, assert_built_for, scan_group_any};
 use super::sources::{SourceSet, ViscHot};
 use crate::dim::Vector;
 use crate::particles::Fluid;
@@ -347,30 +347,19 @@ impl Default for Shares {
     }
 }
 
-/// The fluid's acceleration, written through a raw pointer by the strips of one colour at
-/// a time (they write to disjoint particles: [`crate::neighbors::CellGrid::for_each_strip_coloured`]).
-#[derive(Clone, Copy)]
-struct AccOut {
-    acc: *mut Vector,
-    n: usize,
-}
-
-// SAFETY: the pointer is only dereferenced by strips of one colour, which write to disjoint
-// particles, while `add_viscous_symmetric` holds the array borrowed mutably.
-unsafe impl Send for AccOut {}
-unsafe impl Sync for AccOut {}
-
-impl AccOut {
-    /// Adds to particle `i`'s acceleration.
-    ///
-    /// # Safety
-    /// `i < self.n`, and no other thread may touch particle `i` meanwhile.
-    #[inline(always)]
-    unsafe fn add(&self, i: usize, a: Vector) {
-        debug_assert!(i < self.n);
-        // SAFETY: in bounds and unshared, as the caller guarantees.
-        unsafe { *self.acc.add(i) += a };
-    }
+/// What every batch of [`add_viscous_symmetric`] reads besides the particle and its
+/// batch: the kernel, η², the neighbour set with its viscous line, the fluid's
+/// acceleration and the fluid index of each slot.
+struct SymPass<'a, K> {
+    k: &'a K,
+    eta2: f64,
+    src: &'a SourceSet,
+    pts: &'a [ViscHot],
+    /// The support radius squared, and the squared distance of the padding lanes.
+    r2max: f64,
+    pad_r2: f64,
+    acc: Scatter<Vector>,
+    fluid_of_slot: FluidOfSlot<'a>,
 }
 
 /// [`lanes`] for both particles of each pair: the first's terms into the lane accumulators,
@@ -401,32 +390,26 @@ fn lanes_sym<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
 /// Evaluates the first `nb.n` pairs (padding the last lanes), adds the second particles'
 /// terms to them and empties the batch.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn flush_sym<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
-    k: &K,
-    eta2: f64,
+    p: &SymPass<K>,
     me: &Me,
-    pts: &[ViscHot],
-    pad_r2: f64,
     (nb, shares): (&mut Nb, &mut Shares),
     acc: &mut Acc,
-    out: &AccOut,
-    fluid_of_slot: &FluidOfSlot,
 ) {
     let n = nb.n;
-    let end = nb.pad_to_lanes(pts.len() as u32 - 1, pad_r2);
+    let end = nb.pad_to_lanes(p.pts.len() as u32 - 1, p.pad_r2);
     let mut j = 0;
     while j < end {
-        lanes_sym::<K, FORM, HARMONIC>(k, eta2, me, pts, (nb, shares), j, acc);
+        lanes_sym::<K, FORM, HARMONIC>(p.k, p.eta2, me, p.pts, (nb, shares), j, acc);
         j += LANES;
     }
     for q in 0..n {
-        let fj = fluid_of_slot.get(nb.slot[q] as usize);
+        let fj = p.fluid_of_slot.get(nb.slot[q] as usize);
         if fj != NOT_FLUID {
             let a = Vector::new(shares.0[0][q], shares.0[1][q]);
             // SAFETY: fj is a fluid index of a particle in this strip or the next, which no
             // strip of the same colour touches.
-            unsafe { out.add(fj as usize, a) };
+            unsafe { p.acc.add(fj as usize, a) };
         }
     }
     nb.n = 0;
@@ -438,19 +421,13 @@ fn flush_sym<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline(never)]
-#[allow(clippy::too_many_arguments)]
 fn flush_sym_avx2<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
-    k: &K,
-    eta2: f64,
+    p: &SymPass<K>,
     me: &Me,
-    pts: &[ViscHot],
-    pad_r2: f64,
     batch: (&mut Nb, &mut Shares),
     acc: &mut Acc,
-    out: &AccOut,
-    fluid_of_slot: &FluidOfSlot,
 ) {
-    flush_sym::<K, FORM, HARMONIC>(k, eta2, me, pts, pad_r2, batch, acc, out, fluid_of_slot)
+    flush_sym::<K, FORM, HARMONIC>(p, me, batch, acc)
 }
 
 /// [`flush_sym_avx2`] where `SIMD`, [`flush_sym`] otherwise.
@@ -458,64 +435,33 @@ fn flush_sym_avx2<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
 /// # Safety
 /// With `SIMD`, the processor must have AVX2.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 unsafe fn flush_sym_any<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
-    k: &K,
-    eta2: f64,
+    p: &SymPass<K>,
     me: &Me,
-    pts: &[ViscHot],
-    pad_r2: f64,
     batch: (&mut Nb, &mut Shares),
     acc: &mut Acc,
-    out: &AccOut,
-    fluid_of_slot: &FluidOfSlot,
 ) {
     #[cfg(target_arch = "x86_64")]
     if SIMD {
         // SAFETY: as the caller guarantees.
-        return unsafe {
-            flush_sym_avx2::<K, FORM, HARMONIC>(
-                k,
-                eta2,
-                me,
-                pts,
-                pad_r2,
-                batch,
-                acc,
-                out,
-                fluid_of_slot,
-            )
-        };
+        return unsafe { flush_sym_avx2::<K, FORM, HARMONIC>(p, me, batch, acc) };
     }
-    flush_sym::<K, FORM, HARMONIC>(k, eta2, me, pts, pad_r2, batch, acc, out, fluid_of_slot)
+    flush_sym::<K, FORM, HARMONIC>(p, me, batch, acc)
 }
 
 /// All viscous pairs whose first particle (in cell order) lies in strip `strip`, over each
 /// cell's [`crate::neighbors::HalfStencil`], the candidates scanned as [`particle`] scans
 /// them (r = 0 left out).
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn strip<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
-    k: &K,
-    eta2: f64,
-    src: &SourceSet,
-    n_fluid: usize,
+    p: &SymPass<K>,
     strip: usize,
-    out: &AccOut,
     (nb, shares): &mut (Nb, Shares),
 ) {
-    let grid = &src.grid;
+    let grid = &p.src.grid;
     let nx = grid.dims()[0];
-    let spos = src.sorted_positions();
-    let spos_padded = src.sorted_positions_padded();
-    let pts = src.visc_hot();
-    let radius = k.radius();
-    let r2max = radius * radius;
-    let pad_r2 = 0.25 * r2max;
-    let fluid_of_slot = FluidOfSlot {
-        order: grid.order(),
-        n_fluid,
-    };
+    let spos = p.src.sorted_positions();
+    let spos_padded = p.src.sorted_positions_padded();
     for cz in grid.strip_rows(strip) {
         let row = cz * nx;
         for cx in 0..nx {
@@ -525,7 +471,7 @@ fn strip<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
             }
             let stencil = grid.half_stencil(cx, cz);
             for s in cell {
-                let me = Me::of_slot(spos, pts, s);
+                let me = Me::of_slot(spos, p.pts, s);
                 let mut acc = Acc::default();
                 nb.n = 0;
                 for dz in 0..stencil.rows() {
@@ -534,46 +480,31 @@ fn strip<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
                     while t < run.end {
                         if nb.n > BATCH - LANES {
                             // SAFETY: SIMD is only set in the AVX2 copy.
+                            let batch = (&mut *nb, &mut *shares);
                             unsafe {
-                                flush_sym_any::<K, FORM, HARMONIC, SIMD>(
-                                    k,
-                                    eta2,
-                                    &me,
-                                    pts,
-                                    pad_r2,
-                                    (&mut *nb, &mut *shares),
-                                    &mut acc,
-                                    out,
-                                    &fluid_of_slot,
-                                )
+                                flush_sym_any::<K, FORM, HARMONIC, SIMD>(p, &me, batch, &mut acc)
                             };
                         }
                         // SAFETY: SIMD is only set in the AVX2 copy; the batch has room
                         // for LANES more.
-                        unsafe { scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, r2max, nb) };
+                        unsafe {
+                            scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, p.r2max, nb)
+                        };
                         t += LANES;
                     }
                 }
                 if nb.n > 0 {
                     // SAFETY: as above.
-                    unsafe {
-                        flush_sym_any::<K, FORM, HARMONIC, SIMD>(
-                            k,
-                            eta2,
-                            &me,
-                            pts,
-                            pad_r2,
-                            (&mut *nb, &mut *shares),
-                            &mut acc,
-                            out,
-                            &fluid_of_slot,
-                        )
-                    };
+                    let batch = (&mut *nb, &mut *shares);
+                    unsafe { flush_sym_any::<K, FORM, HARMONIC, SIMD>(p, &me, batch, &mut acc) };
                 }
-                let fi = fluid_of_slot.get(s);
+                let fi = p.fluid_of_slot.get(s);
                 if fi != NOT_FLUID {
                     // SAFETY: fi is a fluid particle of this strip.
-                    unsafe { out.add(fi as usize, Vector::new(hsum(&acc.x), hsum(&acc.y))) };
+                    unsafe {
+                        p.acc
+                            .add(fi as usize, Vector::new(hsum(&acc.x), hsum(&acc.y)))
+                    };
                 }
             }
         }
@@ -582,47 +513,32 @@ fn strip<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
 
 /// [`strip`] with the form and the mean chosen at compile time.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn strip_any<K: LaneKernel, const SIMD: bool>(
-    k: &K,
+    p: &SymPass<K>,
     visc: (StressForm, PairMean),
-    eta2: f64,
-    src: &SourceSet,
-    n_fluid: usize,
     s: usize,
-    out: &AccOut,
     nb: &mut (Nb, Shares),
 ) {
     let h = visc.1 == PairMean::Harmonic;
-    let (e, n) = (eta2, n_fluid);
     match (visc.0, h) {
-        (StressForm::Tau, _) => strip::<K, TAU, false, SIMD>(k, e, src, n, s, out, nb),
-        (StressForm::Morris, true) => strip::<K, MORRIS, true, SIMD>(k, e, src, n, s, out, nb),
-        (StressForm::Morris, false) => strip::<K, MORRIS, false, SIMD>(k, e, src, n, s, out, nb),
-        (StressForm::MorrisSpec, true) => {
-            strip::<K, MORRIS_SPEC, true, SIMD>(k, e, src, n, s, out, nb)
-        }
-        (StressForm::MorrisSpec, false) => {
-            strip::<K, MORRIS_SPEC, false, SIMD>(k, e, src, n, s, out, nb)
-        }
+        (StressForm::Tau, _) => strip::<K, TAU, false, SIMD>(p, s, nb),
+        (StressForm::Morris, true) => strip::<K, MORRIS, true, SIMD>(p, s, nb),
+        (StressForm::Morris, false) => strip::<K, MORRIS, false, SIMD>(p, s, nb),
+        (StressForm::MorrisSpec, true) => strip::<K, MORRIS_SPEC, true, SIMD>(p, s, nb),
+        (StressForm::MorrisSpec, false) => strip::<K, MORRIS_SPEC, false, SIMD>(p, s, nb),
     }
 }
 
 /// [`strip_any`] compiled for AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
 fn strip_avx2<K: LaneKernel>(
-    k: &K,
+    p: &SymPass<K>,
     visc: (StressForm, PairMean),
-    eta2: f64,
-    src: &SourceSet,
-    n_fluid: usize,
     s: usize,
-    out: &AccOut,
     nb: &mut (Nb, Shares),
 ) {
-    strip_any::<K, true>(k, visc, eta2, src, n_fluid, s, out, nb)
+    strip_any::<K, true>(p, visc, s, nb)
 }
 
 /// [`add_viscous`] with each pair evaluated once: the pair's first particle in the cell
@@ -644,28 +560,33 @@ pub fn add_viscous_symmetric<K: LaneKernel>(
         src.visc_hot().len() == src.len() + 1 && fluid.acc.len() == nf,
         "the viscous pass needs this evaluation's viscous line"
     );
-    // The fluid indices the set maps slots to must be this fluid's (the writes are
-    // unchecked).
-    assert_eq!(
-        src.len() - src.n_images() - src.n_dummies(),
-        nf,
-        "the neighbour set was built for another fluid"
-    );
+    assert_built_for(src, nf);
     let avx2 = avx2 && uses_avx2();
-    let out = AccOut {
-        acc: fluid.acc.as_mut_ptr(),
-        n: nf,
+    let radius = k.radius();
+    let r2max = radius * radius;
+    let p = SymPass {
+        k,
+        eta2,
+        src,
+        pts: src.visc_hot(),
+        r2max,
+        pad_r2: 0.25 * r2max,
+        acc: Scatter::new(&mut fluid.acc),
+        fluid_of_slot: FluidOfSlot {
+            order: src.grid.order(),
+            n_fluid: nf,
+        },
     };
     src.grid
         .for_each_strip_coloured(|nb: &mut (Nb, Shares), s| {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: `avx2` is only true where the processor has AVX2.
-                unsafe { strip_avx2(k, visc, eta2, src, nf, s, &out, nb) }
+                unsafe { strip_avx2(&p, visc, s, nb) }
             } else {
-                strip_any::<K, false>(k, visc, eta2, src, nf, s, &out, nb)
+                strip_any::<K, false>(&p, visc, s, nb)
             }
             #[cfg(not(target_arch = "x86_64"))]
-            strip_any::<K, false>(k, visc, eta2, src, nf, s, &out, nb);
+            strip_any::<K, false>(&p, visc, s, nb);
         });
 }
