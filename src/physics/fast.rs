@@ -27,6 +27,9 @@ use rayon::prelude::*;
 pub const LANES: usize = 4;
 pub(super) type L = [f64; LANES];
 
+/// Candidates tested together by the neighbour scan ([`super::fast_sym::scan_group_any`]).
+pub(super) const SCAN: usize = 4;
+
 /// Minimum number of particles a thread takes at once.
 const PAR_CHUNK: usize = 256;
 
@@ -388,7 +391,7 @@ fn flush<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     nb.n = 0;
 }
 
-/// One particle's sums. The candidates are scanned [`LANES`] at a time (the symmetric
+/// One particle's sums. The candidates are scanned [`SCAN`] at a time (the symmetric
 /// pass's scan, [`scan_group_any`], in its AVX2 copy where `SIMD`: the same candidates in
 /// the same order, the batch flushed at the same points, so the same sums).
 #[inline(always)]
@@ -411,13 +414,13 @@ fn particle<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD: bool
     for run in src.grid.candidate_rows(me.x) {
         let mut t = run.start;
         while t < run.end {
-            if nb.n > BATCH - LANES {
+            if nb.n > BATCH - SCAN {
                 flush::<K, DIFFUSE, AV>(k, ctx, me, hot, pad_r2, nb, &mut acc);
             }
-            // SAFETY: SIMD is only set in the AVX2 copy; the batch has room for LANES more.
+            // SAFETY: SIMD is only set in the AVX2 copy; the batch has room for SCAN more.
             let zero = unsafe { scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, r2max, nb) };
             if zero != 0 {
-                for l in 0..LANES {
+                for l in 0..SCAN {
                     if zero & (1 << l) != 0 {
                         // The particle itself (u_ij = 0, no contribution) or an image on top
                         // of a particle lying exactly on a mirror wall, for which XSPH is
@@ -428,7 +431,7 @@ fn particle<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const SIMD: bool
                     }
                 }
             }
-            t += LANES;
+            t += SCAN;
         }
     }
     if nb.n > 0 {

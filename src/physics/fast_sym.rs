@@ -27,7 +27,7 @@
 //! arithmetic is the gather pass's ([`LaneKernel`], the same IEEE operations in the AVX2 and
 //! baseline copies), so the two copies give bit-identical results here too.
 
-use super::fast::{BATCH, Ctx, HotLanes, L, LANES, LaneKernel, Nb, hsum, lane, uses_avx2};
+use super::fast::{BATCH, Ctx, HotLanes, L, LANES, LaneKernel, Nb, SCAN, hsum, lane, uses_avx2};
 use super::passes::{MomentumParams, RatesParams};
 use super::sources::{Hot, SourceSet};
 use crate::boundary::RepulsiveWall;
@@ -360,11 +360,11 @@ fn strip<
                 nb.n = 0;
                 for dz in 0..stencil.rows() {
                     let run = stencil.run(grid, s, dz);
-                    // Groups of LANES candidates; the batch is flushed at the same points
+                    // Groups of SCAN candidates; the batch is flushed at the same points
                     // by both scans, so the lanes (and the sums) are the same.
                     let mut t = run.start;
                     while t < run.end {
-                        if nb.n > BATCH - LANES {
+                        if nb.n > BATCH - SCAN {
                             flush::<K, DIFFUSE, AV, GRAD_U>(
                                 k,
                                 ctx,
@@ -378,12 +378,12 @@ fn strip<
                             );
                         }
                         // SAFETY: SIMD_SCAN is only set in the AVX2 copy; the batch has
-                        // room for LANES more (flushed above).
+                        // room for SCAN more (flushed above).
                         let zero = unsafe {
                             scan_group_any::<SIMD_SCAN>(me.x, spos_padded, t, run.end, r2max, nb)
                         };
                         if zero != 0 {
-                            for l in 0..LANES {
+                            for l in 0..SCAN {
                                 if zero & (1 << l) == 0 {
                                     continue;
                                 }
@@ -409,7 +409,7 @@ fn strip<
                                 }
                             }
                         }
-                        t += LANES;
+                        t += SCAN;
                     }
                 }
                 if nb.n > 0 {
@@ -512,12 +512,12 @@ impl FluidOfSlot<'_> {
     }
 }
 
-/// Pushes the candidates `t .. min(t + LANES, end)` that lie inside the support (r² <
+/// Pushes the candidates `t .. min(t + SCAN, end)` that lie inside the support (r² <
 /// `r2max`, r² > 0) onto the batch, in order; returns the lanes at r² = 0 as bits.
 #[inline(always)]
 fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: &mut Nb) -> u32 {
     let mut zero = 0;
-    for l in 0..LANES.min(end - t) {
+    for l in 0..SCAN.min(end - t) {
         let slot = t + l;
         let rij = x - spos[slot];
         let r2 = rij.length_squared();
@@ -538,7 +538,7 @@ fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: 
 ///
 /// # Safety
 /// With `SIMD`, the processor must have AVX2 (the caller is its AVX2 copy); in any case
-/// `nb.n ≤ BATCH − LANES`.
+/// `nb.n ≤ BATCH − SCAN`.
 #[inline(always)]
 pub(super) unsafe fn scan_group_any<const SIMD: bool>(
     x: Vector,
@@ -550,7 +550,7 @@ pub(super) unsafe fn scan_group_any<const SIMD: bool>(
 ) -> u32 {
     #[cfg(target_arch = "x86_64")]
     if SIMD {
-        // SAFETY: as the caller guarantees; `spos_padded` holds LANES entries after the
+        // SAFETY: as the caller guarantees; `spos_padded` holds SCAN entries after the
         // sources.
         return unsafe { scan_group_avx2(x, spos_padded, t, end, r2max, nb) };
     }
@@ -584,12 +584,12 @@ static COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16]) = compress_tables();
 
 /// [`scan_group`] in AVX2: the four distances at once, the kept lanes moved to the front
 /// of each vector by a table lookup and stored whole (the batch has room: the caller
-/// flushes before fewer than [`LANES`] entries are left). The same IEEE operations as
+/// flushes before fewer than [`SCAN`] entries are left). The same IEEE operations as
 /// [`scan_group`] (x·x + y·y, no fused multiply–add), so the same batch.
 ///
 /// # Safety
-/// The processor must have AVX2, `spos` must hold LANES entries after `end`, and
-/// `nb.n ≤ BATCH − LANES`.
+/// The processor must have AVX2, `spos` must hold SCAN entries after `end`, and
+/// `nb.n ≤ BATCH − SCAN`.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn scan_group_avx2(
@@ -601,7 +601,7 @@ unsafe fn scan_group_avx2(
     nb: &mut Nb,
 ) -> u32 {
     use std::arch::x86_64::*;
-    debug_assert!(t + LANES <= spos.len() && nb.n <= BATCH - LANES);
+    debug_assert!(t + SCAN <= spos.len() && nb.n <= BATCH - SCAN);
     // SAFETY: as the caller guarantees.
     unsafe {
         let p = spos.as_ptr().add(t) as *const f64;
@@ -613,7 +613,7 @@ unsafe fn scan_group_avx2(
         let rx = _mm256_sub_pd(_mm256_set1_pd(x.x), xs);
         let ry = _mm256_sub_pd(_mm256_set1_pd(x.y), ys);
         let r2 = _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
-        let valid = (1u32 << (end - t).min(LANES)) - 1;
+        let valid = (1u32 << (end - t).min(SCAN)) - 1;
         let lt = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_set1_pd(r2max))) as u32;
         let pos = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd())) as u32;
         let hit = lt & pos & valid;

@@ -14,7 +14,7 @@ use crate::particles::{Fluid, resize_tight};
 use rayon::prelude::*;
 
 /// Padding of the sorted positions for whole-vector loads (the fast passes' lanes).
-const LANES: usize = super::fast::LANES;
+const SCAN: usize = super::fast::SCAN;
 
 /// One neighbour as the pair loops see it. `Default` is all zeros (not derived: glam's
 /// default matrix is the identity).
@@ -458,9 +458,9 @@ impl SourceSet {
     }
 
     /// Sizes `spos` and `hot` for `n` sources and sets the null source after them (and,
-    /// in `spos`, [`LANES`] positions far outside every support, read by whole-vector loads).
+    /// in `spos`, [`SCAN`] positions far outside every support, read by whole-vector loads).
     fn size_hot(&mut self, n: usize) {
-        resize_tight(&mut self.spos, n + LANES, Vector::ZERO);
+        resize_tight(&mut self.spos, n + SCAN, Vector::ZERO);
         self.spos[n..].fill(Vector::splat(0.25 * f64::MAX.sqrt()));
         resize_tight(&mut self.hot, n + 1, Hot::default());
         self.hot[n] = Hot {
@@ -494,7 +494,7 @@ impl SourceSet {
         &self.spos[..self.n_sources]
     }
 
-    /// [`SourceSet::sorted_positions`] followed by [`LANES`] positions far outside every
+    /// [`SourceSet::sorted_positions`] followed by [`SCAN`] positions far outside every
     /// support.
     pub fn sorted_positions_padded(&self) -> &[Vector] {
         &self.spos

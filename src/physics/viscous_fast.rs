@@ -27,7 +27,7 @@
 //! The baseline and AVX2 copies do the same IEEE operations, so they give identical
 //! results, and every sum is taken in one order whatever the number of threads.
 
-use super::fast::{BATCH, L, LANES, LaneKernel, Nb, hsum, lane, uses_avx2};
+use super::fast::{BATCH, L, LANES, LaneKernel, Nb, SCAN, hsum, lane, uses_avx2};
 use super::fast_sym::{FluidOfSlot, NOT_FLUID, Scatter, assert_built_for, scan_group_any};
 use super::sources::{SourceSet, ViscHot};
 use crate::dim::Vector;
@@ -210,7 +210,7 @@ fn flush<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
     nb.n = 0;
 }
 
-/// The viscous acceleration of one particle. The candidates are scanned [`LANES`] at a
+/// The viscous acceleration of one particle. The candidates are scanned [`SCAN`] at a
 /// time ([`scan_group_any`], in its AVX2 copy where `SIMD`), which keeps the same
 /// candidates in the same order and flushes the batch at the same points, so the sums are
 /// the same.
@@ -233,14 +233,14 @@ fn particle<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: boo
     for run in src.grid.candidate_rows(me.x) {
         let mut t = run.start;
         while t < run.end {
-            if nb.n > BATCH - LANES {
+            if nb.n > BATCH - SCAN {
                 flush::<K, FORM, HARMONIC>(k, eta2, me, pts, pad_r2, nb, &mut acc);
             }
             // r = 0 (the particle itself, an image on a wall) adds nothing: the zero lanes
             // the scan returns are left out.
-            // SAFETY: SIMD is only set in the AVX2 copy; the batch has room for LANES more.
+            // SAFETY: SIMD is only set in the AVX2 copy; the batch has room for SCAN more.
             unsafe { scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, r2max, nb) };
-            t += LANES;
+            t += SCAN;
         }
     }
     if nb.n > 0 {
@@ -478,7 +478,7 @@ fn strip<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
                     let run = stencil.run(grid, s, dz);
                     let mut t = run.start;
                     while t < run.end {
-                        if nb.n > BATCH - LANES {
+                        if nb.n > BATCH - SCAN {
                             // SAFETY: SIMD is only set in the AVX2 copy.
                             let batch = (&mut *nb, &mut *shares);
                             unsafe {
@@ -486,11 +486,11 @@ fn strip<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
                             };
                         }
                         // SAFETY: SIMD is only set in the AVX2 copy; the batch has room
-                        // for LANES more.
+                        // for SCAN more.
                         unsafe {
                             scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, p.r2max, nb)
                         };
-                        t += LANES;
+                        t += SCAN;
                     }
                 }
                 if nb.n > 0 {
