@@ -36,9 +36,48 @@ impl Iterator for CandidateRows<'_> {
     }
 }
 
+/// The slots of one strip of cell rows in cell order, each with its cell's half stencil
+/// ([`CellGrid::strip_slots`]).
+pub struct StripSlots<'a> {
+    grid: &'a CellGrid,
+    /// The next cell to enter, and the row after the strip's last.
+    cx: usize,
+    cz: usize,
+    z_end: usize,
+    /// The rest of the current cell's slots, and that cell's stencil.
+    cell: std::ops::Range<usize>,
+    stencil: HalfStencil,
+}
+
+impl Iterator for StripSlots<'_> {
+    type Item = (usize, HalfStencil);
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            if let Some(s) = self.cell.next() {
+                return Some((s, self.stencil));
+            }
+            if self.cz >= self.z_end {
+                return None;
+            }
+            let (nx, c) = (self.grid.dims[0], self.cz * self.grid.dims[0] + self.cx);
+            self.cell = self.grid.slots_of_cells(c, c + 1);
+            if !self.cell.is_empty() {
+                self.stencil = self.grid.half_stencil(self.cx, self.cz);
+            }
+            self.cx += 1;
+            if self.cx == nx {
+                self.cx = 0;
+                self.cz += 1;
+            }
+        }
+    }
+}
+
 /// The forward half of the stencil of one cell ([`CellGrid::half_stencil`]): what a pass
 /// that evaluates each pair once scans for a slot of that cell.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 pub struct HalfStencil {
     /// First and last cell column of the stencil.
     x0: usize,
@@ -228,12 +267,22 @@ impl CellGrid {
         }
     }
 
-    /// Cell rows of strip `strip` ([`CellGrid::for_each_strip_coloured`]).
+    /// The slots of strip `strip` ([`CellGrid::for_each_strip_coloured`]: its `reach` cell
+    /// rows) in cell order, each with its cell's [`CellGrid::half_stencil`]: the first
+    /// particles of the pairs a strip evaluates, an iterator for loops that must not run in
+    /// a closure.
     #[inline(always)]
-    pub fn strip_rows(&self, strip: usize) -> std::ops::Range<usize> {
+    pub fn strip_slots(&self, strip: usize) -> StripSlots<'_> {
         let reach = self.reach as usize;
         let z0 = strip * reach;
-        z0..(z0 + reach).min(self.dims[1])
+        StripSlots {
+            grid: self,
+            cx: 0,
+            cz: z0,
+            z_end: (z0 + reach).min(self.dims[1]),
+            cell: 0..0,
+            stencil: HalfStencil::default(),
+        }
     }
 
     /// Calls `f(range)` for each row of cells within the query radius of `x`'s cell, with

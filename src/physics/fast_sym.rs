@@ -324,7 +324,6 @@ fn strip<
     (nb, shares): &mut (Nb, Shares),
 ) {
     let grid = &src.grid;
-    let nx = grid.dims()[0];
     let spos = src.sorted_positions();
     let spos_padded = src.sorted_positions_padded();
     let hot = src.hot_padded();
@@ -334,85 +333,29 @@ fn strip<
     let pad_r2 = 0.25 * r2max;
     let w0 = k.w(0.0);
     let fluid_of_slot = FluidOfSlot { order, n_fluid };
-    for cz in grid.strip_rows(strip) {
-        let row = cz * nx;
-        for cx in 0..nx {
-            let cell = grid.slots_of_cells(row + cx, row + cx + 1);
-            if cell.is_empty() {
-                continue;
-            }
-            let stencil = grid.half_stencil(cx, cz);
-            for s in cell {
-                let fi = fluid_of_slot.get(s);
-                let hs = &hot[s];
-                let me = Me {
-                    x: spos[s],
-                    u: hs.vel,
-                    rho: hs.rho,
-                    p_rho2: hs.p_rho2,
-                    c: hs.c(),
-                    m: hs.m,
-                    vol: hs.vol(),
-                    floor: hs.p_sum_floor(ctx.wall_floor),
-                };
-                let mut acc = Acc::default();
-                let mut xs_zero = Vector::ZERO;
-                nb.n = 0;
-                for dz in 0..stencil.rows() {
-                    let run = stencil.run(grid, s, dz);
-                    // Groups of SCAN candidates; the batch is flushed at the same points
-                    // by both scans, so the lanes (and the sums) are the same.
-                    let mut t = run.start;
-                    while t < run.end {
-                        if nb.n > BATCH - SCAN {
-                            flush::<K, DIFFUSE, AV, GRAD_U>(
-                                k,
-                                ctx,
-                                &me,
-                                hot,
-                                pad_r2,
-                                (&mut *nb, &mut *shares),
-                                &mut acc,
-                                out,
-                                &fluid_of_slot,
-                            );
-                        }
-                        // SAFETY: SIMD_SCAN is only set in the AVX2 copy; the batch has
-                        // room for SCAN more (flushed above).
-                        let zero = unsafe {
-                            scan_group_any::<SIMD_SCAN>(me.x, spos_padded, t, run.end, r2max, nb)
-                        };
-                        if zero != 0 {
-                            for l in 0..SCAN {
-                                if zero & (1 << l) == 0 {
-                                    continue;
-                                }
-                                // An image on top of a particle lying exactly on a mirror
-                                // wall: XSPH is the only term that does not vanish (∇W = 0,
-                                // r_ij = 0).
-                                let slot = t + l;
-                                let ht = &hot[slot];
-                                let uij = me.u - ht.vel;
-                                let wr = w0 / (0.5 * (me.rho + ht.rho));
-                                xs_zero += uij * (ht.m * wr);
-                                let fj = fluid_of_slot.get(slot);
-                                if fj != NOT_FLUID {
-                                    // SAFETY: as in `flush`.
-                                    unsafe {
-                                        out.add(
-                                            fj as usize,
-                                            0.0,
-                                            -(uij * (me.m * wr)),
-                                            Vector::ZERO,
-                                        )
-                                    };
-                                }
-                            }
-                        }
-                        t += SCAN;
-                    }
-                }
-                if nb.n > 0 {
+    for (s, stencil) in grid.strip_slots(strip) {
+        let fi = fluid_of_slot.get(s);
+        let hs = &hot[s];
+        let me = Me {
+            x: spos[s],
+            u: hs.vel,
+            rho: hs.rho,
+            p_rho2: hs.p_rho2,
+            c: hs.c(),
+            m: hs.m,
+            vol: hs.vol(),
+            floor: hs.p_sum_floor(ctx.wall_floor),
+        };
+        let mut acc = Acc::default();
+        let mut xs_zero = Vector::ZERO;
+        nb.n = 0;
+        for dz in 0..stencil.rows() {
+            let run = stencil.run(grid, s, dz);
+            // Groups of SCAN candidates; the batch is flushed at the same points
+            // by both scans, so the lanes (and the sums) are the same.
+            let mut t = run.start;
+            while t < run.end {
+                if nb.n > BATCH - SCAN {
                     flush::<K, DIFFUSE, AV, GRAD_U>(
                         k,
                         ctx,
@@ -425,22 +368,63 @@ fn strip<
                         &fluid_of_slot,
                     );
                 }
-                if fi != NOT_FLUID {
-                    let xs = Vector::new(hsum(&acc.xs_x), hsum(&acc.xs_y)) + xs_zero;
-                    let a = Vector::new(hsum(&acc.a_x), hsum(&acc.a_y));
-                    // SAFETY: fi is a fluid particle of this strip.
-                    unsafe { out.add(fi as usize, hsum(&acc.drho), xs, a) };
-                    if GRAD_U {
-                        let g = [
-                            hsum(&acc.g00),
-                            hsum(&acc.g10),
-                            hsum(&acc.g01),
-                            hsum(&acc.g11),
-                        ];
-                        // SAFETY: as above; `grad` is set with GRAD_U.
-                        unsafe { out.add_grad(fi as usize, g) };
+                // SAFETY: SIMD_SCAN is only set in the AVX2 copy; the batch has
+                // room for SCAN more (flushed above).
+                let zero = unsafe {
+                    scan_group_any::<SIMD_SCAN>(me.x, spos_padded, t, run.end, r2max, nb)
+                };
+                if zero != 0 {
+                    for l in 0..SCAN {
+                        if zero & (1 << l) == 0 {
+                            continue;
+                        }
+                        // An image on top of a particle lying exactly on a mirror
+                        // wall: XSPH is the only term that does not vanish (∇W = 0,
+                        // r_ij = 0).
+                        let slot = t + l;
+                        let ht = &hot[slot];
+                        let uij = me.u - ht.vel;
+                        let wr = w0 / (0.5 * (me.rho + ht.rho));
+                        xs_zero += uij * (ht.m * wr);
+                        let fj = fluid_of_slot.get(slot);
+                        if fj != NOT_FLUID {
+                            // SAFETY: as in `flush`.
+                            unsafe {
+                                out.add(fj as usize, 0.0, -(uij * (me.m * wr)), Vector::ZERO)
+                            };
+                        }
                     }
                 }
+                t += SCAN;
+            }
+        }
+        if nb.n > 0 {
+            flush::<K, DIFFUSE, AV, GRAD_U>(
+                k,
+                ctx,
+                &me,
+                hot,
+                pad_r2,
+                (&mut *nb, &mut *shares),
+                &mut acc,
+                out,
+                &fluid_of_slot,
+            );
+        }
+        if fi != NOT_FLUID {
+            let xs = Vector::new(hsum(&acc.xs_x), hsum(&acc.xs_y)) + xs_zero;
+            let a = Vector::new(hsum(&acc.a_x), hsum(&acc.a_y));
+            // SAFETY: fi is a fluid particle of this strip.
+            unsafe { out.add(fi as usize, hsum(&acc.drho), xs, a) };
+            if GRAD_U {
+                let g = [
+                    hsum(&acc.g00),
+                    hsum(&acc.g10),
+                    hsum(&acc.g01),
+                    hsum(&acc.g11),
+                ];
+                // SAFETY: as above; `grad` is set with GRAD_U.
+                unsafe { out.add_grad(fi as usize, g) };
             }
         }
     }

@@ -459,54 +459,39 @@ fn strip<K: LaneKernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
     (nb, shares): &mut (Nb, Shares),
 ) {
     let grid = &p.src.grid;
-    let nx = grid.dims()[0];
     let spos = p.src.sorted_positions();
     let spos_padded = p.src.sorted_positions_padded();
-    for cz in grid.strip_rows(strip) {
-        let row = cz * nx;
-        for cx in 0..nx {
-            let cell = grid.slots_of_cells(row + cx, row + cx + 1);
-            if cell.is_empty() {
-                continue;
-            }
-            let stencil = grid.half_stencil(cx, cz);
-            for s in cell {
-                let me = Me::of_slot(spos, p.pts, s);
-                let mut acc = Acc::default();
-                nb.n = 0;
-                for dz in 0..stencil.rows() {
-                    let run = stencil.run(grid, s, dz);
-                    let mut t = run.start;
-                    while t < run.end {
-                        if nb.n > BATCH - SCAN {
-                            // SAFETY: SIMD is only set in the AVX2 copy.
-                            let batch = (&mut *nb, &mut *shares);
-                            unsafe {
-                                flush_sym_any::<K, FORM, HARMONIC, SIMD>(p, &me, batch, &mut acc)
-                            };
-                        }
-                        // SAFETY: SIMD is only set in the AVX2 copy; the batch has room
-                        // for SCAN more.
-                        unsafe {
-                            scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, p.r2max, nb)
-                        };
-                        t += SCAN;
-                    }
-                }
-                if nb.n > 0 {
-                    // SAFETY: as above.
+    for (s, stencil) in grid.strip_slots(strip) {
+        let me = Me::of_slot(spos, p.pts, s);
+        let mut acc = Acc::default();
+        nb.n = 0;
+        for dz in 0..stencil.rows() {
+            let run = stencil.run(grid, s, dz);
+            let mut t = run.start;
+            while t < run.end {
+                if nb.n > BATCH - SCAN {
+                    // SAFETY: SIMD is only set in the AVX2 copy.
                     let batch = (&mut *nb, &mut *shares);
                     unsafe { flush_sym_any::<K, FORM, HARMONIC, SIMD>(p, &me, batch, &mut acc) };
                 }
-                let fi = p.fluid_of_slot.get(s);
-                if fi != NOT_FLUID {
-                    // SAFETY: fi is a fluid particle of this strip.
-                    unsafe {
-                        p.acc
-                            .add(fi as usize, Vector::new(hsum(&acc.x), hsum(&acc.y)))
-                    };
-                }
+                // SAFETY: SIMD is only set in the AVX2 copy; the batch has room
+                // for SCAN more.
+                unsafe { scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, p.r2max, nb) };
+                t += SCAN;
             }
+        }
+        if nb.n > 0 {
+            // SAFETY: as above.
+            let batch = (&mut *nb, &mut *shares);
+            unsafe { flush_sym_any::<K, FORM, HARMONIC, SIMD>(p, &me, batch, &mut acc) };
+        }
+        let fi = p.fluid_of_slot.get(s);
+        if fi != NOT_FLUID {
+            // SAFETY: fi is a fluid particle of this strip.
+            unsafe {
+                p.acc
+                    .add(fi as usize, Vector::new(hsum(&acc.x), hsum(&acc.y)))
+            };
         }
     }
 }
