@@ -16,6 +16,14 @@ pub struct Tait {
     pub p0: f64,
     /// Density offset D1 (–).
     pub d1: f64,
+    /// Pressure floor (Pa): p = max(p_Tait, p_min). −∞ (the default) leaves SPEC §2's
+    /// equation as it is; `fluid.p_min` in the case file.
+    #[serde(default = "no_floor")]
+    pub p_min: f64,
+}
+
+fn no_floor() -> f64 {
+    f64::NEG_INFINITY
 }
 
 /// x^n by binary powering, the same multiplications in the same order as `f64::powi`'s
@@ -54,10 +62,13 @@ impl Tait {
         }
     }
 
-    /// Pressure from density (SPEC §2).
+    /// Pressure from density (SPEC §2), bounded below by `p_min` (no bound at −∞).
     #[inline]
     pub fn pressure(&self, rho: f64) -> f64 {
-        self.kappa() * (self.ratio_pow(rho / self.rho0, self.gamma) - (1.0 - self.d1)) + self.p0
+        let p = self.kappa() * (self.ratio_pow(rho / self.rho0, self.gamma) - (1.0 - self.d1))
+            + self.p0;
+        // Not f64::max: a NaN pressure stays NaN (the guards then name it).
+        if p < self.p_min { self.p_min } else { p }
     }
 
     /// Density from pressure: the inverse of [`Tait::pressure`].
@@ -104,7 +115,35 @@ impl Tait {
 
 #[cfg(test)]
 mod tests {
-    use super::powi_inline;
+    use super::{Tait, powi_inline};
+
+    fn mud(p_min: f64) -> Tait {
+        Tait {
+            rho0: 1200.0,
+            c0: 20.0,
+            gamma: 7.0,
+            p0: 0.0,
+            d1: 0.0,
+            p_min,
+        }
+    }
+
+    #[test]
+    fn pressure_floor_bounds_tension_only() {
+        let (free, floored) = (mud(f64::NEG_INFINITY), mud(0.0));
+        for k in 0..400 {
+            let rho = 1000.0 + k as f64;
+            let p = free.pressure(rho);
+            // Above ρ0 the floor changes nothing, bit for bit; below it p = p_min.
+            let want = if rho >= 1200.0 { p } else { 0.0 };
+            assert_eq!(floored.pressure(rho).to_bits(), want.to_bits(), "ρ = {rho}");
+        }
+        // The lowest Tait pressure is −κ; a floor below it changes nothing.
+        assert_eq!(free.pressure(1.0), mud(-1e9).pressure(1.0));
+        // A NaN density stays visible to the guards.
+        assert!(floored.pressure(f64::NAN).is_nan());
+        assert!(free.pressure(f64::NAN).is_nan());
+    }
 
     #[test]
     fn inline_powi_matches_powi_bit_for_bit() {

@@ -118,6 +118,7 @@ mod tests {
                 gamma,
                 p0: 0.0,
                 d1: 0.0,
+                p_min: f64::NEG_INFINITY,
             };
             let c = f
                 .rho

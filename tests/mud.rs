@@ -61,3 +61,36 @@ fn herschel_bulkley_front_is_constant_then_decays() {
     println!("{}: {}", t.claim, t.evidence);
     assert!(t.reproduced, "{}", t.evidence);
 }
+
+/// The tensile floor (`fluid.p_min = 0` in the mud cases, docs/dambreaks.md): the
+/// Herschel–Bulkley run with its sums in two other orders (`numerics.reorder_every` 6 and
+/// 9, which stopped on a guard without the floor, at t = 1.10 s and 2.00 s) reaches its
+/// end, and after t = 0.7 s no particle is faster than sqrt(g H0), the speed scale of the
+/// front (which is below 0.6 m/s by then). Without the floor every one of six such runs
+/// had particles at 3.6–11.7 m/s there.
+#[test]
+#[ignore]
+fn herschel_bulkley_runs_stay_calm_whatever_the_order_of_the_sums() {
+    let (case, _) = rheosph::case::load("dambreak-hb", &[], None, None).unwrap();
+    let g = (case.fluid.gravity[0].powi(2) + case.fluid.gravity[1].powi(2)).sqrt();
+    let h0 = case.dambreak.as_ref().unwrap().h0;
+    let scale = (g * h0).sqrt();
+    for every in [6, 9] {
+        let set = format!("numerics.reorder_every={every}");
+        let (r, dir) = common::run_builtin("dambreak-hb", &[&set], None, None, "calm");
+        let _ = std::fs::remove_dir_all(&dir);
+        let late = r
+            .series
+            .iter()
+            .filter(|s| s.t > 0.7)
+            .map(|s| s.max_speed)
+            .fold(0.0, f64::max);
+        println!(
+            "reorder_every {every}: largest speed after t = 0.7 s {late:.3} m/s (sqrt(g H0) = {scale:.3})"
+        );
+        assert!(
+            late < scale,
+            "reorder_every {every}: a particle at {late} m/s after t = 0.7 s (sqrt(g H0) = {scale})"
+        );
+    }
+}

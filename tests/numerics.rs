@@ -20,6 +20,7 @@ fn water() -> Tait {
         gamma: 7.0,
         p0: 0.0,
         d1: 0.0,
+        p_min: f64::NEG_INFINITY,
     }
 }
 

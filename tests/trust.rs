@@ -75,6 +75,11 @@ const BAD_INPUTS: &[(&str, &[&str], &[&str])] = &[
         &["fluid.gamma", "0.5", "≥ 1"],
     ),
     (
+        "dambreak-hb",
+        &["fluid.p_min=500.0"],
+        &["fluid.p_min", "500", "at or below", "fluid.p0"],
+    ),
+    (
         "dambreak",
         &["fluid.gravity=[0.0]"],
         &["fluid.gravity", "2"],

@@ -176,6 +176,7 @@ impl Case {
             gamma: f.gamma,
             p0: f.p0,
             d1: f.d1,
+            p_min: f.p_min.unwrap_or(f64::NEG_INFINITY),
         }
     }
 

@@ -127,6 +127,18 @@ pub fn validate(case: &Case) -> Validation {
     if !(f.d1.is_finite() && f.d1 < 1.0) {
         c.err("fluid.d1", f.d1, "must be a finite number below 1");
     }
+    if let Some(p_min) = f.p_min
+        && !(p_min.is_finite() && p_min <= f.p0)
+    {
+        c.err(
+            "fluid.p_min",
+            p_min,
+            format!(
+                "must be a finite pressure (Pa) at or below the background pressure fluid.p0 = {} (leave it out for no floor)",
+                f.p0
+            ),
+        );
+    }
     c.finite("fluid.gravity[0]", f.gravity[0], "m/s²");
     c.finite("fluid.gravity[1]", f.gravity[1], "m/s²");
 

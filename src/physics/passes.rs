@@ -452,6 +452,7 @@ mod tests {
             gamma: 7.0,
             p0: 0.0,
             d1: 0.0,
+            p_min: f64::NEG_INFINITY,
         };
         let k = Gaussian::new(0.013);
         let av = ArtificialViscosity {
