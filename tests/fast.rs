@@ -5,7 +5,7 @@ use rheosph::bench::{dambreak_case, mud_case, wedge_case};
 use rheosph::case::Case;
 use rheosph::dim::Vector;
 use rheosph::kernel::KernelKind;
-use rheosph::physics::fast::uses_avx2;
+use rheosph::physics::fast::{EXP_LANES_REL_ERROR, uses_avx2};
 use rheosph::rheology::{PairMean, StressForm};
 use rheosph::sim::{FusedImpl, Simulation};
 
@@ -78,13 +78,19 @@ fn cases() -> Vec<(String, Case)> {
     v
 }
 
-/// Tolerance: the two passes differ in the order of the additions (and, for the
-/// Gaussian, in exp, relative error < 1e-14), so each sum agrees to a few ulps of its
-/// largest term; 1e-11 of the field's largest value leaves room for cancellation.
+/// Tolerance: the two passes differ in the order of the additions, so each sum agrees to
+/// a few ulps of its largest term; 1e-11 of the field's largest value leaves room for
+/// cancellation. For the Gaussian the lane-wise passes also take exp from a polynomial
+/// (relative error below `EXP_LANES_REL_ERROR`, 3e-10), so W and F, and each term, may
+/// differ by that much more (measured: 1.1e-11 of the largest acceleration).
 #[test]
 fn fast_pass_matches_the_scalar_pass() {
     let names = ["acceleration", "drho/dt", "dr/dt", "grad u"];
     for (label, case) in cases() {
+        let tol = match case.numerics.kernel {
+            KernelKind::Gaussian => 1e-11 + EXP_LANES_REL_ERROR,
+            _ => 1e-11,
+        };
         // 20 steps: moving fluid, images on both walls, a body in the wedge.
         let reference = derivatives(&case, 20, FusedImpl::Scalar);
         let baseline = derivatives(&case, 20, FusedImpl::Baseline);
@@ -95,8 +101,8 @@ fn fast_pass_matches_the_scalar_pass() {
                 let d = rel_diff(&reference[k], &fast[k]);
                 eprintln!("{label}, {}, {imp}: relative difference {d:.2e}", names[k]);
                 assert!(
-                    d < 1e-11,
-                    "{label}, {}, {imp}: relative difference {d:e}",
+                    d < tol,
+                    "{label}, {}, {imp}: relative difference {d:e} (tolerance {tol:e})",
                     names[k]
                 );
             }
@@ -116,10 +122,11 @@ fn fast_pass_matches_the_scalar_pass() {
     }
 }
 
-/// Whole runs: the rounding differences grow as a chaotic flow amplifies them, but stay
-/// far below the spacing. Measured over 800 steps of the 3 200-particle dam break
-/// (t = 0.012 s): positions within about 1e-13 dx (1e-13 dx at 1 500 steps); the
-/// tolerance, 1e-6 dx, leaves room for the growth a longer chaotic run would bring.
+/// Whole runs: the differences (rounding, and the Gaussian's lane exp) grow as a chaotic
+/// flow amplifies them, but stay far below the spacing. Measured over 800 steps of the
+/// 3 200-particle dam break (t = 0.012 s): positions within 1.1e-10 dx (1e-13 dx with an
+/// exp exact to rounding); the tolerance, 1e-6 dx, leaves room for the growth a longer
+/// chaotic run would bring.
 #[test]
 fn fast_and_scalar_runs_agree() {
     let case = dambreak_case(3_200.0, false).unwrap();

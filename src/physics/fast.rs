@@ -11,7 +11,8 @@
 //! run over its own neighbour list in cell order, so the result does not depend on the
 //! number of threads. They differ from the scalar pass only in the order of the additions
 //! (per lane, then across lanes) and, for the Gaussian, in exp (a polynomial, relative error
-//! below 1e-14): the test `fast_pass_matches_the_scalar_pass` bounds the difference.
+//! below [`EXP_LANES_REL_ERROR`]): the test `fast_pass_matches_the_scalar_pass` bounds the
+//! difference.
 
 use super::fast_sym::scan_group_any;
 use super::passes::{MomentumParams, RatesParams};
@@ -29,6 +30,10 @@ pub(super) type L = [f64; LANES];
 
 /// Candidates tested together by the neighbour scan ([`super::fast_sym::scan_group_any`]).
 pub(super) const SCAN: usize = 4;
+
+/// Bound on the relative error of [`exp_lanes`], and so of the Gaussian's W and F in the
+/// lane-wise passes.
+pub const EXP_LANES_REL_ERROR: f64 = 3e-10;
 
 /// Minimum number of particles a thread takes at once.
 const PAR_CHUNK: usize = 256;
@@ -90,8 +95,10 @@ impl LaneKernel for CubicSpline {}
 
 /// exp(x) for x in [−745, 0] lane by lane, in operations that vectorise: x = k ln 2 + r with
 /// |r| ≤ ln 2 / 2 (k by the round-to-nearest of adding 1.5·2⁵²), exp(r) by its Taylor
-/// polynomial of degree 12 (truncation below 2e-16 relative), 2^k from the exponent bits.
-/// Relative error below 1e-14 (test `lane_exp_is_accurate`).
+/// polynomial of degree 8, 2^k from the exponent bits. Relative error below
+/// [`EXP_LANES_REL_ERROR`] (the truncation, at most (ln 2 / 2)⁹/9! · √2 = 2.8e-10; test
+/// `lane_exp_is_accurate`), well inside the 1e-6 relative error allowed a cheaper kernel
+/// evaluation: degree 12, exact to rounding, made the Gaussian force pass about 10 % slower.
 #[inline(always)]
 pub fn exp_lanes(x: &L) -> L {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
@@ -107,11 +114,7 @@ pub fn exp_lanes(x: &L) -> L {
         let kbits = t.to_bits().wrapping_sub(MAGIC.to_bits());
         let r = (xl - k * LN2_HI) - k * LN2_LO;
         // Horner, 1/n! coefficients.
-        let mut p = 1.0 / 479_001_600.0;
-        p = p * r + 1.0 / 39_916_800.0;
-        p = p * r + 1.0 / 3_628_800.0;
-        p = p * r + 1.0 / 362_880.0;
-        p = p * r + 1.0 / 40_320.0;
+        let mut p = 1.0 / 40_320.0;
         p = p * r + 1.0 / 5_040.0;
         p = p * r + 1.0 / 720.0;
         p = p * r + 1.0 / 120.0;
@@ -585,7 +588,11 @@ mod tests {
             let e = exp_lanes(&[x; LANES])[0];
             worst = worst.max((e / x.exp() - 1.0).abs());
         }
-        assert!(worst < 1e-14, "worst relative error {worst:e}");
+        eprintln!("lane exp: worst relative error {worst:.3e}");
+        assert!(
+            worst < EXP_LANES_REL_ERROR,
+            "worst relative error {worst:e}"
+        );
         assert_eq!(exp_lanes(&[0.0; LANES])[0], 1.0);
     }
 }
