@@ -140,7 +140,7 @@ pub struct FluidSpec {
     /// Pressure floor p_min (Pa): the equation of state gives max(p, p_min). Not part of
     /// the paper's method (SPEC §2 has none): absent, the default, means no floor. A floor
     /// at 0 takes away the tension that pulls free-surface particles into clumps (the
-    /// tensile instability); see docs/case-reference.md.
+    /// tensile instability); docs/dambreaks.md has the measurements.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub p_min: Option<f64>,
     /// Gravity vector (m/s²).
