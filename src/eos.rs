@@ -62,29 +62,16 @@ impl Tait {
         }
     }
 
-    /// Pressure from density (SPEC §2), bounded below by `p_min` (no bound at −∞): the
-    /// [`Tait::floor`] of [`Tait::unfloored_pressure`].
+    /// Pressure from density (SPEC §2), bounded below by `p_min` (no bound at −∞).
     #[inline]
     pub fn pressure(&self, rho: f64) -> f64 {
-        self.floor(self.unfloored_pressure(rho))
-    }
-
-    /// The SPEC §2 Tait pressure p = κ [ (ρ/ρ0)^γ − (1 − D1) ] + P0 without the floor: the
-    /// pressure [`Tait::density`] inverts (the images' density, which follows their
-    /// source's density, not its floored pressure).
-    #[inline]
-    pub fn unfloored_pressure(&self, rho: f64) -> f64 {
-        self.kappa() * (self.ratio_pow(rho / self.rho0, self.gamma) - (1.0 - self.d1)) + self.p0
-    }
-
-    /// max(p, p_min), with a NaN left NaN (not `f64::max`: the guards then name it).
-    #[inline]
-    pub fn floor(&self, p: f64) -> f64 {
+        let p = self.kappa() * (self.ratio_pow(rho / self.rho0, self.gamma) - (1.0 - self.d1))
+            + self.p0;
+        // Not f64::max: a NaN pressure stays NaN (the guards then name it).
         if p < self.p_min { self.p_min } else { p }
     }
 
-    /// Density from pressure: the inverse of [`Tait::unfloored_pressure`] (and of
-    /// [`Tait::pressure`] above the floor).
+    /// Density from pressure: the inverse of [`Tait::pressure`].
     #[inline]
     pub fn density(&self, p: f64) -> f64 {
         self.rho0 * (((p - self.p0) / self.kappa()) + (1.0 - self.d1)).powf(1.0 / self.gamma)

@@ -256,20 +256,17 @@ impl Dummies {
 pub const NO_FLUID: u32 = u32::MAX;
 
 impl Source {
-    /// Density and pressure of a source whose pressure differs from its fluid particle's
-    /// (density `rho`) by the hydrostatic `dp` (images; zero for fluid particles). The
-    /// density follows the pressure through the equation of state, so density differences
-    /// across a wall are hydrostatic too: the image's density is EOS⁻¹(p_T + dp) of the
-    /// source's unfloored Tait pressure p_T, and its pressure is p_T + dp with the floor
-    /// `fluid.p_min` applied (without a floor, EOS⁻¹ of the source's pressure + dp). Below
-    /// ρ0 an image thus keeps its source's density where the floor holds the pressure.
+    /// Density and pressure of a source whose pressure differs from its fluid particle's by
+    /// the hydrostatic `dp` (images; zero for fluid particles). The density follows the
+    /// pressure through the equation of state, so density differences across a wall are
+    /// hydrostatic too.
     #[inline(always)]
-    fn set_image_density(&mut self, rho: f64, dp: f64, eos: &Tait) {
+    fn set_image_density(&mut self, rho: f64, p: f64, dp: f64, eos: &Tait) {
         if dp == 0.0 {
-            self.set_density(rho, eos.pressure(rho), eos);
+            self.set_density(rho, p, eos);
         } else {
-            let p = eos.unfloored_pressure(rho) + dp;
-            self.set_density(eos.density(p), eos.floor(p), eos);
+            // p is the fluid particle's EOS pressure, so the image's density is EOS⁻¹(p + dp).
+            self.set_density(eos.density(p + dp), p + dp, eos);
         }
     }
 
@@ -406,7 +403,7 @@ impl SourceSet {
                 },
                 ..Source::default()
             };
-            s.set_image_density(fluid.rho[src], dp, eos);
+            s.set_image_density(fluid.rho[src], fluid.pressure(src, eos), dp, eos);
             s
         };
         self.dummy_slots.clear();
@@ -532,7 +529,7 @@ impl SourceSet {
                 .for_each(|(s, i)| {
                     let i = i as usize;
                     let dp = img.pressure_offset(fluid.rho[i], s.pos - fluid.pos[i]);
-                    s.set_image_density(fluid.rho[i], dp, eos);
+                    s.set_image_density(fluid.rho[i], fluid.pressure(i, eos), dp, eos);
                 });
             self.refresh_hot();
             return;
@@ -556,7 +553,7 @@ impl SourceSet {
                     p_sum_floor: h.p_sum_floor(wall_floor),
                     ..Source::default()
                 };
-                s.set_image_density(fluid.rho[i], dp, eos);
+                s.set_image_density(fluid.rho[i], fluid.pressure(i, eos), dp, eos);
                 *h = Hot::of(&s);
             });
     }
@@ -799,58 +796,5 @@ impl SourceSet {
             n += u64::from(r2 < r2max && (include_zero || r2 > 0.0));
         });
         n
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{Source, Tait};
-
-    fn mud(p_min: f64) -> Tait {
-        Tait {
-            rho0: 1200.0,
-            c0: 20.0,
-            gamma: 7.0,
-            p0: 0.0,
-            d1: 0.0,
-            p_min,
-        }
-    }
-
-    fn image(rho: f64, dp: f64, eos: &Tait) -> Source {
-        let mut s = Source {
-            m: 1.2e-3,
-            ..Source::default()
-        };
-        s.set_image_density(rho, dp, eos);
-        s
-    }
-
-    /// An image's density follows its source's density (EOS⁻¹ of the unfloored Tait
-    /// pressure + the hydrostatic difference), and only its pressure takes the floor:
-    /// below ρ0 the image of a floored source keeps (about) the source's density, not ρ0.
-    /// Without a floor nothing changes: EOS⁻¹(p + dp) of the source's pressure.
-    #[test]
-    fn image_density_follows_the_unfloored_pressure() {
-        let (free, floored) = (mud(f64::NEG_INFINITY), mud(0.0));
-        // A bed image 2 mm below its source: dp = ρ g 2 mm ≈ 23.5 Pa.
-        for rho in [1195.0, 1199.9, 1200.0, 1200.5, 1203.0] {
-            let dp = rho * 9.81 * 2e-3;
-            let (a, b) = (image(rho, dp, &free), image(rho, dp, &floored));
-            let p_t = free.pressure(rho);
-            assert_eq!(a.rho.to_bits(), free.density(p_t + dp).to_bits());
-            assert_eq!(a.p.to_bits(), (p_t + dp).to_bits());
-            // The floor leaves the density alone and bounds the pressure.
-            assert_eq!(b.rho.to_bits(), a.rho.to_bits(), "ρ = {rho}");
-            assert_eq!(b.p, (p_t + dp).max(0.0), "ρ = {rho}");
-            // ρ_image ≈ ρ + dp/c² (0.06 kg/m³ here): below ρ0 where its source is.
-            let shift = a.rho - rho - dp / free.sound_speed(rho).powi(2);
-            assert!(shift.abs() < 1e-4, "ρ_image = {} for ρ = {rho}", a.rho);
-            assert_eq!(b.p_rho2, b.p / (b.rho * b.rho));
-        }
-        // A fluid particle (dp = 0) is its own state, floored.
-        let s = image(1195.0, 0.0, &floored);
-        assert_eq!((s.rho, s.p), (1195.0, 0.0));
-        assert_eq!(s.vol, 1.2e-3 / 1195.0);
     }
 }
