@@ -72,7 +72,7 @@ fn herschel_bulkley_front_is_constant_then_decays() {
 #[ignore]
 fn herschel_bulkley_runs_stay_calm_whatever_the_order_of_the_sums() {
     let (case, _) = rheosph::case::load("dambreak-hb", &[], None, None).unwrap();
-    let g = (case.fluid.gravity[0].powi(2) + case.fluid.gravity[1].powi(2)).sqrt();
+    let g = case.gravity_magnitude();
     let h0 = case.dambreak.as_ref().unwrap().h0;
     let scale = (g * h0).sqrt();
     for every in [6, 9] {
