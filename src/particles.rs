@@ -19,11 +19,12 @@ pub struct Fluid {
     /// Mass m (kg per metre of span in 2D). Constant in time.
     pub mass: Vec<f64>,
 
-    /// Position at the start of the step.
+    /// Position at the start of the step, from the predictor on
+    /// ([`crate::integrate::predict`]); between steps it holds no state.
     pub pos_n: Vec<Vector>,
-    /// Velocity at the start of the step.
+    /// Velocity at the start of the step (as `pos_n`).
     pub vel_n: Vec<Vector>,
-    /// Density at the start of the step.
+    /// Density at the start of the step (as `pos_n`).
     pub rho_n: Vec<f64>,
 
     /// Du/Dt of the last evaluation (m/s²).
@@ -151,37 +152,14 @@ impl Fluid {
         }
     }
 
-    /// Saves the current state as the start-of-step state.
-    pub fn save_step_start(&mut self) {
-        use rayon::prelude::*;
-        let n = self.len();
-        assert!(self.pos_n.len() == n && self.vel_n.len() == n && self.rho_n.len() == n);
-        self.pos_n
-            .par_iter_mut()
-            .zip(self.vel_n.par_iter_mut())
-            .zip(self.rho_n.par_iter_mut())
-            .zip(
-                self.pos
-                    .par_iter()
-                    .zip(self.vel.par_iter())
-                    .zip(self.rho.par_iter()),
-            )
-            .with_min_len(8192)
-            .for_each(|(((x0, u0), r0), ((x, u), r))| {
-                *x0 = *x;
-                *u0 = *u;
-                *r0 = *r;
-            });
-    }
-
     /// Reorders every per-particle array so that new index `k` holds old index `order[k]`.
     /// Used to keep particles sorted by neighbour cell, so a particle's neighbours sit close
     /// to it in memory.
     ///
-    /// The start-of-step arrays are rewritten from the state at the end (as after any
-    /// reorder), so until then they serve as the buffers of a parallel gather for the
-    /// vector and scalar arrays; the rest (the ids, and the optional arrays where held)
-    /// are permuted in place, following the cycles.
+    /// The start-of-step arrays hold nothing between steps (the predictor writes them,
+    /// [`crate::integrate::predict`]), so they serve as the buffers of a parallel gather
+    /// for the vector and scalar arrays and are left holding no state; the rest (the ids,
+    /// and the optional arrays where held) are permuted in place, following the cycles.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
         let n = self.len();
         assert_eq!(order.len(), n);
@@ -205,8 +183,6 @@ impl Fluid {
         if !self.mu.is_empty() {
             permute_in_place(&mut self.mu, order, seen);
         }
-        // The start-of-step copies are rewritten at the start of every step.
-        self.save_step_start();
     }
 
     /// Total mass (kg per metre in 2D), summed in index order.

@@ -7,7 +7,7 @@ use crate::case::{Case, ImagePressure, WallModel, geometry};
 use crate::density::{DensityReinit, reinit_density};
 use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
-use crate::integrate::{advance, extremes, time_step};
+use crate::integrate::{advance, extremes, predict, time_step};
 use crate::particles::{Fluid, PermuteScratch};
 use crate::physics::fast::fused_fast;
 use crate::physics::fast_sym::fused_symmetric;
@@ -353,18 +353,14 @@ impl Simulation {
         }
         let (method, cond) = (n.density_reinit, n.mls_max_condition);
         let h = self.h();
-        // The new densities go to the start-of-step density, which is what they become
-        // (the step copies them there), so no buffer of its own: 8 bytes per particle.
+        // The new densities go to the start-of-step density array, which holds nothing
+        // at this point of the step (the predictor writes it), so no buffer of its own:
+        // 8 bytes per particle. The two arrays then swap.
         let mut new_rho = std::mem::take(&mut self.fluid.rho_n);
         let stats = with_kernel!(self.case.numerics.kernel, h, k => {
             reinit_density(&k, method, cond, &self.sources, &self.fluid, &mut new_rho)
         });
-        self.fluid.rho_n = new_rho;
-        self.fluid
-            .rho
-            .par_iter_mut()
-            .zip(self.fluid.rho_n.par_iter())
-            .for_each(|(r, &new)| *r = new);
+        self.fluid.rho_n = std::mem::replace(&mut self.fluid.rho, new_rho);
         self.sources
             .refresh_density(&self.fluid, &self.eos, self.image_params());
         self.extrapolate_dummies();
@@ -530,7 +526,6 @@ impl Simulation {
             t0 = lap(&mut self.times.reorder, t0);
         }
         let reinit = self.step > 0 && self.step.is_multiple_of(reinit_every);
-        self.fluid.save_step_start();
         if let Some(b) = &mut self.body {
             b.save_step_start();
         }
@@ -564,7 +559,7 @@ impl Simulation {
         }
         // Predictor: state at n + ½, particles kept in the domain.
         let walls = self.mirror.as_ref();
-        let (mut reflections, _) = advance(&mut self.fluid, 0.5 * dt, |x, u, _| {
+        let (mut reflections, _) = predict(&mut self.fluid, 0.5 * dt, |x, u, _| {
             (walls.map_or(0, |m| m.enforce(x, u)), false)
         });
         if let Some(b) = &mut self.body {
