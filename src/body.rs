@@ -397,7 +397,6 @@ impl Body {
         &mut self,
         kernel: &K,
         sources: &SourceSet,
-        fluid: &Fluid,
         eos: &Tait,
         may_pull: bool,
     ) {
@@ -410,11 +409,11 @@ impl Body {
             .for_each(|((p, rho), &xw)| {
                 let (mut sp, mut sr, mut sw) = (0.0, Vector::ZERO, 0.0);
                 let mut p_min = f64::INFINITY;
-                sources.for_each_fluid_neighbor(xw, radius, |xf, f| {
+                sources.for_each_fluid_neighbor(xw, radius, |xf, _, hf| {
                     let w = kernel.w((xw - xf).length());
-                    let pf = eos.pressure(fluid.rho[f]);
+                    let pf = eos.pressure(hf.rho);
                     sp += pf * w;
-                    sr += (xw - xf) * (fluid.rho[f] * w);
+                    sr += (xw - xf) * (hf.rho * w);
                     sw += w;
                     p_min = p_min.min(pf);
                 });
@@ -434,8 +433,10 @@ impl Body {
     }
 
     /// SPEC §4 repulsion of the body on every fluid particle, added to `fluid.acc`; the
-    /// reaction −Σ m_i a_i is the interaction force.
-    pub fn repel(&mut self, fluid: &mut Fluid) {
+    /// reaction −Σ m_i a_i is the interaction force. The positions are those of
+    /// `sources`, the evaluation's neighbour set ([`SourceSet::fluid_state`]: the fluid's
+    /// arrays may hold the derivatives).
+    pub fn repel(&mut self, sources: &SourceSet, fluid: &mut Fluid) {
         let (lo, hi) = (self.repel_box.0 + self.pos, self.repel_box.1 + self.pos);
         let wall = &self.wall;
         // The particles the body pushes, m_i a_i in index order (rayon's `par_extend` keeps
@@ -446,10 +447,11 @@ impl Body {
             fluid
                 .acc
                 .par_iter_mut()
-                .zip(fluid.pos.par_iter())
+                .zip(sources.fluid_slots().par_iter())
                 .zip(fluid.mass.par_iter())
                 .with_min_len(4096)
-                .filter_map(|((acc, &x), &m)| {
+                .filter_map(|((acc, &slot), &m)| {
+                    let x = sources.sorted_positions()[slot as usize];
                     if !(x.cmpge(lo).all() && x.cmple(hi).all()) {
                         return None;
                     }
@@ -469,7 +471,7 @@ impl Body {
     /// along the wall and depth d on the fluid side of wall particle M is projected onto the
     /// wall (i'), corrected hydrostatically, p_i' = p_i + ρ_i g·(x_i' − x_i), and averaged
     /// with its projected length dS_i' = sqrt(m_i/ρ_i); then F = −Σ_M (p_M − P0) n_M dS_M.
-    pub fn sense(&mut self, sources: &SourceSet, fluid: &Fluid, eos: &Tait) {
+    pub fn sense(&mut self, sources: &SourceSet, eos: &Tait) {
         let (hl, d, g) = (self.sensor_half_length, self.sensor_depth, self.gravity);
         let reach = (hl * hl + 0.25 * d * d).sqrt();
         let p0 = self.p0;
@@ -483,14 +485,14 @@ impl Body {
                 let (xm, n) = (local[k] + pos, normal[k]);
                 let t = Vector::new(-n.y, n.x);
                 let (mut sum, mut wsum, mut c) = (0.0, 0.0, 0u32);
-                sources.for_each_fluid_neighbor(xm + n * (0.5 * d), reach, |x, i| {
+                sources.for_each_fluid_neighbor(xm + n * (0.5 * d), reach, |x, _, hi| {
                     let rel = x - xm;
                     let dn = rel.dot(n);
                     if dn > 0.0 && dn <= d && rel.dot(t).abs() <= hl {
-                        let (rho, p) = (fluid.rho[i], eos.pressure(fluid.rho[i]));
+                        let (rho, p) = (hi.rho, eos.pressure(hi.rho));
                         let p = p - rho * dn * g.dot(n);
                         // The source's volume m/ρ, as the neighbour set computes it.
-                        let w = (fluid.mass[i] / rho).sqrt();
+                        let w = (hi.m / rho).sqrt();
                         sum += p * w;
                         wsum += w;
                         c += 1;

@@ -8,7 +8,6 @@
 //! about 10–20, and it diverges for a particle with few or collinear neighbours (a splash).
 
 use crate::kernel::Kernel;
-use crate::particles::Fluid;
 use crate::physics::SourceSet;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -33,13 +32,13 @@ pub struct ReinitStats {
     pub shepard_fallbacks: usize,
 }
 
-/// Re-initialised densities, written to `out` (one per fluid particle).
+/// Re-initialised densities, written to `out` (one per fluid particle of the fluid `src` was
+/// built from, at the positions the set holds).
 pub fn reinit_density<K: Kernel>(
     kernel: &K,
     method: DensityReinit,
     max_condition: f64,
     src: &SourceSet,
-    fluid: &Fluid,
     out: &mut [f64],
 ) -> ReinitStats {
     let radius = kernel.radius();
@@ -49,7 +48,7 @@ pub fn reinit_density<K: Kernel>(
         .enumerate()
         .with_min_len(256)
         .map(|(i, rho_out)| {
-            let xi = fluid.pos[i];
+            let xi = src.fluid_state(i).0;
             // A = Σ W V Ã (symmetric, six entries), b = Σ m W (1, x̂, ẑ).
             let mut a = [0.0f64; 6]; // a00 a01 a02 a11 a12 a22
             let mut b = [0.0f64; 3];

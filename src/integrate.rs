@@ -53,15 +53,15 @@ pub fn extremes(fluid: &Fluid, eos: &Tait) -> (f64, f64, f64) {
 }
 
 /// SPEC §8 predictor: the state at n + ½ = (current state, n) + `tau` × (derivatives at
-/// n), with τ = Δt/2, written into the start-of-step arrays, which then swap with the
-/// state's: afterwards the state is the one at n + ½ and the start-of-step arrays hold the
-/// state at n, as [`advance`] needs them. No copy of the state is taken at the start of
-/// the step (40 bytes read and written per particle); the start-of-step arrays hold
-/// nothing between steps.
+/// n), with τ = Δt/2. It is written over the derivatives (the last reader of which is this
+/// pass) and their arrays become the state's, while the state at n moves to the
+/// start-of-step arrays, as [`advance`] needs it: no copy of the state is taken, and the
+/// derivatives are not held again until [`Fluid::lend_state`] (the second evaluation).
 ///
-/// `post` is [`advance`]'s: it sees each new position, velocity and density in the same
-/// pass and returns the wall reflections and a runtime guard's verdict, summed over the
-/// fluid (independent of the thread count).
+/// `post` then sees each particle's new position, velocity and density, in the same pass:
+/// it may move the particle back into the domain, and returns the number of wall
+/// reflections and whether the particle fails a runtime guard. The sums of both over the
+/// fluid are returned (independent of the thread count).
 pub fn predict<F>(fluid: &mut Fluid, tau: f64, post: F) -> (usize, usize)
 where
     F: Fn(&mut Vector, &mut Vector, f64) -> (usize, bool) + Sync,
@@ -79,36 +79,37 @@ where
         ..
     } = fluid;
     let n = pos.len();
-    assert!(pos_n.len() == n && vel_n.len() == n && rho_n.len() == n);
-    let sums = pos_n
+    assert!(
+        vel.len() == n && rho.len() == n && acc.len() == n && drho.len() == n && drdt.len() == n,
+        "predict: the state and the derivatives must be held"
+    );
+    let sums = drdt
         .par_iter_mut()
-        .zip(vel_n.par_iter_mut())
-        .zip(rho_n.par_iter_mut())
+        .zip(acc.par_iter_mut())
+        .zip(drho.par_iter_mut())
         .enumerate()
         .with_min_len(4096)
         .map(|(i, ((x, u), r))| {
-            *x = pos[i] + drdt[i] * tau;
-            *u = vel[i] + acc[i] * tau;
-            *r = rho[i] + drho[i] * tau;
+            *x = pos[i] + *x * tau;
+            *u = vel[i] + *u * tau;
+            *r = rho[i] + *r * tau;
             let (n, bad) = post(x, u, *r);
             (n, usize::from(bad))
         })
         .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
-    std::mem::swap(pos, pos_n);
-    std::mem::swap(vel, vel_n);
-    std::mem::swap(rho, rho_n);
+    *pos_n = std::mem::replace(pos, std::mem::take(drdt));
+    *vel_n = std::mem::replace(vel, std::mem::take(acc));
+    *rho_n = std::mem::replace(rho, std::mem::take(drho));
     sums
 }
 
-/// Sets the state to (start-of-step state) + `tau` × (last derivatives) (the pressure is the
-/// equation of state's at the new density, computed where it is read). With τ = Δt after
-/// [`predict`] (which left the state at n in the start-of-step arrays) this is the SPEC §8
-/// corrector and final advance, r^{n+1} = 2 r^{½} − r^n = r^n + Δt V^{½}.
-///
-/// `post` then sees each particle's new position, velocity and density, in the same pass:
-/// it may move the particle back into the domain, and returns the number of wall
-/// reflections and whether the particle fails a runtime guard. The sums of both over the
-/// fluid are returned (independent of the thread count).
+/// SPEC §8 corrector and final advance, r^{n+1} = 2 r^{½} − r^n = r^n + Δt V^{½} (`tau` =
+/// Δt), after [`predict`] and the second evaluation ([`Fluid::lend_state`]): the state at
+/// n + 1 = (start-of-step state) + τ × (derivatives), written over the start-of-step
+/// arrays, which become the state's; the velocity at n + ½ becomes the spare array, the
+/// start-of-step arrays are then empty and the derivatives stay held. The pressure is the
+/// equation of state's at the new density, computed where it is read. `post` is as for
+/// [`predict`].
 pub fn advance<F>(fluid: &mut Fluid, tau: f64, post: F) -> (usize, usize)
 where
     F: Fn(&mut Vector, &mut Vector, f64) -> (usize, bool) + Sync,
@@ -125,19 +126,33 @@ where
         drdt,
         ..
     } = fluid;
-    pos.par_iter_mut()
-        .zip(vel.par_iter_mut())
-        .zip(rho.par_iter_mut())
+    let n = pos_n.len();
+    assert!(
+        vel_n.len() == n
+            && rho_n.len() == n
+            && acc.len() == n
+            && drho.len() == n
+            && drdt.len() == n,
+        "advance: the start-of-step state and the derivatives must be held"
+    );
+    let sums = pos_n
+        .par_iter_mut()
+        .zip(vel_n.par_iter_mut())
+        .zip(rho_n.par_iter_mut())
         .enumerate()
         .with_min_len(4096)
         .map(|(i, ((x, u), r))| {
-            *x = pos_n[i] + drdt[i] * tau;
-            *u = vel_n[i] + acc[i] * tau;
-            *r = rho_n[i] + drho[i] * tau;
+            *x += drdt[i] * tau;
+            *u += acc[i] * tau;
+            *r += drho[i] * tau;
             let (n, bad) = post(x, u, *r);
             (n, usize::from(bad))
         })
-        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    *pos = std::mem::take(pos_n);
+    fluid.spare = std::mem::replace(vel, std::mem::take(vel_n));
+    *rho = std::mem::take(rho_n);
+    sums
 }
 
 #[cfg(test)]
@@ -146,9 +161,9 @@ mod tests {
     use crate::dim::Vector;
 
     /// The predictor leaves the state at n in the start-of-step arrays and the state at
-    /// n + τ in the state's, each entry the SPEC §8 sum x + τ ẋ in one rounding; the final
-    /// advance then starts from the state at n, whatever the start-of-step arrays held
-    /// before the step.
+    /// n + τ in the state's, each entry the SPEC §8 sum x + τ ẋ in one rounding; with the
+    /// state lent to the derivatives, the final advance then starts from the state at n and
+    /// gives the state back, the derivatives still held.
     #[test]
     fn predict_keeps_the_state_at_n_for_the_final_advance() {
         let mut f = Fluid::default();
@@ -160,10 +175,6 @@ mod tests {
             f.acc[n] = Vector::new(-9.81 * s, 4.0);
             f.drdt[n] = f.vel[n] + Vector::new(1e-3, 0.0);
             f.drho[n] = 50.0 * (s - 0.5);
-            // Whatever an earlier step or a reorder left there.
-            f.pos_n[n] = Vector::splat(f64::NAN);
-            f.vel_n[n] = Vector::splat(f64::NAN);
-            f.rho_n[n] = f64::NAN;
         }
         let start = f.clone();
         let (tau, dt) = (1.25e-4, 2.5e-4);
@@ -171,6 +182,7 @@ mod tests {
         assert_eq!(n, 3000);
         assert_eq!(bad, f.rho.iter().filter(|&&r| r > 1000.5).count());
         assert!(bad > 0 && bad < 3000);
+        assert!(f.acc.is_empty() && f.drho.is_empty() && f.drdt.is_empty());
         for i in 0..f.len() {
             assert_eq!(f.pos_n[i], start.pos[i]);
             assert_eq!(f.vel_n[i], start.vel[i]);
@@ -179,12 +191,23 @@ mod tests {
             assert_eq!(f.vel[i], start.vel[i] + start.acc[i] * tau);
             assert_eq!(f.rho[i], start.rho[i] + start.drho[i] * tau);
         }
+        // The second evaluation writes over the lent state: here the same derivatives.
+        let half_vel = f.vel.clone();
+        f.lend_state();
+        assert!(f.pos.is_empty() && f.rho.is_empty() && f.vel == half_vel);
+        assert_eq!(f.len(), 3000);
+        f.acc.copy_from_slice(&start.acc);
+        f.drho.copy_from_slice(&start.drho);
+        f.drdt.copy_from_slice(&start.drdt);
         advance(&mut f, dt, |_, _, _| (0, false));
+        assert!(f.pos_n.is_empty() && f.vel_n.is_empty() && f.rho_n.is_empty());
         for i in 0..f.len() {
             assert_eq!(f.pos[i], start.pos[i] + start.drdt[i] * dt);
             assert_eq!(f.vel[i], start.vel[i] + start.acc[i] * dt);
             assert_eq!(f.rho[i], start.rho[i] + start.drho[i] * dt);
+            assert_eq!(f.acc[i], start.acc[i]);
         }
+        assert_eq!(f.spare, half_vel);
     }
 
     /// The maxima taken once over ρ, |u|² and |a|² equal the per-particle maxima of c(ρ),

@@ -5,12 +5,22 @@ use crate::eos::Tait;
 use crate::rheology::deformation;
 
 /// The fluid particles: state, the state at the start of the step, and the time
-/// derivatives of the last force evaluation. Every array has one entry per particle.
+/// derivatives of the last force evaluation. Every array has one entry per particle, but
+/// SPEC §8 needs three sets only during the second evaluation, and there the state's
+/// position and density are held by the neighbour set
+/// ([`crate::physics::sources::SourceSet::fluid_state`]), so the arrays are moved between
+/// the roles instead (24 bytes per particle fewer than three sets, and no copy of the
+/// state): between steps the state and the derivatives are held, the start-of-step arrays
+/// are empty; the predictor ([`crate::integrate::predict`]) writes the state at n + ½ over
+/// the derivatives and keeps the state at n as the start-of-step state; before the second
+/// evaluation the position and density arrays pass to the derivatives, with a spare array
+/// for the acceleration ([`Fluid::lend_state`]); the final advance
+/// ([`crate::integrate::advance`]) gives them back.
 #[derive(Debug, Default, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Fluid {
     /// Stable particle id (its index at creation); survives reordering.
     pub id: Vec<u32>,
-    /// Position r (m).
+    /// Position r (m). Empty during a step's second evaluation, as is `rho`.
     pub pos: Vec<Vector>,
     /// Velocity u (m/s).
     pub vel: Vec<Vector>,
@@ -19,8 +29,8 @@ pub struct Fluid {
     /// Mass m (kg per metre of span in 2D). Constant in time.
     pub mass: Vec<f64>,
 
-    /// Position at the start of the step, from the predictor on
-    /// ([`crate::integrate::predict`]); between steps it holds no state.
+    /// Position at the start of the step, held from the predictor
+    /// ([`crate::integrate::predict`]) to the final advance; empty between steps.
     pub pos_n: Vec<Vector>,
     /// Velocity at the start of the step (as `pos_n`).
     pub vel_n: Vec<Vector>,
@@ -35,6 +45,10 @@ pub struct Fluid {
     pub drdt: Vec<Vector>,
     /// Velocity gradient ∂u_a/∂x_b of the last evaluation (1/s).
     pub vel_grad: Vec<Tensor>,
+    /// The array the second evaluation writes Du/Dt to ([`Fluid::lend_state`]); between
+    /// steps it holds no state. Not saved: sized again where it is needed.
+    #[serde(skip)]
+    pub spare: Vec<Vector>,
     /// Balsara-type switch k_i of the last evaluation (–). Empty while the symmetric fused
     /// pass runs (no term reads k there: k = 1); read it with [`Fluid::switch_of`].
     pub switch: Vec<f64>,
@@ -46,12 +60,33 @@ pub struct Fluid {
 impl Fluid {
     /// Number of particles.
     pub fn len(&self) -> usize {
-        self.pos.len()
+        self.mass.len()
     }
 
     /// True when there are no particles.
     pub fn is_empty(&self) -> bool {
-        self.pos.is_empty()
+        self.mass.is_empty()
+    }
+
+    /// Before the second evaluation: the position and density arrays pass to the
+    /// derivatives (dr/dt, Dρ/Dt), and the spare array takes Du/Dt (the predictor took
+    /// the derivatives' arrays for the state at n + ½). The second evaluation writes its
+    /// derivatives over the position and density it is evaluated at, which from then on
+    /// only the neighbour set holds; `pos` and `rho` are empty until the final advance
+    /// gives them back. The velocity stays (the XSPH velocity is read with it).
+    pub fn lend_state(&mut self) {
+        let n = self.len();
+        assert!(
+            self.acc.is_empty() && self.drho.is_empty() && self.drdt.is_empty(),
+            "lend_state: the derivatives are held (lend the state after the predictor)"
+        );
+        if self.spare.len() != n {
+            // Once (the first step of a run, or after a restart): the spare is not saved.
+            self.spare = vec![Vector::ZERO; n];
+        }
+        self.drdt = std::mem::take(&mut self.pos);
+        self.drho = std::mem::take(&mut self.rho);
+        self.acc = std::mem::take(&mut self.spare);
     }
 
     /// Pressure p_i (Pa): the equation of state at ρ_i (SPEC §2), computed where it is read
@@ -133,9 +168,6 @@ impl Fluid {
         self.vel.push(Vector::ZERO);
         self.rho.push(rho);
         self.mass.push(mass);
-        self.pos_n.push(pos);
-        self.vel_n.push(Vector::ZERO);
-        self.rho_n.push(rho);
         self.acc.push(Vector::ZERO);
         self.drho.push(0.0);
         self.drdt.push(Vector::ZERO);
@@ -156,21 +188,27 @@ impl Fluid {
     /// Used to keep particles sorted by neighbour cell, so a particle's neighbours sit close
     /// to it in memory.
     ///
-    /// The start-of-step arrays hold nothing between steps (the predictor writes them,
-    /// [`crate::integrate::predict`]), so they serve as the buffers of a parallel gather
-    /// for the vector and scalar arrays and are left holding no state; the rest (the ids,
+    /// Between steps (where it is called) the derivatives are about to be rewritten by the
+    /// next evaluation, so they serve as the buffers of a parallel gather for the state
+    /// and the mass and are then set to zero (as for new particles); the rest (the ids,
     /// and the optional arrays where held) are permuted in place, following the cycles.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
         let n = self.len();
         assert_eq!(order.len(), n);
-        assert!(self.pos_n.len() == n && self.vel_n.len() == n && self.rho_n.len() == n);
-        gather_swap(&mut self.pos, &mut self.pos_n, order);
-        gather_swap(&mut self.vel, &mut self.vel_n, order);
-        gather_swap(&mut self.acc, &mut self.pos_n, order);
-        gather_swap(&mut self.drdt, &mut self.vel_n, order);
-        gather_swap(&mut self.rho, &mut self.rho_n, order);
-        gather_swap(&mut self.mass, &mut self.rho_n, order);
-        gather_swap(&mut self.drho, &mut self.rho_n, order);
+        assert!(
+            self.pos.len() == n && self.acc.len() == n && self.drho.len() == n,
+            "permute: call it between steps (state and derivatives held)"
+        );
+        gather_swap(&mut self.pos, &mut self.acc, order);
+        gather_swap(&mut self.vel, &mut self.acc, order);
+        gather_swap(&mut self.rho, &mut self.drho, order);
+        gather_swap(&mut self.mass, &mut self.drho, order);
+        {
+            use rayon::prelude::*;
+            self.acc.par_iter_mut().for_each(|a| *a = Vector::ZERO);
+            self.drdt.par_iter_mut().for_each(|a| *a = Vector::ZERO);
+            self.drho.par_iter_mut().for_each(|a| *a = 0.0);
+        }
         let seen = &mut scratch.seen;
         permute_in_place(&mut self.id, order, seen);
         // Empty where no pass writes them (see `hold_optional`).
@@ -229,6 +267,7 @@ impl Fluid {
             + vec_bytes(&self.acc)
             + vec_bytes(&self.drho)
             + vec_bytes(&self.drdt)
+            + vec_bytes(&self.spare)
             + vec_bytes(&self.vel_grad)
             + vec_bytes(&self.switch)
             + vec_bytes(&self.mu)

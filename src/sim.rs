@@ -324,7 +324,7 @@ impl Simulation {
         };
         let may_pull = self.case.tank.wall_tension;
         with_kernel!(self.case.numerics.kernel, self.case.h(), k => {
-            b.extrapolate_dummies(&k, &self.sources, &self.fluid, &self.eos, may_pull)
+            b.extrapolate_dummies(&k, &self.sources, &self.eos, may_pull)
         });
         let img = ImageParams {
             pressure_floor: if may_pull { f64::NEG_INFINITY } else { 0.0 },
@@ -353,14 +353,14 @@ impl Simulation {
         }
         let (method, cond) = (n.density_reinit, n.mls_max_condition);
         let h = self.h();
-        // The new densities go to the start-of-step density array, which holds nothing
-        // at this point of the step (the predictor writes it), so no buffer of its own:
+        // The new densities go to the density rate's array, which holds nothing at this
+        // point of the step (the first evaluation writes it), so no buffer of their own:
         // 8 bytes per particle. The two arrays then swap.
-        let mut new_rho = std::mem::take(&mut self.fluid.rho_n);
+        let mut new_rho = std::mem::take(&mut self.fluid.drho);
         let stats = with_kernel!(self.case.numerics.kernel, h, k => {
-            reinit_density(&k, method, cond, &self.sources, &self.fluid, &mut new_rho)
+            reinit_density(&k, method, cond, &self.sources, &mut new_rho)
         });
-        self.fluid.rho_n = std::mem::replace(&mut self.fluid.rho, new_rho);
+        self.fluid.drho = std::mem::replace(&mut self.fluid.rho, new_rho);
         self.sources
             .refresh_density(&self.fluid, &self.eos, self.image_params());
         self.extrapolate_dummies();
@@ -419,7 +419,7 @@ impl Simulation {
                     fused_fast(&k, &self.sources, &self.eos, &rp, &mp1, walls, &mut self.fluid, avx2);
                 }
                 t0 = lap(&mut times.rates, t0);
-                self.viscous = viscous_state(rheology, &self.law, &mut self.fluid);
+                self.viscous = viscous_state(rheology, &self.law, &self.sources, &mut self.fluid);
                 self.sources.refresh_viscous(&self.fluid, &self.images);
                 t0 = lap(&mut times.viscous, t0);
                 if symmetric {
@@ -434,7 +434,7 @@ impl Simulation {
                 }
                 t0 = lap(&mut times.rates, t0);
                 if viscous {
-                    self.viscous = viscous_state(rheology, &self.law, &mut self.fluid);
+                    self.viscous = viscous_state(rheology, &self.law, &self.sources, &mut self.fluid);
                     self.sources.refresh_viscous(&self.fluid, &self.images);
                     t0 = lap(&mut times.viscous, t0);
                 }
@@ -454,7 +454,7 @@ impl Simulation {
         t0 = lap(&mut times.forces, t0);
         if let Some(b) = &mut self.body {
             if b.boundary.repels() {
-                b.repel(&mut self.fluid);
+                b.repel(&self.sources, &mut self.fluid);
             } else {
                 b.force_interaction = Vector::ZERO;
             }
@@ -468,7 +468,7 @@ impl Simulation {
                     dummy_reaction(&k, &self.sources, &self.eos, &mp, &self.fluid, &b.dummies, floor)
                 });
             }
-            b.sense(&self.sources, &self.fluid, &self.eos);
+            b.sense(&self.sources, &self.eos);
             lap(&mut times.bodies, t0);
         }
     }
@@ -534,8 +534,7 @@ impl Simulation {
         t0 = lap(&mut self.times.neighbours, t0);
         let shepard = if reinit {
             let s = self.reinit_density();
-            // The re-initialised density is the new start-of-step density (`reinit_density`
-            // wrote it to rho_n).
+            // The re-initialised density is the new state at n (`reinit_density`).
             lap(&mut self.times.reinit, t0);
             s
         } else {
@@ -568,6 +567,9 @@ impl Simulation {
         t0 = lap(&mut self.times.integrate, t0);
         self.prepare();
         lap(&mut self.times.neighbours, t0);
+        // From here to the final advance the neighbour set holds the state at n + ½, and
+        // its arrays take the derivatives.
+        self.fluid.lend_state();
         self.derivatives();
         t0 = Instant::now();
         // Corrector and advance: r^{n+1} = r^n + Δt V^{½}, particles kept in the domain and

@@ -81,7 +81,7 @@ fn mls_reproduces_linear_field() {
         true,
     );
     let mut out = vec![0.0; fluid.len()];
-    let stats = reinit_density(&k, DensityReinit::Mls, 1e12, &src, &fluid, &mut out);
+    let stats = reinit_density(&k, DensityReinit::Mls, 1e12, &src, &mut out);
     assert_eq!(stats.shepard_fallbacks, 0);
     // First-order MLS is exact for linear fields, also at the edges of the cloud: round-off only.
     for (i, (&got, &want)) in out.iter().zip(&exact).enumerate() {
@@ -92,7 +92,7 @@ fn mls_reproduces_linear_field() {
     }
     // Shepard is not (it has a first-order error at the edges): the test can tell them apart.
     let mut shep = vec![0.0; fluid.len()];
-    reinit_density(&k, DensityReinit::Shepard, 1e12, &src, &fluid, &mut shep);
+    reinit_density(&k, DensityReinit::Shepard, 1e12, &src, &mut shep);
     let worst = shep
         .iter()
         .zip(&exact)
@@ -122,7 +122,7 @@ fn mls_falls_back_to_shepard_for_isolated_particles() {
         true,
     );
     let mut out = vec![0.0; 3];
-    let stats = reinit_density(&k, DensityReinit::Mls, 1e3, &src, &fluid, &mut out);
+    let stats = reinit_density(&k, DensityReinit::Mls, 1e3, &src, &mut out);
     assert_eq!(stats.shepard_fallbacks, 3);
     for r in out {
         assert!(

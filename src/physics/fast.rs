@@ -469,7 +469,8 @@ fn run<K: LaneKernel>(
     let ctx = Ctx::new(k.h(), rp, mp, src.wall_floor());
     let radius = k.radius();
     let r2max = radius * radius;
-    let (pos, vel, rho) = (&fluid.pos, &fluid.vel, &fluid.rho);
+    // Each particle's own state from the set (the fluid's arrays may hold the
+    // derivatives: [`Fluid::lend_state`]).
     fluid
         .drho
         .par_iter_mut()
@@ -482,12 +483,13 @@ fn run<K: LaneKernel>(
         .for_each_init(
             Nb::default,
             |buf, (i, ((((drho, drdt), grad_u), switch), acc))| {
+                let (x, h) = src.fluid_state(i);
                 let me = Me {
-                    x: pos[i],
-                    u: vel[i],
-                    rho: rho[i],
-                    p_rho2: eos.pressure(rho[i]) / (rho[i] * rho[i]),
-                    c: eos.sound_speed(rho[i]),
+                    x,
+                    u: h.vel,
+                    rho: h.rho,
+                    p_rho2: eos.pressure(h.rho) / (h.rho * h.rho),
+                    c: eos.sound_speed(h.rho),
                 };
                 #[cfg(target_arch = "x86_64")]
                 let o = if avx2 {

@@ -700,7 +700,8 @@ fn run<K: LaneKernel, const GRAD_U: bool>(
             #[cfg(not(target_arch = "x86_64"))]
             strip_any::<K, false, GRAD_U>(k, &ctx, src, nf, s, &out, nb);
         });
-    let (pos, vel) = (&fluid.pos, &fluid.vel);
+    // The position from the set (the fluid's array may hold dr/dt: [`Fluid::lend_state`]).
+    let vel = &fluid.vel;
     fluid
         .drdt
         .par_iter_mut()
@@ -711,7 +712,7 @@ fn run<K: LaneKernel, const GRAD_U: bool>(
             *drdt = vel[i] - *drdt * ctx.xsph_eps;
             let mut a = *acc;
             if let Some(w) = walls {
-                a += w.acceleration(pos[i]);
+                a += w.acceleration(src.fluid_state(i).0);
             }
             *acc = a + ctx.gravity;
         });

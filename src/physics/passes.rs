@@ -213,7 +213,8 @@ pub fn rates<K: Kernel>(
     let radius = kernel.radius();
     let h = kernel.h();
     let ctx = RatesCtx::new(prm, h);
-    let (pos, vel, rho) = (&fluid.pos, &fluid.vel, &fluid.rho);
+    // Each particle's own state from the set (the fluid's arrays may hold the
+    // derivatives: [`Fluid::lend_state`]).
     fluid
         .drho
         .par_iter_mut()
@@ -223,7 +224,8 @@ pub fn rates<K: Kernel>(
         .enumerate()
         .with_min_len(PAR_CHUNK)
         .for_each(|(i, (((drho, drdt), grad_u), switch))| {
-            let (xi, ui, rhoi) = (pos[i], vel[i], rho[i]);
+            let (xi, me) = src.fluid_state(i);
+            let (ui, rhoi) = (me.vel, me.rho);
             let mut sum = RatesSum::default();
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 let (w, f) = kernel.w_and_f(r2);
@@ -266,32 +268,34 @@ pub fn momentum<K: Kernel>(
     // acc is taken out so that the optional arrays can be read through their accessors.
     let mut out = std::mem::take(&mut fluid.acc);
     let f = &*fluid;
-    let (pos, vel, rho) = (&f.pos, &f.vel, &f.rho);
     out.par_iter_mut()
         .enumerate()
         .with_min_len(PAR_CHUNK)
         .for_each(|(i, acc)| {
-            let rho2 = rho[i] * rho[i];
+            // The particle's own state from the set, as in `rates`.
+            let (xi, me) = src.fluid_state(i);
+            let rho = me.rho;
+            let rho2 = rho * rho;
             let mi = MomentumI {
-                u: vel[i],
-                rho: rho[i],
-                p_rho2: f.pressure(i, eos) / rho2,
-                c: eos.sound_speed(rho[i]),
+                u: me.vel,
+                rho,
+                p_rho2: eos.pressure(rho) / rho2,
+                c: eos.sound_speed(rho),
                 k: f.switch_of(i),
                 visc: ViscousI {
                     tau_rho2: f.tau_of(i) * (1.0 / rho2),
                     mu: f.mu_of(i),
-                    rho: rho[i],
+                    rho,
                 },
             };
             let mut a = Vector::ZERO;
-            src.for_each_neighbor(pos[i], radius, |s, rij, r2| {
+            src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 if r2 > 0.0 {
                     a += momentum_pair(prm, h, &mi, s, rij, r2, rij * kernel.w_and_f(r2).1);
                 }
             });
             if let Some(w) = walls {
-                a += w.acceleration(pos[i]);
+                a += w.acceleration(xi);
             }
             *acc = a + prm.gravity;
         });
@@ -317,7 +321,7 @@ pub fn fused<K: Kernel>(
     let radius = kernel.radius();
     let h = kernel.h();
     let ctx = RatesCtx::new(rp, h);
-    let (pos, vel, rho) = (&fluid.pos, &fluid.vel, &fluid.rho);
+    // Each particle's own state from the set, as in `rates`.
     fluid
         .drho
         .par_iter_mut()
@@ -328,7 +332,8 @@ pub fn fused<K: Kernel>(
         .enumerate()
         .with_min_len(PAR_CHUNK)
         .for_each(|(i, ((((drho, drdt), grad_u), switch), acc))| {
-            let (xi, ui, rhoi) = (pos[i], vel[i], rho[i]);
+            let (xi, me) = src.fluid_state(i);
+            let (ui, rhoi) = (me.vel, me.rho);
             let mi = MomentumI {
                 u: ui,
                 rho: rhoi,
@@ -381,16 +386,18 @@ pub fn dummy_reaction<K: Kernel>(
         .map(|k| {
             let s = dummies.source(k, eos, floor);
             let mut f = Vector::ZERO;
-            src.for_each_fluid_neighbor(s.pos, radius, |xi, i| {
+            src.for_each_fluid_neighbor(s.pos, radius, |xi, i, hi| {
                 let rij = xi - s.pos;
                 let r2 = rij.length_squared();
                 if r2 == 0.0 {
                     return;
                 }
-                let (rho, p) = (fluid.rho[i], fluid.pressure(i, eos));
+                // The particle's state from the set (the fluid's arrays may hold the
+                // derivatives: [`Fluid::lend_state`]).
+                let (rho, p) = (hi.rho, eos.pressure(hi.rho));
                 let rho2 = rho * rho;
                 let mi = MomentumI {
-                    u: fluid.vel[i],
+                    u: hi.vel,
                     rho,
                     p_rho2: p / rho2,
                     c: eos.sound_speed(rho),

@@ -331,8 +331,45 @@ pub struct SourceSet {
     /// [`SourceSet::refresh_viscous`], empty otherwise).
     visc: Vec<ViscHot>,
     n_fluid: usize,
+    /// Sorted slot of each fluid particle, in the fluid's order (the inverse of the grid's
+    /// order on the fluid): the set's copy of a particle's state, which during the second
+    /// evaluation of a step is the only one ([`SourceSet::fluid_state`]).
+    slot_of: Vec<u32>,
     /// The pressure-sum floor of the images and dummies ([`ImageParams::pressure_floor`]).
     wall_floor: f64,
+}
+
+/// `out[order[slot]] = slot` for every slot whose input index is a fluid particle's (below
+/// `nf`), in parallel; `order` is a permutation (the grid's), so each entry is written once.
+fn invert_fluid_order(order: &[u32], nf: usize, out: &mut Vec<u32>) {
+    /// The output's pointer, shared by the threads that write its disjoint entries.
+    struct Out(*mut u32);
+    // SAFETY: the threads write disjoint entries (a permutation's inverse), and `out` is
+    // borrowed mutably meanwhile.
+    unsafe impl Sync for Out {}
+    impl Out {
+        /// Writes entry `i`.
+        ///
+        /// # Safety
+        /// `i` is in bounds and no other thread writes it.
+        #[inline(always)]
+        unsafe fn put(&self, i: usize, v: u32) {
+            // SAFETY: as the caller guarantees.
+            unsafe { *self.0.add(i) = v };
+        }
+    }
+    resize_tight(out, nf, 0);
+    let ptr = Out(out.as_mut_ptr());
+    order
+        .par_iter()
+        .enumerate()
+        .with_min_len(8192)
+        .for_each(|(slot, &idx)| {
+            if (idx as usize) < nf {
+                // SAFETY: idx < nf = out.len(), and a permutation holds each index once.
+                unsafe { ptr.put(idx as usize, slot as u32) };
+            }
+        });
 }
 
 impl SourceSet {
@@ -377,6 +414,7 @@ impl SourceSet {
             self.pts = Vec::new();
         }
         let order = self.grid.order();
+        invert_fluid_order(order, nf, &mut self.slot_of);
         // Source `slot` of the sorted order.
         let source_at = |idx: u32| -> Source {
             let idx = idx as usize;
@@ -667,7 +705,7 @@ impl SourceSet {
 
     /// Heap bytes of the set's parts: the grid, the sorted positions, the hot line, the
     /// packed sources, the viscous line and the maps back to the fluid.
-    pub fn heap_parts(&self) -> [(&'static str, usize); 6] {
+    pub fn heap_parts(&self) -> [(&'static str, usize); 7] {
         use crate::particles::vec_bytes;
         [
             ("grid", self.grid.heap_bytes()),
@@ -679,7 +717,30 @@ impl SourceSet {
                 "maps",
                 vec_bytes(&self.image_source) + vec_bytes(&self.dummy_slots),
             ),
+            ("fluid slots", vec_bytes(&self.slot_of)),
         ]
+    }
+
+    /// Sorted slot of fluid particle `i` (of the fluid the set was built from).
+    #[inline(always)]
+    pub fn slot_of_fluid(&self, i: usize) -> usize {
+        self.slot_of[i] as usize
+    }
+
+    /// The sorted slots of the fluid particles, in the fluid's order.
+    pub fn fluid_slots(&self) -> &[u32] {
+        &self.slot_of
+    }
+
+    /// Fluid particle `i`'s state as the set holds it: its position, and its hot fields
+    /// (velocity, density, mass, p/ρ², sound speed), copied from the fluid at the build
+    /// (density again after a re-initialisation, [`SourceSet::refresh_density`]). During a
+    /// step's second evaluation this is the only copy: the fluid's state arrays hold the
+    /// derivatives being computed ([`crate::particles::Fluid::lend_state`]).
+    #[inline(always)]
+    pub fn fluid_state(&self, i: usize) -> (Vector, &Hot) {
+        let s = self.slot_of[i] as usize;
+        (self.spos[s], &self.hot[s])
     }
 
     /// Number of sources (fluid and images).
@@ -769,20 +830,21 @@ impl SourceSet {
         });
     }
 
-    /// Calls `f(position, fluid index)` for every fluid particle (images left out) within
-    /// `radius` of `x`.
+    /// Calls `f(position, fluid index, hot fields)` for every fluid particle (images left
+    /// out) within `radius` of `x`: the particle's state as the set holds it
+    /// ([`SourceSet::fluid_state`]).
     pub fn for_each_fluid_neighbor(
         &self,
         x: Vector,
         radius: f64,
-        mut f: impl FnMut(Vector, usize),
+        mut f: impl FnMut(Vector, usize, &Hot),
     ) {
         let r2max = radius * radius;
         let (spos, order, nf) = (&self.spos, self.grid.order(), self.n_fluid);
         self.grid.for_each_candidate(x, |slot| {
             let idx = order[slot] as usize;
             if idx < nf && (x - spos[slot]).length_squared() < r2max {
-                f(spos[slot], idx);
+                f(spos[slot], idx, &self.hot[slot]);
             }
         });
     }

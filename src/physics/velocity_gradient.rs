@@ -17,13 +17,12 @@ pub fn velocity_gradient_term(volume_j: f64, u_ji: Vector, grad_w: Vector) -> Te
 /// used `src`, for the passes that leave it out ([`super::fast_sym`]). `n_fluid` is the
 /// number of fluid particles the set was built from; the result is in fluid order.
 pub fn from_sources<K: Kernel>(k: &K, src: &SourceSet, n_fluid: usize) -> Vec<Tensor> {
-    let order = src.grid.order();
-    let mut slot_of = vec![0u32; n_fluid];
-    for (slot, &idx) in order.iter().enumerate() {
-        if (idx as usize) < n_fluid {
-            slot_of[idx as usize] = slot as u32;
-        }
-    }
+    let slot_of = src.fluid_slots();
+    assert_eq!(
+        slot_of.len(),
+        n_fluid,
+        "the neighbour set was built for another fluid"
+    );
     let (spos, hot) = (src.sorted_positions(), src.hot_padded());
     let radius = k.radius();
     slot_of

@@ -1,6 +1,7 @@
 //! SPEC §7 viscous stress: the per-particle state (D, |D|, μ, τ) and the two pair forms of
 //! (1/ρ) ∇·τ.
 
+use super::sources::SourceSet;
 use crate::dim::{Tensor, Vector};
 use crate::particles::Fluid;
 use crate::rheology::{Law, PairMean, Rheology, StressForm, deformation, magnitude};
@@ -17,9 +18,16 @@ pub struct ViscousExtremes {
 
 /// Sets μ_i = μ(|D_i|) (capped) from the velocity gradient of the last first pass,
 /// D = ∇u + ∇uᵀ (SPEC §7); τ_i = μ_i D_i follows ([`Fluid::tau_of`]). Returns the extremes
-/// (exact maxima, so independent of the thread count).
-pub fn viscous_state(rheology: &Rheology, law: &Law, fluid: &mut Fluid) -> ViscousExtremes {
-    let (grad, rho) = (&fluid.vel_grad, &fluid.rho);
+/// (exact maxima, so independent of the thread count). The densities are those of `src`,
+/// the evaluation's neighbour set ([`SourceSet::fluid_state`]: the fluid's arrays may hold
+/// the derivatives).
+pub fn viscous_state(
+    rheology: &Rheology,
+    law: &Law,
+    src: &SourceSet,
+    fluid: &mut Fluid,
+) -> ViscousExtremes {
+    let grad = &fluid.vel_grad;
     fluid
         .mu
         .par_iter_mut()
@@ -30,7 +38,7 @@ pub fn viscous_state(rheology: &Rheology, law: &Law, fluid: &mut Fluid) -> Visco
             *mu = rheology.viscosity(law, magnitude(&d));
             ViscousExtremes {
                 mu_max: *mu,
-                nu_max: *mu / rho[i],
+                nu_max: *mu / src.fluid_state(i).1.rho,
             }
         })
         .reduce(ViscousExtremes::default, |a, b| ViscousExtremes {

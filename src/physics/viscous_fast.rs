@@ -312,11 +312,14 @@ pub fn add_viscous<K: LaneKernel>(
         .enumerate()
         .with_min_len(PAR_CHUNK)
         .for_each_init(Nb::default, |nb, (i, acc)| {
-            let rho = f.rho[i];
+            // The particle's own state from the set (the fluid's arrays may hold the
+            // derivatives: [`Fluid::lend_state`]).
+            let (x, h) = src.fluid_state(i);
+            let rho = h.rho;
             let t = f.tau_of(i) * (1.0 / (rho * rho));
             let me = Me {
-                x: f.pos[i],
-                u: f.vel[i],
+                x,
+                u: h.vel,
                 rho,
                 mu: f.mu[i],
                 m: f.mass[i],
