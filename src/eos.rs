@@ -54,8 +54,15 @@ impl Tait {
 
     #[inline]
     fn ratio_pow(&self, ratio: f64, e: f64) -> f64 {
-        // γ = 7 is the usual exponent; powi is exact and cheaper there.
-        if Self::uses_powi(e) {
+        // γ = 7 is the usual exponent; powi is exact and cheaper there. Its two exponents
+        // (7 for the pressure, 3 for the sound speed) are spelled out as constants, so
+        // that the multiplications unroll in the particle loops (the same ones, in the
+        // same order).
+        if e == 7.0 {
+            powi_inline(ratio, 7)
+        } else if e == 3.0 {
+            powi_inline(ratio, 3)
+        } else if Self::uses_powi(e) {
             powi_inline(ratio, e as i32)
         } else {
             ratio.powf(e)
@@ -93,6 +100,16 @@ impl Tait {
         e >= 0.0 && Self::uses_powi(e)
     }
 
+    /// ([`Tait::pressure`], [`Tait::sound_speed`]) at ρ, bit for bit, with ρ/ρ0 divided
+    /// once.
+    #[inline(always)]
+    pub fn pressure_and_sound_speed(&self, rho: f64) -> (f64, f64) {
+        let r = rho / self.rho0;
+        let p = self.kappa() * (self.ratio_pow(r, self.gamma) - (1.0 - self.d1)) + self.p0;
+        let p = if p < self.p_min { self.p_min } else { p };
+        (p, self.c0 * self.ratio_pow(r, 0.5 * (self.gamma - 1.0)))
+    }
+
     /// Sound speed c = sqrt(dp/dρ) = c0 (ρ/ρ0)^((γ−1)/2).
     #[inline]
     pub fn sound_speed(&self, rho: f64) -> f64 {
@@ -125,6 +142,36 @@ mod tests {
             p0: 0.0,
             d1: 0.0,
             p_min,
+        }
+    }
+
+    /// The pressure and sound speed taken together equal the two functions bit for bit:
+    /// γ = 7 (unrolled powers), 2 (a power and a root), 1.4 (two powf), with and without
+    /// the floor.
+    #[test]
+    fn pressure_and_sound_speed_equal_the_two_functions() {
+        for gamma in [7.0, 2.0, 1.4] {
+            for p_min in [f64::NEG_INFINITY, 0.0] {
+                let eos = Tait {
+                    gamma,
+                    p_min,
+                    ..mud(p_min)
+                };
+                for k in 0..2000 {
+                    let rho = 1100.0 + 0.173 * k as f64;
+                    let (p, c) = eos.pressure_and_sound_speed(rho);
+                    assert_eq!(
+                        p.to_bits(),
+                        eos.pressure(rho).to_bits(),
+                        "γ {gamma} ρ {rho}"
+                    );
+                    assert_eq!(
+                        c.to_bits(),
+                        eos.sound_speed(rho).to_bits(),
+                        "γ {gamma} ρ {rho}"
+                    );
+                }
+            }
         }
     }
 

@@ -102,6 +102,19 @@ impl Hot {
         }
     }
 
+    /// The hot fields of a fluid particle (no wall floor): what [`Hot::of`] gives for
+    /// its [`Source`].
+    #[inline(always)]
+    fn fluid(vel: Vector, rho: f64, m: f64, p_rho2: f64, c: f64) -> Self {
+        Self {
+            vel,
+            rho,
+            m,
+            p_rho2,
+            c_signed: c,
+        }
+    }
+
     /// Volume m/ρ (m² in 2D), as [`Source::vol`].
     #[inline(always)]
     pub fn vol(&self) -> f64 {
@@ -468,9 +481,18 @@ impl SourceSet {
                 .zip(order.par_iter())
                 .with_min_len(2048)
                 .for_each(|((x, h), &idx)| {
-                    let s = source_at(idx);
-                    *x = s.pos;
-                    *h = Hot::of(&s);
+                    let i = idx as usize;
+                    if i < nf {
+                        // A fluid particle, without the whole source (the same values).
+                        let rho = fluid.rho[i];
+                        let (p, c) = eos.pressure_and_sound_speed(rho);
+                        *x = fluid.pos[i];
+                        *h = Hot::fluid(fluid.vel[i], rho, fluid.mass[i], p / (rho * rho), c);
+                    } else {
+                        let s = source_at(idx);
+                        *x = s.pos;
+                        *h = Hot::of(&s);
+                    }
                 });
         }
     }
