@@ -447,11 +447,11 @@ impl Body {
             fluid
                 .acc
                 .par_iter_mut()
-                .zip(sources.fluid_slots().par_iter())
                 .zip(fluid.mass.par_iter())
+                .enumerate()
                 .with_min_len(4096)
-                .filter_map(|((acc, &slot), &m)| {
-                    let x = sources.sorted_positions()[slot as usize];
+                .filter_map(|(i, (acc, &m))| {
+                    let x = sources.fluid_state(i).0;
                     if !(x.cmpge(lo).all() && x.cmple(hi).all()) {
                         return None;
                     }

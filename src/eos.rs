@@ -72,10 +72,21 @@ impl Tait {
     /// Pressure from density (SPEC §2), bounded below by `p_min` (no bound at −∞).
     #[inline]
     pub fn pressure(&self, rho: f64) -> f64 {
-        let p = self.kappa() * (self.ratio_pow(rho / self.rho0, self.gamma) - (1.0 - self.d1))
-            + self.p0;
+        self.pressure_at_ratio(rho / self.rho0)
+    }
+
+    /// [`Tait::pressure`] at ρ/ρ0 = `r`.
+    #[inline(always)]
+    fn pressure_at_ratio(&self, r: f64) -> f64 {
+        let p = self.kappa() * (self.ratio_pow(r, self.gamma) - (1.0 - self.d1)) + self.p0;
         // Not f64::max: a NaN pressure stays NaN (the guards then name it).
         if p < self.p_min { self.p_min } else { p }
+    }
+
+    /// [`Tait::sound_speed`] at ρ/ρ0 = `r`.
+    #[inline(always)]
+    fn sound_speed_at_ratio(&self, r: f64) -> f64 {
+        self.c0 * self.ratio_pow(r, 0.5 * (self.gamma - 1.0))
     }
 
     /// Density from pressure: the inverse of [`Tait::pressure`].
@@ -105,17 +116,13 @@ impl Tait {
     #[inline(always)]
     pub fn pressure_and_sound_speed(&self, rho: f64) -> (f64, f64) {
         let r = rho / self.rho0;
-        let p = self.kappa() * (self.ratio_pow(r, self.gamma) - (1.0 - self.d1)) + self.p0;
-        let p = if p < self.p_min { self.p_min } else { p };
-        (p, self.c0 * self.ratio_pow(r, 0.5 * (self.gamma - 1.0)))
+        (self.pressure_at_ratio(r), self.sound_speed_at_ratio(r))
     }
 
     /// Sound speed c = sqrt(dp/dρ) = c0 (ρ/ρ0)^((γ−1)/2).
     #[inline]
     pub fn sound_speed(&self, rho: f64) -> f64 {
-        let r = rho / self.rho0;
-        let e = 0.5 * (self.gamma - 1.0);
-        self.c0 * self.ratio_pow(r, e)
+        self.sound_speed_at_ratio(rho / self.rho0)
     }
 
     /// SPEC §5 hydrostatic state at depth `depth` (m) below the free surface under gravity

@@ -83,20 +83,12 @@ where
         vel.len() == n && rho.len() == n && acc.len() == n && drho.len() == n && drdt.len() == n,
         "predict: the state and the derivatives must be held"
     );
-    let sums = drdt
-        .par_iter_mut()
-        .zip(acc.par_iter_mut())
-        .zip(drho.par_iter_mut())
-        .enumerate()
-        .with_min_len(4096)
-        .map(|(i, ((x, u), r))| {
-            *x = pos[i] + *x * tau;
-            *u = vel[i] + *u * tau;
-            *r = rho[i] + *r * tau;
-            let (n, bad) = post(x, u, *r);
-            (n, usize::from(bad))
-        })
-        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    // The derivatives' arrays take the state at n + ½.
+    let sums = update_each((drdt, acc, drho), post, |i, x, u, r| {
+        *x = pos[i] + *x * tau;
+        *u = vel[i] + *u * tau;
+        *r = rho[i] + *r * tau;
+    });
     *pos_n = std::mem::replace(pos, std::mem::take(drdt));
     *vel_n = std::mem::replace(vel, std::mem::take(acc));
     *rho_n = std::mem::replace(rho, std::mem::take(drho));
@@ -135,24 +127,42 @@ where
             && drdt.len() == n,
         "advance: the start-of-step state and the derivatives must be held"
     );
-    let sums = pos_n
-        .par_iter_mut()
-        .zip(vel_n.par_iter_mut())
-        .zip(rho_n.par_iter_mut())
-        .enumerate()
-        .with_min_len(4096)
-        .map(|(i, ((x, u), r))| {
-            *x += drdt[i] * tau;
-            *u += acc[i] * tau;
-            *r += drho[i] * tau;
-            let (n, bad) = post(x, u, *r);
-            (n, usize::from(bad))
-        })
-        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1));
+    // The start-of-step arrays take the state at n + 1.
+    let sums = update_each((pos_n, vel_n, rho_n), post, |i, x, u, r| {
+        *x += drdt[i] * tau;
+        *u += acc[i] * tau;
+        *r += drho[i] * tau;
+    });
     *pos = std::mem::take(pos_n);
     fluid.spare = std::mem::replace(vel, std::mem::take(vel_n));
     *rho = std::mem::take(rho_n);
     sums
+}
+
+/// The loop of [`predict`] and [`advance`]: `set` writes particle i's new position,
+/// velocity and density into `out`, then `post` sees them; the sums of `post`'s reflections
+/// and faults over the fluid (independent of the thread count).
+fn update_each<F, S>(
+    out: (&mut [Vector], &mut [Vector], &mut [f64]),
+    post: F,
+    set: S,
+) -> (usize, usize)
+where
+    F: Fn(&mut Vector, &mut Vector, f64) -> (usize, bool) + Sync,
+    S: Fn(usize, &mut Vector, &mut Vector, &mut f64) + Sync,
+{
+    let (xs, us, rs) = out;
+    xs.par_iter_mut()
+        .zip(us.par_iter_mut())
+        .zip(rs.par_iter_mut())
+        .enumerate()
+        .with_min_len(4096)
+        .map(|(i, ((x, u), r))| {
+            set(i, x, u, r);
+            let (n, bad) = post(x, u, *r);
+            (n, usize::from(bad))
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
 }
 
 #[cfg(test)]

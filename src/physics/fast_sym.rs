@@ -127,6 +127,17 @@ impl<T: Copy + std::ops::AddAssign> Scatter<T> {
         // SAFETY: in bounds and unshared, as the caller guarantees.
         unsafe { *self.ptr.add(i) += x };
     }
+
+    /// Sets entry `i` to `x`.
+    ///
+    /// # Safety
+    /// As [`Scatter::add`].
+    #[inline(always)]
+    pub(super) unsafe fn set(&self, i: usize, x: T) {
+        debug_assert!(i < self.n);
+        // SAFETY: in bounds and unshared, as the caller guarantees.
+        unsafe { *self.ptr.add(i) = x };
+    }
 }
 
 /// The fluid's output arrays of the fused pass.

@@ -355,32 +355,16 @@ pub struct SourceSet {
 /// `out[order[slot]] = slot` for every slot whose input index is a fluid particle's (below
 /// `nf`), in parallel; `order` is a permutation (the grid's), so each entry is written once.
 fn invert_fluid_order(order: &[u32], nf: usize, out: &mut Vec<u32>) {
-    /// The output's pointer, shared by the threads that write its disjoint entries.
-    struct Out(*mut u32);
-    // SAFETY: the threads write disjoint entries (a permutation's inverse), and `out` is
-    // borrowed mutably meanwhile.
-    unsafe impl Sync for Out {}
-    impl Out {
-        /// Writes entry `i`.
-        ///
-        /// # Safety
-        /// `i` is in bounds and no other thread writes it.
-        #[inline(always)]
-        unsafe fn put(&self, i: usize, v: u32) {
-            // SAFETY: as the caller guarantees.
-            unsafe { *self.0.add(i) = v };
-        }
-    }
     resize_tight(out, nf, 0);
-    let ptr = Out(out.as_mut_ptr());
+    let out = super::fast_sym::Scatter::new(out);
     order
         .par_iter()
         .enumerate()
         .with_min_len(8192)
         .for_each(|(slot, &idx)| {
             if (idx as usize) < nf {
-                // SAFETY: idx < nf = out.len(), and a permutation holds each index once.
-                unsafe { ptr.put(idx as usize, slot as u32) };
+                // SAFETY: idx < nf = out's length, and a permutation holds each index once.
+                unsafe { out.set(idx as usize, slot as u32) };
             }
         });
 }
@@ -741,12 +725,6 @@ impl SourceSet {
             ),
             ("fluid slots", vec_bytes(&self.slot_of)),
         ]
-    }
-
-    /// Sorted slot of fluid particle `i` (of the fluid the set was built from).
-    #[inline(always)]
-    pub fn slot_of_fluid(&self, i: usize) -> usize {
-        self.slot_of[i] as usize
     }
 
     /// The sorted slots of the fluid particles, in the fluid's order.
