@@ -88,7 +88,7 @@ fn column_dx(c: &Case, particles: f64) -> Result<f64> {
 
 /// The Newtonian dam break (`dambreak`) with about `particles` particles; with
 /// `wendland`, the DualSPHysics set-up: Wendland C2 at h/dx = 1.41 (otherwise the case's own
-/// SPEC §2 Gaussian at h/dx = 1.3).
+/// method.md §2 Gaussian at h/dx = 1.3).
 pub fn dambreak_case(particles: f64, wendland: bool) -> Result<Case> {
     let mut c = builtin("dambreak")?;
     c.numerics.dx = column_dx(&c, particles)?;
@@ -99,7 +99,7 @@ pub fn dambreak_case(particles: f64, wendland: bool) -> Result<Case> {
     Ok(c)
 }
 
-/// The free-falling wedge (`wedge`, SPEC §10.2) with about `particles` fluid particles.
+/// The free-falling wedge (`wedge`, method.md §10.2) with about `particles` fluid particles.
 pub fn wedge_case(particles: f64) -> Result<Case> {
     let mut c = builtin("wedge")?;
     let area: f64 = c
@@ -115,7 +115,7 @@ pub fn wedge_case(particles: f64) -> Result<Case> {
 /// The Herschel–Bulkley mud dam break (`dambreak-hb`) with about `particles` particles;
 /// with `viscous = false` the same case without the physical viscous term
 /// (`rheology.model = "none"`, artificial viscosity still off), so the two rows give the
-/// cost of SPEC §7.
+/// cost of method.md §7.
 pub fn mud_case(particles: f64, viscous: bool) -> Result<Case> {
     let mut c = builtin("dambreak-hb")?;
     c.numerics.dx = column_dx(&c, particles)?;

@@ -1,4 +1,4 @@
-//! Rigid bodies (SPEC §6): wall particles on the surface, the SPEC §4 repulsion they exert
+//! Rigid bodies (method.md §6): wall particles on the surface, the method.md §4 repulsion they exert
 //! on the fluid or kernel-completing dummy particles inside it (Adami et al. 2012), the
 //! wall pressure by the sampling rectangle, the fluid force by two methods, and the
 //! translation of a free body in the predictor–corrector stages.
@@ -184,7 +184,7 @@ pub struct Body {
     /// Dummy particles in world coordinates with their extrapolated state (empty without).
     pub dummies: Dummies,
     dummy_local: Vec<Vector>,
-    /// SPEC §6 pressure force −Σ (p_M − P0) n_M dS_M of the last evaluation (N/m).
+    /// method.md §6 pressure force −Σ (p_M − P0) n_M dS_M of the last evaluation (N/m).
     pub force_pressure: Vector,
     /// Reaction to what the body exerts on the fluid (the repulsion and the dummies' pair
     /// forces), −Σ m_i a_i, of the last evaluation (N/m).
@@ -337,7 +337,7 @@ impl Body {
         }
     }
 
-    /// SPEC §6: dV/dt = F/M + g for a free body; zero for a prescribed one (m/s²).
+    /// method.md §6: dV/dt = F/M + g for a free body; zero for a prescribed one (m/s²).
     pub fn acceleration(&self) -> Vector {
         match self.motion {
             BodyMotion::Free => self.force() / self.mass + self.gravity,
@@ -359,7 +359,7 @@ impl Body {
         self.vel_n = self.vel;
     }
 
-    /// SPEC §8 stage of the body, as the fluid's: X = Xⁿ + τ V(stage), V = Vⁿ + τ A(stage),
+    /// method.md §8 stage of the body, as the fluid's: X = Xⁿ + τ V(stage), V = Vⁿ + τ A(stage),
     /// with V and A of the last evaluation (τ = Δt/2 predicts, τ = Δt advances).
     pub fn advance(&mut self, tau: f64) {
         let a = self.acceleration();
@@ -432,7 +432,7 @@ impl Body {
             });
     }
 
-    /// SPEC §4 repulsion of the body on every fluid particle, added to `fluid.acc`; the
+    /// method.md §4 repulsion of the body on every fluid particle, added to `fluid.acc`; the
     /// reaction −Σ m_i a_i is the interaction force. The positions are those of
     /// `sources`, the evaluation's neighbour set ([`SourceSet::fluid_state`]: the fluid's
     /// arrays may hold the derivatives).
@@ -467,7 +467,7 @@ impl Body {
         self.force_interaction = f;
     }
 
-    /// SPEC §6 wall pressure: every fluid particle i in the rectangle of length S_sensor
+    /// method.md §6 wall pressure: every fluid particle i in the rectangle of length S_sensor
     /// along the wall and depth d on the fluid side of wall particle M is projected onto the
     /// wall (i'), corrected hydrostatically, p_i' = p_i + ρ_i g·(x_i' − x_i), and averaged
     /// with its projected length dS_i' = sqrt(m_i/ρ_i); then F = −Σ_M (p_M − P0) n_M dS_M.

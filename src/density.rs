@@ -1,4 +1,4 @@
-//! SPEC §3 density re-initialisation: first-order MLS, with Shepard as the fallback.
+//! method.md §3 density re-initialisation: first-order MLS, with Shepard as the fallback.
 //!
 //! The MLS moment matrix is built in coordinates scaled by h, so its entries are of order
 //! one and its condition number is a property of the neighbourhood, not of the units. A
@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum DensityReinit {
-    /// SPEC §3 first-order MLS (Shepard fallback where ill-conditioned).
+    /// method.md §3 first-order MLS (Shepard fallback where ill-conditioned).
     #[default]
     Mls,
     /// Zeroth-order Shepard filter everywhere.

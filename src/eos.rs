@@ -1,8 +1,8 @@
-//! Equation of state and the hydrostatic initial state (SPEC §2 "Equation of state", §5).
+//! Equation of state and the hydrostatic initial state (method.md §2 "Equation of state", §5).
 
 use serde::{Deserialize, Serialize};
 
-/// Tait equation of state, SPEC §2:
+/// Tait equation of state, method.md §2:
 /// p = κ [ (ρ/ρ0)^γ − (1 − D1) ] + P0,  κ = ρ0 c0²/γ.
 #[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
 pub struct Tait {
@@ -16,7 +16,7 @@ pub struct Tait {
     pub p0: f64,
     /// Density offset D1 (–).
     pub d1: f64,
-    /// Pressure floor (Pa): p = max(p_Tait, p_min). −∞ (the default) leaves SPEC §2's
+    /// Pressure floor (Pa): p = max(p_Tait, p_min). −∞ (the default) leaves method.md §2's
     /// equation as it is; `fluid.p_min` in the case file.
     #[serde(default = "no_floor")]
     pub p_min: f64,
@@ -69,7 +69,7 @@ impl Tait {
         }
     }
 
-    /// Pressure from density (SPEC §2), bounded below by `p_min` (no bound at −∞).
+    /// Pressure from density (method.md §2), bounded below by `p_min` (no bound at −∞).
     #[inline]
     pub fn pressure(&self, rho: f64) -> f64 {
         self.pressure_at_ratio(rho / self.rho0)
@@ -125,7 +125,7 @@ impl Tait {
         self.sound_speed_at_ratio(rho / self.rho0)
     }
 
-    /// SPEC §5 hydrostatic state at depth `depth` (m) below the free surface under gravity
+    /// method.md §5 hydrostatic state at depth `depth` (m) below the free surface under gravity
     /// magnitude `g` (m/s²): returns (p, ρ) with p = P0 + ρ0 g depth and
     /// ρ = ρ0 ((1 − D1) + γ g depth / c0²)^(1/γ).
     pub fn hydrostatic(&self, depth: f64, g: f64) -> (f64, f64) {

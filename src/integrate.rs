@@ -1,11 +1,11 @@
-//! SPEC §8 predictor–corrector (Monaghan) and the SPEC §2 time step.
+//! method.md §8 predictor–corrector (Monaghan) and the method.md §2 time step.
 
 use crate::dim::Vector;
 use crate::eos::Tait;
 use crate::particles::Fluid;
 use rayon::prelude::*;
 
-/// SPEC §2: Δt = CFL · min( h/(c_max + u_max), sqrt(h/|f|_max), h²/ν_max ). A criterion
+/// method.md §2: Δt = CFL · min( h/(c_max + u_max), sqrt(h/|f|_max), h²/ν_max ). A criterion
 /// whose denominator is zero (no acceleration, no physical viscosity) drops out.
 pub fn time_step(cfl: f64, h: f64, c_max: f64, u_max: f64, f_max: f64, nu_max: f64) -> f64 {
     let mut dt = h / (c_max + u_max);
@@ -52,7 +52,7 @@ pub fn extremes(fluid: &Fluid, eos: &Tait) -> (f64, f64, f64) {
     (c_max, u2_max.sqrt(), a2_max.sqrt())
 }
 
-/// SPEC §8 predictor: the state at n + ½ = (current state, n) + `tau` × (derivatives at
+/// method.md §8 predictor: the state at n + ½ = (current state, n) + `tau` × (derivatives at
 /// n), with τ = Δt/2. It is written over the derivatives (the last reader of which is this
 /// pass) and their arrays become the state's, while the state at n moves to the
 /// start-of-step arrays, as [`advance`] needs it: no copy of the state is taken, and the
@@ -95,7 +95,7 @@ where
     sums
 }
 
-/// SPEC §8 corrector and final advance, r^{n+1} = 2 r^{½} − r^n = r^n + Δt V^{½} (`tau` =
+/// method.md §8 corrector and final advance, r^{n+1} = 2 r^{½} − r^n = r^n + Δt V^{½} (`tau` =
 /// Δt), after [`predict`] and the second evaluation ([`Fluid::lend_state`]): the state at
 /// n + 1 = (start-of-step state) + τ × (derivatives), written over the start-of-step
 /// arrays, which become the state's; the velocity at n + ½ becomes the spare array, the
@@ -171,7 +171,7 @@ mod tests {
     use crate::dim::Vector;
 
     /// The predictor leaves the state at n in the start-of-step arrays and the state at
-    /// n + τ in the state's, each entry the SPEC §8 sum x + τ ẋ in one rounding; with the
+    /// n + τ in the state's, each entry the method.md §8 sum x + τ ẋ in one rounding; with the
     /// state lent to the derivatives, the final advance then starts from the state at n and
     /// gives the state back, the derivatives still held.
     #[test]

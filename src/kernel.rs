@@ -1,4 +1,4 @@
-//! Smoothing kernels (SPEC §2).
+//! Smoothing kernels (method.md §2).
 //!
 //! Kernels are a trait with monomorphised implementations so the pair loops inline the
 //! kernel evaluation; [`KernelKind`] is the case-file choice, turned into a concrete type
@@ -57,7 +57,7 @@ pub trait Kernel: Copy + Send + Sync {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum KernelKind {
-    /// SPEC §2 modified Gaussian, support 3h (the paper's kernel).
+    /// method.md §2 modified Gaussian, support 3h (the paper's kernel).
     #[default]
     Gaussian,
     /// Wendland C2 (quintic), support 2h.
@@ -106,7 +106,7 @@ macro_rules! with_kernel {
     };
 }
 
-/// SPEC §2: the truncated, renormalised Gaussian
+/// method.md §2: the truncated, renormalised Gaussian
 /// W = α (exp(−q²) − C_a)/(1 − C_b) for q = r/h ≤ 3, C_a = e⁻⁹, C_b = 10 C_a, α = 1/(π h²).
 /// C_b makes the 2D integral exactly one.
 #[derive(Debug, Clone, Copy)]
@@ -118,7 +118,7 @@ pub struct Gaussian {
 }
 
 impl Gaussian {
-    /// (α/(1 − C_b), 1/h, C_a) of the SPEC §2 formula, for the lane-wise evaluation.
+    /// (α/(1 − C_b), 1/h, C_a) of the method.md §2 formula, for the lane-wise evaluation.
     pub fn coefficients(&self) -> (f64, f64, f64) {
         (self.norm, self.inv_h, self.ca)
     }
@@ -128,7 +128,12 @@ impl Kernel for Gaussian {
     const NAME: &'static str = "gaussian";
     const SUPPORT: f64 = 3.0;
     fn new(h: f64) -> Self {
-        const { assert!(DIM == 2, "the SPEC §2 Gaussian normalisation is the 2D one") };
+        const {
+            assert!(
+                DIM == 2,
+                "the method.md §2 Gaussian normalisation is the 2D one"
+            )
+        };
         let ca = (-9.0f64).exp();
         let cb = 10.0 * ca;
         Self {

@@ -1,5 +1,5 @@
 //! rheosph: a weakly-compressible SPH (WCSPH) solver for slamming and non-Newtonian
-//! free-surface flows, after the method of `SPEC.md` (Gerdabi & Nikseresht 2018).
+//! free-surface flows, after the method of Gerdabi & Nikseresht (2018), written out in `docs/method.md`.
 //!
 //! Build a case ([`case::load`]), make a [`sim::Simulation`] from it and step it, or run it
 //! end to end with outputs ([`run::run_case`]).

@@ -34,7 +34,7 @@ enum Command {
     },
     /// Continue an interrupted run from the checkpoint in its output folder.
     Resume(ResumeArgs),
-    /// Run every case of SPEC §10 (skipping finished ones, resuming interrupted ones) and
+    /// Run every case of method.md §10 (skipping finished ones, resuming interrupted ones) and
     /// write the paper-reproduction report.
     Reproduce(ReproduceArgs),
     /// Regenerate the reproduction report and its figures from finished results.
@@ -530,7 +530,7 @@ fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
         );
     }
     println!(
-        "(each step is two force evaluations of the SPEC §8 predictor–corrector; pair \
+        "(each step is two force evaluations of the method.md §8 predictor–corrector; pair \
          interactions = particle-steps × neighbours)\nwritten {} in {:.0} s",
         path.display(),
         started.elapsed().as_secs_f64()

@@ -1,4 +1,4 @@
-//! Cell-linked list neighbour search (SPEC §2 sums run over neighbours within the support).
+//! Cell-linked list neighbour search (method.md §2 sums run over neighbours within the support).
 //!
 //! Points are binned in square cells of side radius/s (s = `numerics.cells_per_support`),
 //! then counting-sorted by cell (x fastest), so the (2s+1)² cells around a point form 2s+1
@@ -145,7 +145,7 @@ impl CellGrid {
     /// [`CellGrid::build_parts`] with the points' cell keys in `keys`, a buffer the caller
     /// lends, at least as long as the points (its contents are overwritten and of no use
     /// after the build): the neighbour set lends its hot line, which it fills only after
-    /// the sort, so the grid holds no key array of its own (4 bytes per source).
+    /// the sort, so the grid holds no key array of its own.
     pub fn build_parts_with_keys(
         &mut self,
         parts: &[&[Vector]],

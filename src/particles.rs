@@ -6,11 +6,10 @@ use crate::rheology::deformation;
 
 /// The fluid particles: state, the state at the start of the step, and the time
 /// derivatives of the last force evaluation. Every array has one entry per particle, but
-/// SPEC §8 needs three sets only during the second evaluation, and there the state's
+/// method.md §8 needs three sets only during the second evaluation, and there the state's
 /// position and density are held by the neighbour set
 /// ([`crate::physics::sources::SourceSet::fluid_state`]), so the arrays are moved between
-/// the roles instead (24 bytes per particle fewer than three sets, and no copy of the
-/// state): between steps the state and the derivatives are held, the start-of-step arrays
+/// the roles instead (a set fewer, and no copy of the state; docs/performance.md): between steps the state and the derivatives are held, the start-of-step arrays
 /// are empty; the predictor ([`crate::integrate::predict`]) writes the state at n + ½ over
 /// the derivatives and keeps the state at n as the start-of-step state; before the second
 /// evaluation the position and density arrays pass to the derivatives, with a spare array
@@ -52,7 +51,7 @@ pub struct Fluid {
     /// Balsara-type switch k_i of the last evaluation (–). Empty while the symmetric fused
     /// pass runs (no term reads k there: k = 1); read it with [`Fluid::switch_of`].
     pub switch: Vec<f64>,
-    /// Effective viscosity μ(|D|) of the last evaluation (Pa·s), SPEC §7. Empty without
+    /// Effective viscosity μ(|D|) of the last evaluation (Pa·s), method.md §7. Empty without
     /// physical viscosity (μ = 0); read it with [`Fluid::mu_of`].
     pub mu: Vec<f64>,
 }
@@ -89,8 +88,8 @@ impl Fluid {
         self.acc = std::mem::take(&mut self.spare);
     }
 
-    /// Pressure p_i (Pa): the equation of state at ρ_i (SPEC §2), computed where it is read
-    /// (no array of its own: 8 bytes per particle).
+    /// Pressure p_i (Pa): the equation of state at ρ_i (method.md §2), computed where it is read
+    /// (no array of its own).
     #[inline]
     pub fn pressure(&self, i: usize, eos: &Tait) -> f64 {
         eos.pressure(self.rho[i])
@@ -114,9 +113,8 @@ impl Fluid {
         self.mu.get(i).copied().unwrap_or(0.0)
     }
 
-    /// Viscous stress τ_i = μ_i D_i of the last evaluation (Pa), SPEC §7, with D = ∇u + ∇uᵀ:
-    /// computed from ∇u and μ as the viscous state computes it (no array of its own: 32
-    /// bytes per particle); 0 without physical viscosity (μ not held).
+    /// Viscous stress τ_i = μ_i D_i of the last evaluation (Pa), method.md §7, with D = ∇u + ∇uᵀ:
+    /// computed from ∇u and μ as the viscous state computes it (no array of its own); 0 without physical viscosity (μ not held).
     #[inline]
     pub fn tau_of(&self, i: usize) -> Tensor {
         match self.mu.get(i) {

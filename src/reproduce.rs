@@ -1,4 +1,4 @@
-//! `rheosph reproduce`: every case of SPEC §10 into one folder, resumable, then the report
+//! `rheosph reproduce`: every case of method.md §10 into one folder, resumable, then the report
 //! ([`crate::report`]).
 
 use crate::case::{self, Case};
@@ -9,7 +9,7 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-/// The cases of SPEC §10, in the order they run: the three mud dam breaks (§10.1), the
+/// The cases of method.md §10, in the order they run: the three mud dam breaks (§10.1), the
 /// water wedge (§10.2), the five-fluid wedge study (§10.3).
 pub const CASES: &[&str] = &[
     "dambreak-pseudoplastic",

@@ -1,4 +1,4 @@
-//! SPEC §7 viscous stress: the deformation tensor D = ∇u + ∇uᵀ, its magnitude
+//! method.md §7 viscous stress: the deformation tensor D = ∇u + ∇uᵀ, its magnitude
 //! |D| = sqrt(½ D:D), the effective viscosity μ(|D|) of a rheological law, and τ = μ D.
 //!
 //! |D| is the shear rate γ̇ of a simple shear (u = γ̇ y gives |D| = γ̇), so the laws below
@@ -18,11 +18,11 @@ pub enum Model {
     None,
     /// μ = `mu` (Pa·s).
     Newtonian,
-    /// SPEC §7 power law: μ = `mu` |D|^(n−1), `mu` the consistency μ_p (Pa·sⁿ).
+    /// method.md §7 power law: μ = `mu` |D|^(n−1), `mu` the consistency μ_p (Pa·sⁿ).
     PowerLaw,
-    /// SPEC §7 bilinear Herschel–Bulkley with n = 1 (`n` must be 1 or left out).
+    /// method.md §7 bilinear Herschel–Bulkley with n = 1 (`n` must be 1 or left out).
     Bingham,
-    /// SPEC §7 bilinear Herschel–Bulkley (the paper's model): μ = α μ_H while
+    /// method.md §7 bilinear Herschel–Bulkley (the paper's model): μ = α μ_H while
     /// |D| ≤ τ_y/(α μ_H), else τ_y/|D| + μ_H |D|^(n−1); `mu` is μ_H (Pa·sⁿ).
     HerschelBulkley,
     /// Papanastasiou-regularised Herschel–Bulkley:
@@ -58,7 +58,7 @@ impl Model {
     }
 }
 
-/// Which SPEC §7 discretisation of (1/ρ) ∇·τ the momentum equation uses.
+/// Which method.md §7 discretisation of (1/ρ) ∇·τ the momentum equation uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum StressForm {
@@ -68,7 +68,7 @@ pub enum StressForm {
     /// Morris, Fox & Zhu (1997): Σ_j m_j (μ_i + μ_j)/(ρ_i ρ_j) (r_ij·∇_i W_ij)/(r² + η²) u_ij,
     /// which approximates ∇·(μ∇u)/ρ.
     Morris,
-    /// The alternative as SPEC §7 prints it: the Morris term plus
+    /// The alternative as the paper prints it (method.md §7): the Morris term plus
     /// (u_ij·∇_i W_ij) r_ij/(r² + η²). For a divergence-free flow of constant μ its
     /// continuous limit is (5/4) ν∇²u (the extra term adds ν∇²u/4 + ν∇(∇·u)/2), so it
     /// over-predicts the viscous force by 25 %; kept to reproduce the print.
@@ -84,7 +84,7 @@ pub enum PairMean {
     /// brings the L2 error from 16 % (arithmetic) to 4 %.
     #[default]
     Harmonic,
-    /// (μ_i + μ_j)/2, as SPEC §7 and Morris et al. (1997) print it.
+    /// (μ_i + μ_j)/2, as method.md §7 and Morris et al. (1997) print it.
     Arithmetic,
 }
 
@@ -107,7 +107,7 @@ pub struct Rheology {
     /// Yield stress τ_y (Pa): Bingham, Herschel–Bulkley, Papanastasiou.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tau_y: Option<f64>,
-    /// α of the bilinear model (–): the unyielded viscosity is α μ_H (SPEC §7: 100).
+    /// α of the bilinear model (–): the unyielded viscosity is α μ_H (method.md §7: 100).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub alpha: Option<f64>,
     /// Papanastasiou exponent m (s).
@@ -131,12 +131,12 @@ pub struct Rheology {
     /// Pair average of μ in the Morris forms.
     #[serde(default)]
     pub pair_mean: PairMean,
-    /// η/h in the Morris forms' denominator r² + η² (–); SPEC §7: 0.1 (the artificial
+    /// η/h in the Morris forms' denominator r² + η² (–); method.md §7: 0.1 (the artificial
     /// viscosity's regulariser). η > 0 shortens each pair's contribution by r²/(r² + η²)
     /// (1.7 % for the nearest neighbours at h/dx = 1.3), a bias of the discrete Laplacian that
     /// does not shrink with the spacing; (r·∇W)/r² = W′(r)/r is finite at r = 0 for every
     /// kernel here, so η = 0 is allowed (the channel-flow cases use it). It is not the default
-    /// because splashing flows are less robust without it: with η = 0 the SPEC §10.1
+    /// because splashing flows are less robust without it: with η = 0 the method.md §10.1
     /// power-law and Herschel–Bulkley dam breaks leave the density band near t = 0.9 s (not
     /// diagnosed further; docs/case-reference.md).
     #[serde(default = "default_eta_over_h")]
@@ -173,7 +173,7 @@ impl Default for Rheology {
     }
 }
 
-/// Default α of the bilinear model (SPEC §7).
+/// Default α of the bilinear model (method.md §7).
 pub const DEFAULT_ALPHA: f64 = 100.0;
 
 /// A law with its parameters resolved, ready to evaluate.
@@ -193,7 +193,7 @@ pub enum Law {
         /// Flow index (–).
         n: f64,
     },
-    /// SPEC §7 bilinear Herschel–Bulkley (Bingham: n = 1).
+    /// method.md §7 bilinear Herschel–Bulkley (Bingham: n = 1).
     Bilinear {
         /// μ_H (Pa·sⁿ).
         mu_h: f64,
@@ -319,7 +319,7 @@ impl Law {
                 n,
                 alpha,
             } => {
-                // SPEC §7: unyielded (Newtonian, α μ_H) up to the shear rate where the
+                // method.md §7: unyielded (Newtonian, α μ_H) up to the shear rate where the
                 // Newtonian stress α μ_H |D| reaches τ_y.
                 if d * alpha * mu_h <= tau_y {
                     alpha * mu_h
@@ -366,13 +366,13 @@ fn power(k: f64, d: f64, n: f64) -> f64 {
     }
 }
 
-/// SPEC §7 deformation tensor D = ∇u + ∇uᵀ from the velocity gradient.
+/// method.md §7 deformation tensor D = ∇u + ∇uᵀ from the velocity gradient.
 #[inline(always)]
 pub fn deformation(grad_u: &Tensor) -> Tensor {
     *grad_u + grad_u.transpose()
 }
 
-/// SPEC §7 |D| = sqrt(½ Σ_ab D_ab D_ab) (1/s).
+/// method.md §7 |D| = sqrt(½ Σ_ab D_ab D_ab) (1/s).
 #[inline(always)]
 pub fn magnitude(d: &Tensor) -> f64 {
     (0.5 * double_dot_self(d)).sqrt()

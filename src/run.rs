@@ -5,7 +5,7 @@ use crate::analysis::channel::{
     unyielded_half_width,
 };
 use crate::analysis::front::{FrontError, front_error, to_martin_moyce};
-use crate::analysis::reference::{Table, validation_dir};
+use crate::analysis::reference::Table;
 use crate::case::Case;
 use crate::output::body::BodyProbe;
 use crate::output::plot::{Plot, Series, Style};
@@ -835,7 +835,7 @@ fn front_analysis(
     dir: &Path,
 ) -> Result<Vec<(String, Option<FrontError>)>> {
     if db.reference.is_empty() {
-        // No data to compare with: the SPEC §9 variables.
+        // No data to compare with: the method.md §9 variables.
         Plot {
             title: format!("{}: surge front (dx = {} m)", case.name, case.numerics.dx),
             x_label: "T* = t sqrt(g/H0)  (–)".into(),
@@ -859,15 +859,8 @@ fn front_analysis(
         series: vec![Series::new("rheosph", mm.clone(), Style::Line)],
     };
     let mut errors = Vec::new();
-    let vdir = validation_dir();
     for (k, file) in db.reference.iter().enumerate() {
-        let Some(vd) = &vdir else {
-            eprintln!(
-                "warning: no validation folder found (set RHEOSPH_VALIDATION_DIR); `{file}` not compared"
-            );
-            break;
-        };
-        let table = Table::read(&vd.join(file))?;
+        let table = Table::load(file)?;
         let pts: Vec<(f64, f64)> = table
             .column("T")?
             .into_iter()

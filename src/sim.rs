@@ -1,4 +1,4 @@
-//! A running simulation: the state, the boundaries, and one SPEC §8 step at a time.
+//! A running simulation: the state, the boundaries, and one method.md §8 step at a time.
 
 use crate::analysis::front::surge_front;
 use crate::body::Body;
@@ -52,16 +52,16 @@ pub struct StageTimes {
     pub reorder: f64,
     /// Mirror images, the neighbour grid and the cell-ordered source copy (twice a step).
     pub neighbours: f64,
-    /// SPEC §3 density re-initialisation (MLS or Shepard).
+    /// method.md §3 density re-initialisation (MLS or Shepard).
     pub reinit: f64,
     /// Pass 1 alone: continuity, XSPH, ∇u (when the passes are not fused).
     pub rates: f64,
-    /// SPEC §7 effective viscosity and stress, and their copy to the sources.
+    /// method.md §7 effective viscosity and stress, and their copy to the sources.
     pub viscous: f64,
     /// Pass 2 (pressure, artificial and physical viscosity, repulsive walls), or the fused
     /// pass.
     pub forces: f64,
-    /// SPEC §4/§6 body coupling: repulsion on the fluid and pressure sensing (the body's own
+    /// method.md §4/§6 body coupling: repulsion on the fluid and pressure sensing (the body's own
     /// motion is a few operations, counted in `integrate`).
     pub bodies: f64,
     /// Time step, predictor and corrector updates, wall crossings and guards.
@@ -85,7 +85,7 @@ impl StageTimes {
 }
 
 /// Which code computes the fused pass (continuity, XSPH, ∇u, diffusion, pressure and
-/// artificial viscosity in one sweep) and, in viscous cases, the SPEC §7 viscous term. All
+/// artificial viscosity in one sweep) and, in viscous cases, the method.md §7 viscous term. All
 /// give the same physics; they differ in the order of the additions (and the Gaussian's
 /// exp), bounded by the tests.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -130,7 +130,7 @@ pub struct SimState {
     pub initial_mass: f64,
     /// The fluid particles.
     pub fluid: Fluid,
-    /// Body position and velocity of the reference point (m, m/s), and its SPEC §6 pressure
+    /// Body position and velocity of the reference point (m, m/s), and its method.md §6 pressure
     /// and interaction forces of the last evaluation (N/m; the dummy pressures of the next
     /// one depend on the acceleration they give).
     pub body: Option<[Vector; 4]>,
@@ -156,7 +156,7 @@ pub struct Simulation {
     pub last: StepInfo,
     /// Largest effective viscosity of the last evaluation (zero without physical viscosity).
     pub viscous: ViscousExtremes,
-    /// The rigid body, if the case has one (SPEC §6).
+    /// The rigid body, if the case has one (method.md §6).
     pub body: Option<Body>,
     /// Wall time per stage of the steps taken (not stored in checkpoints).
     pub times: StageTimes,
@@ -271,7 +271,7 @@ impl Simulation {
     }
 
     /// Sorts the fluid particles by neighbour cell. The sort uses the neighbour set's grid
-    /// (no grid of its own: 10 bytes per particle), so the set is marked empty; the next
+    /// (no grid of its own), so the set is marked empty; the next
     /// evaluation builds it anew, as it would have to anyway (the fluid indices changed).
     pub fn reorder(&mut self) {
         let (radius, per) = (self.radius(), self.case.numerics.cells_per_support);
@@ -333,19 +333,19 @@ impl Simulation {
         self.sources.refresh_dummies(&b.dummies, &self.eos, img);
     }
 
-    /// Whether a force evaluation reads the packed sources: the scalar passes do (the SPEC
+    /// Whether a force evaluation reads the packed sources: the scalar passes do (the method.md
     /// §2 switch with artificial viscosity, or `FusedImpl::Scalar`); the lane passes, the
     /// viscous one included, read the hot and viscous lines.
     fn needs_packed_sources(&self) -> bool {
         self.needs_switch() || self.fused_impl == FusedImpl::Scalar
     }
 
-    /// Whether the momentum pass uses the neighbours' SPEC §2 switch k_j.
+    /// Whether the momentum pass uses the neighbours' method.md §2 switch k_j.
     fn needs_switch(&self) -> bool {
         self.case.viscosity.balsara && self.case.uses_artificial_viscosity()
     }
 
-    /// SPEC §3 re-initialisation of the density (and pressure) on the current neighbour set.
+    /// method.md §3 re-initialisation of the density (and pressure) on the current neighbour set.
     fn reinit_density(&mut self) -> usize {
         let n = &self.case.numerics;
         if n.density_reinit == DensityReinit::None {
@@ -354,8 +354,8 @@ impl Simulation {
         let (method, cond) = (n.density_reinit, n.mls_max_condition);
         let h = self.h();
         // The new densities go to the density rate's array, which holds nothing at this
-        // point of the step (the first evaluation writes it), so no buffer of their own:
-        // 8 bytes per particle. The two arrays then swap.
+        // point of the step (the first evaluation writes it), so no buffer of their own.
+        // The two arrays then swap.
         let mut new_rho = std::mem::take(&mut self.fluid.drho);
         let stats = with_kernel!(self.case.numerics.kernel, h, k => {
             reinit_density(&k, method, cond, &self.sources, &mut new_rho)
@@ -475,7 +475,7 @@ impl Simulation {
 
     /// ∇u of every fluid particle (1/s) as the last force evaluation saw it: the passes'
     /// own result, or, where the pass left it out (the symmetric fused pass), the same
-    /// SPEC §7 sum computed now on that evaluation's neighbour set.
+    /// method.md §7 sum computed now on that evaluation's neighbour set.
     pub fn velocity_gradients(&self) -> Vec<Tensor> {
         // The array is held exactly when the passes write it (see `derivatives`).
         if self.fluid.vel_grad.len() == self.fluid.len() {
@@ -498,7 +498,7 @@ impl Simulation {
         self.derivatives();
     }
 
-    /// The SPEC §2 time step for the current derivatives.
+    /// The method.md §2 time step for the current derivatives.
     pub fn stable_dt(&self) -> f64 {
         if let Some(dt) = self.case.numerics.fixed_dt {
             return dt;
@@ -514,7 +514,7 @@ impl Simulation {
         )
     }
 
-    /// Advances one SPEC §8 predictor–corrector step, not past `t_stop`.
+    /// Advances one method.md §8 predictor–corrector step, not past `t_stop`.
     pub fn step(&mut self, t_stop: f64) -> Result<StepInfo, Instability> {
         let (reorder_every, reinit_every) = (
             self.case.numerics.reorder_every,

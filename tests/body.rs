@@ -1,11 +1,11 @@
-//! Rigid bodies (SPEC §6, §10.2): the analytic wedge references against the shared tables,
+//! Rigid bodies (method.md §6, §10.2): the analytic wedge references against the reference tables,
 //! Archimedes for a body held still, and the constant-speed wedge force against the
 //! von Kármán and generalised-Wagner coefficients. The free drop against the experiment is
 //! the ignored test at the end (several minutes).
 
 mod common;
 
-use rheosph::analysis::reference::validation_dir;
+use rheosph::analysis::reference;
 use rheosph::analysis::wedge::WedgeEntry;
 use rheosph::case;
 use rheosph::sim::Simulation;
@@ -14,15 +14,10 @@ use rheosph::sim::Simulation;
 /// `wedge30_wagner_pressure_constant_velocity.csv` and the 6.15 m/s time series (computed
 /// there from the same formulas): agreement to the tables' printed digits.
 #[test]
-fn wedge_theory_matches_the_shared_tables() {
+fn wedge_theory_matches_the_reference_tables() {
     let w = WedgeEntry::new(30.0, 6.15, 1000.0);
     // `quantity,value` rows with text keys: read as text.
-    let text = std::fs::read_to_string(
-        validation_dir()
-            .unwrap()
-            .join("wedge30_constant_velocity_theory_coefficients.csv"),
-    )
-    .unwrap();
+    let text = reference::text("wedge30_constant_velocity_theory_coefficients.csv").unwrap();
     let value = |key: &str| -> f64 {
         text.lines()
             .find_map(|l| l.strip_prefix(&format!("{key},")))
@@ -103,7 +98,7 @@ fn wedge_theory_matches_the_shared_tables() {
 }
 
 /// Runs the built-in `buoyancy` case (a 0.2 m box held with its centre on the surface of
-/// water at rest) with `sets`, and returns the vertical interaction and SPEC §6 pressure
+/// water at rest) with `sets`, and returns the vertical interaction and method.md §6 pressure
 /// forces averaged over t = 0.3–0.6 s (the start excites a heave oscillation of the
 /// surrounding water) and the reference: the weight of the water the box displaces below
 /// the actual free surface (the mean top-particle height + dx/2 beside the walls),
@@ -146,7 +141,7 @@ fn buoyancy(sets: &[&str]) -> (f64, f64, f64) {
         let bottom = sim.body.as_ref().unwrap().keel().y;
         let expected = c.fluid.rho0 * 9.81 * 0.2 * (level - bottom);
         println!(
-            "{sets:?}: level {level:.4} m, displaced weight {expected:.2} N/m; interaction {fi:.2} N/m ({:+.2} %), SPEC §6 pressure {fp:.2} N/m ({:+.2} %)",
+            "{sets:?}: level {level:.4} m, displaced weight {expected:.2} N/m; interaction {fi:.2} N/m ({:+.2} %), method.md §6 pressure {fp:.2} N/m ({:+.2} %)",
             100.0 * (fi / expected - 1.0),
             100.0 * (fp / expected - 1.0)
         );
@@ -155,13 +150,13 @@ fn buoyancy(sets: &[&str]) -> (f64, f64, f64) {
 }
 
 /// Archimedes with the built-in `buoyancy` case as it ships (dummy particles in the box,
-/// dx = 10 mm): both force methods within 2 % of the displaced weight (issue 4).
-/// Measured: +0.29 % (interaction) and +0.27 % (SPEC §6 pressure); +0.19 % / +0.24 % at
+/// dx = 10 mm): both force methods within 2 % of the displaced weight.
+/// Measured: +0.29 % (interaction) and +0.27 % (method.md §6 pressure); +0.19 % / +0.24 % at
 /// dx = 5 mm.
 #[test]
 fn box_held_half_submerged_feels_its_displaced_weight() {
     let (fi, fp, expected) = buoyancy(&[]);
-    for (name, f) in [("interaction", fi), ("SPEC §6 pressure", fp)] {
+    for (name, f) in [("interaction", fi), ("method.md §6 pressure", fp)] {
         let err = f / expected - 1.0;
         assert!(
             err.abs() < 0.02,
@@ -171,16 +166,16 @@ fn box_held_half_submerged_feels_its_displaced_weight() {
     }
 }
 
-/// The same with the paper's SPEC §4 repulsive boundary on the box. Ignored because it
-/// FAILS (known gap of that boundary, issue 4): at dx = 10 mm the interaction force is
+/// The same with the paper's method.md §4 repulsive boundary on the box. Ignored because it
+/// FAILS (known gap of that boundary): at dx = 10 mm the interaction force is
 /// −3.8 % and the sampled pressure +21 %. Next to a repulsive wall the SPH kernel is cut off,
 /// the fluid's pressure rises towards the wall and the sensor reads it (docs/bodies.md);
 /// the interaction force converges at first order (−1.4 % at dx = 2.5 mm).
 #[test]
-#[ignore = "known gap of the SPEC §4 repulsive boundary: −3.8 % / +21 % against 2 %"]
+#[ignore = "known gap of the method.md §4 repulsive boundary: −3.8 % / +21 % against 2 %"]
 fn box_with_the_repulsive_boundary_feels_its_displaced_weight() {
     let (fi, fp, expected) = buoyancy(&["body.boundary=\"repulsive\""]);
-    for (name, f) in [("interaction", fi), ("SPEC §6 pressure", fp)] {
+    for (name, f) in [("interaction", fi), ("method.md §6 pressure", fp)] {
         let err = f / expected - 1.0;
         assert!(err.abs() < 0.02, "{name}: {:+.2} %", 100.0 * err);
     }
@@ -189,7 +184,7 @@ fn box_with_the_repulsive_boundary_feels_its_displaced_weight() {
 /// Built-in `wedge-constant` as it ships (30°, 6.15 m/s, dx = 6 mm), from contact until the
 /// Wagner wetted width reaches the knuckles (14.9 ms): the force grows linearly,
 /// F = C ρ V³ τ, with C (least squares through the origin) between von Kármán (3π = 9.42)
-/// and generalised Wagner (16.72) (issue 4); the horizontal force stays below 1 % of the
+/// and generalised Wagner (16.72); the horizontal force stays below 1 % of the
 /// vertical one (symmetry) and no fluid enters the wedge. Measured: C = 12.28.
 ///
 /// The default spacing, not a coarser one: with the dummy particles the force is too high
@@ -212,7 +207,7 @@ fn constant_speed_wedge_force_lies_between_von_karman_and_generalised_wagner() {
 }
 
 /// Built-in `wedge` (free drop) at half its default spacing, dx = 3 mm, against the
-/// eye-digitised drop test of Zhao et al. (1996) (issue 4): peak time within 1.5 ms and peak
+/// eye-digitised drop test of Zhao et al. (1996): peak time within 1.5 ms and peak
 /// within ±250 N + 15 % of the measured 5.15 kN (on the 1 ms moving average), velocity
 /// within 0.15 m/s until 20 ms after contact, horizontal force below 1 % of the peak
 /// vertical force. Measured: peak +18 N, −0.23 ms; velocity 0.148 m/s; fx/fz 4.4e-3
@@ -230,7 +225,12 @@ fn free_drop_matches_the_drop_test() {
     assert!(r.ok(), "{}", r.summary.status);
     let b = r.summary.body.as_ref().unwrap();
     println!("{b:#?}");
-    let f_exp = 5150.0;
+    // The measured peak, from the drop test's table.
+    let f_exp = common::table("zhao1996_wedge30_force_eyedigitised.csv")
+        .column("F3_measured_N")
+        .unwrap()
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max);
     assert!(
         b.peak_time_error.unwrap().abs() <= 1.5e-3,
         "peak time off by {:?}",

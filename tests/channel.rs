@@ -1,7 +1,7 @@
-//! Channel flows with exact solutions (validation/README.md §5): the analysis module's
-//! formulas against the shared tables, and the built-in `poiseuille-*` cases against them.
+//! Channel flows with exact solutions (reference/README.md): the analysis module's
+//! formulas against the reference tables, and the built-in `poiseuille-*` cases against them.
 //!
-//! Targets (issue 3): transient Newtonian L2 error < 2 % of the steady centre-line speed at
+//! Targets: transient Newtonian L2 error < 2 % of the steady centre-line speed at
 //! the published times; steady power-law, Bingham and Herschel–Bulkley L2 error < 3 % of
 //! the peak speed, plug half-width within two particle spacings.
 //!
@@ -72,7 +72,7 @@ fn model_profile_matches_the_closed_forms() {
 }
 
 #[test]
-fn exact_transient_series_matches_the_shared_table() {
+fn exact_transient_series_matches_the_reference_table() {
     // u* = u ν/(F L²) against η = y/L; with L = 1e-3 m, ν = 1e-6 m²/s, τ = t.
     let (f, l, nu) = (1e-4, 1e-3, 1e-6);
     let ex = ChannelSolution::Transient { f, l, nu };
@@ -93,7 +93,7 @@ fn exact_transient_series_matches_the_shared_table() {
 }
 
 #[test]
-fn exact_steady_profiles_match_the_shared_table() {
+fn exact_steady_profiles_match_the_reference_table() {
     let t = common::table("poiseuille_steady_nonnewtonian_normalised.csv");
     let yh = t.column("y_over_H").unwrap();
     let (g, h, k) = (100.0, 0.01, 1.0);

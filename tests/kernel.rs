@@ -1,4 +1,4 @@
-//! SPEC §2 kernels: normalisation, symmetry of the gradient, gradient against finite
+//! method.md §2 kernels: normalisation, symmetry of the gradient, gradient against finite
 //! differences.
 
 use rheosph::dim::Vector;

@@ -1,6 +1,6 @@
-//! SPEC §10.1 mud dam breaks at their default spacing: the paper's qualitative findings.
+//! method.md §10.1 mud dam breaks at their default spacing: the paper's qualitative findings.
 //! Each run takes 2–5 minutes on two cores, so these are ignored by default; run them with
-//! `cargo test --release --test mud -- --ignored --test-threads 1`.
+//! `cargo test --release --test mud_dambreaks -- --ignored --test-threads 1`.
 
 mod common;
 

@@ -29,7 +29,7 @@ fn eos_and_hydrostatic_density_invert_each_other() {
     let eos = water();
     for depth in [0.0, 0.01, 0.3, 1.2, 5.0] {
         let (p, rho) = eos.hydrostatic(depth, 9.81);
-        // SPEC §5 density put through the SPEC §2 Tait EOS gives back ρ0 g depth.
+        // method.md §5 density put through the method.md §2 Tait EOS gives back ρ0 g depth.
         assert!(
             (eos.pressure(rho) - p).abs() <= 1e-9 * p.abs().max(1.0),
             "depth {depth}"

@@ -1,4 +1,4 @@
-//! Issue 7: bad inputs and their messages, parser fuzzing, checkpoint/restart and
+//! Bad inputs and their messages, parser fuzzing, checkpoint/restart and
 //! repeat-run bit identity, output safety, instability diagnosis.
 
 use proptest::prelude::*;
@@ -664,7 +664,7 @@ fn resume_refuses_what_it_cannot_continue() {
     );
 }
 
-/// A time step 13× the SPEC §2 acoustic limit blows the dam break up within a few steps;
+/// A time step 13× the method.md §2 acoustic limit blows the dam break up within a few steps;
 /// the density guard stops it there with a diagnosis.
 #[test]
 fn a_far_too_large_time_step_is_stopped_within_a_few_steps() {

@@ -1,4 +1,4 @@
-//! SPEC §7 rheological laws: limits, monotonicity, the cap and the bilinear switch.
+//! method.md §7 rheological laws: limits, monotonicity, the cap and the bilinear switch.
 
 use rheosph::dim::{Tensor, Vector};
 use rheosph::rheology::{Law, Model, Rheology, deformation, magnitude};
@@ -26,7 +26,7 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 
 #[test]
 fn simple_shear_has_magnitude_equal_to_the_shear_rate() {
-    // u = (γ̇ z, 0): ∂u_x/∂z = γ̇, so D_xz = D_zx = γ̇ and |D| = γ̇ (SPEC §7).
+    // u = (γ̇ z, 0): ∂u_x/∂z = γ̇, so D_xz = D_zx = γ̇ and |D| = γ̇ (method.md §7).
     let g = 3.7;
     let grad = Tensor::from_cols(Vector::ZERO, Vector::new(g, 0.0));
     let d = deformation(&grad);
@@ -41,7 +41,7 @@ fn simple_shear_has_magnitude_equal_to_the_shear_rate() {
 #[test]
 fn herschel_bulkley_limits() {
     // Above the switch, τ_y = 0 gives the power law, n = 1 gives Bingham, both give
-    // Newtonian (SPEC §7).
+    // Newtonian (method.md §7).
     let (mu, n, ty) = (0.25, 0.4, 3.5);
     let hb0 = spec(Model::HerschelBulkley, mu, Some(n), Some(0.0)).law();
     let pl = spec(Model::PowerLaw, mu, Some(n), None).law();
@@ -69,7 +69,7 @@ fn herschel_bulkley_limits() {
 
 #[test]
 fn bilinear_switches_where_the_spec_says() {
-    // μ = α μ_H for |D| ≤ τ_y/(α μ_H), τ_y/|D| + μ_H |D|^(n−1) beyond (SPEC §7, α = 100).
+    // μ = α μ_H for |D| ≤ τ_y/(α μ_H), τ_y/|D| + μ_H |D|^(n−1) beyond (method.md §7, α = 100).
     let (mu_h, ty, n) = (0.07, 25.0, 1.0);
     let law = spec(Model::Bingham, mu_h, None, Some(ty)).law();
     let Law::Bilinear { alpha, .. } = law else {

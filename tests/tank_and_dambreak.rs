@@ -1,8 +1,8 @@
-//! Physics validation runs (SPEC §§2–5, 8): a tank at rest, the Martin & Moyce dam break,
+//! Physics validation runs (method.md §§2–5, 8): a tank at rest, the Martin & Moyce dam break,
 //! and determinism across thread counts.
 
 use rheosph::analysis::front::{front_error, to_martin_moyce};
-use rheosph::analysis::reference::{Table, validation_dir};
+use rheosph::analysis::reference::Table;
 use rheosph::case;
 use rheosph::sim::Simulation;
 
@@ -71,8 +71,7 @@ fn dambreak_front(dx: Option<f64>) -> Vec<(f64, f64)> {
 }
 
 fn martin_moyce_table() -> Vec<(f64, f64)> {
-    let dir = validation_dir().expect("../shared/validation is present");
-    let t = Table::read(&dir.join("martin_moyce1952_front_table_n2_2_ocellaris.csv")).unwrap();
+    let t = Table::load("martin_moyce1952_front_table_n2_2_ocellaris.csv").unwrap();
     t.column("T")
         .unwrap()
         .into_iter()
@@ -89,12 +88,12 @@ fn slope(curve: &[(f64, f64)], t0: f64, t1: f64) -> f64 {
     (z1 - z0) / (t1 - t0)
 }
 
-/// Martin & Moyce (1952) Table 2, n² = 2: the issue's criterion, front within 5 % over the
-/// whole of the data's range at the default spacing. Not met (see the issue note): the
+/// Martin & Moyce (1952) Table 2, n² = 2: the front within 5 % over the whole of the data's
+/// range at the default spacing. Not met (docs/validation.md): the
 /// simulated front leads the experiment by 9–14 % for 0.8 < T < 1.9 — the early surge that
 /// Martin & Moyce's gate release delays — and by 1–7 % from T = 2 on.
 #[test]
-#[ignore = "fails: max relative front error 14.4 % (at T = 1.19) at the default spacing; see issue #2 note"]
+#[ignore = "fails: max relative front error 14.4 % (at T = 1.19) at the default spacing; see docs/validation.md"]
 fn dambreak_front_within_5_percent_of_martin_moyce() {
     let sim = dambreak_front(None);
     let e = front_error(&sim, &martin_moyce_table()).unwrap();
@@ -160,7 +159,7 @@ fn one_and_two_threads_give_identical_results() {
     assert!(a.3 == b.3, "densities differ");
 }
 
-/// Repulsive boundary particles (SPEC §4) on the tank walls keep the water in: 0.2 s of the
+/// Repulsive boundary particles (method.md §4) on the tank walls keep the water in: 0.2 s of the
 /// tank at rest at dx = 5 mm, every particle still inside the tank and the density within
 /// 2 % of the hydrostatic range.
 #[test]

@@ -1,4 +1,4 @@
-//! Dam-break front against Martin & Moyce (1952) style data (SPEC §9).
+//! Dam-break front against Martin & Moyce (1952) style data (method.md §9).
 //!
 //! Reference files use T = t sqrt(g H0)/L0 (= n t sqrt(g/a) with a = L0, n² = H0/L0) and
 //! Z = x/L0. The error is measured at each reference time inside the simulated range.

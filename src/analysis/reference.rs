@@ -1,23 +1,74 @@
-//! Reading the reference data of `../shared/validation/` (CSV with `#` comment lines, then
-//! one header line).
+//! The reference data of `reference/` (CSV with `#` comment lines, then one header line):
+//! embedded in the binary, so that an installed `rheosph` draws experiments and theory from
+//! any working directory. `reference/README.md` lists every file, its source and its reader.
 
 use anyhow::{Context, Result, anyhow};
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
-/// The validation folder: `$RHEOSPH_VALIDATION_DIR`, else `../shared/validation` from the
-/// working directory, else the one beside the source checkout this binary was built from.
-pub fn validation_dir() -> Option<PathBuf> {
-    if let Ok(d) = std::env::var("RHEOSPH_VALIDATION_DIR") {
-        let p = PathBuf::from(d);
-        if p.is_dir() {
-            return Some(p);
-        }
+/// Generates the table of embedded files from their names: each is `reference/<name>`.
+macro_rules! embedded {
+    ($($name:literal),* $(,)?) => {
+        &[$(($name, include_str!(concat!("../../reference/", $name)))),*]
+    };
+}
+
+/// The files of `reference/`, by name, with their text.
+pub const EMBEDDED: &[(&str, &str)] = embedded![
+    "martin_moyce1952_front_n2_2_a2p25in_pysph.csv",
+    "martin_moyce1952_front_table_n2_2_ocellaris.csv",
+    "poiseuille_steady_nonnewtonian_normalised.csv",
+    "poiseuille_transient_newtonian_morris1997_nondim.csv",
+    "wedge30_V6p15_constant_velocity_theory_timeseries.csv",
+    "wedge30_constant_velocity_theory_coefficients.csv",
+    "wedge30_wagner_pressure_constant_velocity.csv",
+    "zhao1996_wedge30_force_eyedigitised.csv",
+    "zhao1996_wedge30_velocity_eyedigitised.csv",
+];
+
+/// The override folder `$RHEOSPH_VALIDATION_DIR`, when it is set to a folder: a file there
+/// takes the place of the embedded one of the same name.
+pub fn override_dir() -> Option<PathBuf> {
+    let d = PathBuf::from(std::env::var_os("RHEOSPH_VALIDATION_DIR")?);
+    d.is_dir().then_some(d)
+}
+
+/// The text of the reference `name`: from the folder `overrides` when it holds a file of
+/// that name, else the embedded copy, else the file at the path `name` itself.
+pub fn text_in(overrides: Option<&Path>, name: &str) -> Option<Cow<'static, str>> {
+    if let Some(p) = overrides.map(|d| d.join(name)).filter(|p| p.is_file()) {
+        return std::fs::read_to_string(p).ok().map(Cow::Owned);
     }
-    let candidates = [
-        PathBuf::from("../shared/validation"),
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/validation"),
-    ];
-    candidates.into_iter().find(|p| p.is_dir())
+    if let Some((_, text)) = EMBEDDED.iter().find(|(n, _)| *n == name) {
+        return Some(Cow::Borrowed(text));
+    }
+    let p = Path::new(name);
+    p.is_file()
+        .then(|| std::fs::read_to_string(p).ok().map(Cow::Owned))
+        .flatten()
+}
+
+/// Why a reference name is not usable, or `None` when it is: for the case validator, which
+/// reports it with the key.
+pub fn problem(name: &str) -> Option<String> {
+    text_in(override_dir().as_deref(), name).is_none().then(|| {
+        let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
+        format!(
+            "must name a built-in reference table ({}) or an existing CSV file",
+            names.join(", ")
+        )
+    })
+}
+
+/// The text of the reference `name`, with `$RHEOSPH_VALIDATION_DIR` as the override folder
+/// ([`text_in`]).
+pub fn text(name: &str) -> Result<Cow<'static, str>> {
+    text_in(override_dir().as_deref(), name).ok_or_else(|| {
+        anyhow!(
+            "no reference data `{name}`: {}",
+            problem(name).unwrap_or_default()
+        )
+    })
 }
 
 /// A reference table: its column names, rows and the `# source:` line.
@@ -32,10 +83,13 @@ pub struct Table {
 }
 
 impl Table {
-    /// Reads a reference CSV.
-    pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("reading reference data {}", path.display()))?;
+    /// The reference table `name` ([`text`]).
+    pub fn load(name: &str) -> Result<Self> {
+        Self::parse(&text(name)?, name)
+    }
+
+    /// Parses a reference CSV; `label` names it in errors.
+    pub fn parse(text: &str, label: &str) -> Result<Self> {
         let mut source = String::new();
         let mut columns = None;
         let mut rows = Vec::new();
@@ -62,10 +116,10 @@ impl Table {
                 .split(',')
                 .map(|s| s.trim().parse::<f64>())
                 .collect::<Result<Vec<_>, _>>()
-                .with_context(|| format!("{}:{}: not a row of numbers", path.display(), n + 1))?;
+                .with_context(|| format!("{label}:{}: not a row of numbers", n + 1))?;
             rows.push(row);
         }
-        let columns = columns.ok_or_else(|| anyhow!("{}: no header line", path.display()))?;
+        let columns = columns.ok_or_else(|| anyhow!("{label}: no header line"))?;
         Ok(Self {
             columns,
             rows,

@@ -1,4 +1,4 @@
-//! The paper's qualitative findings (SPEC §10.1, §10.3) decided from numbers, for the tests
+//! The paper's qualitative findings (method.md §10.1, §10.3) decided from numbers, for the tests
 //! and the reproduction report.
 
 use crate::output::FrontRow;
@@ -31,7 +31,7 @@ fn last_t_star(front: &[FrontRow]) -> f64 {
     front.last().map_or(f64::NAN, |r| r.t_star)
 }
 
-/// Power law (SPEC §10.1): a nearly constant mean front speed — the speed over
+/// Power law (method.md §10.1): a nearly constant mean front speed — the speed over
 /// T* ∈ [3.5, 5.5] at least half that over [1.5, 3.5] (and the front moving, V* > 0.5).
 pub fn pseudoplastic(front: &[FrontRow]) -> Trend {
     let (v1, v2) = (mean_speed(front, 1.5, 3.5), mean_speed(front, 3.5, 5.5));
@@ -44,7 +44,7 @@ pub fn pseudoplastic(front: &[FrontRow]) -> Trend {
     }
 }
 
-/// Bingham (SPEC §10.1): a decelerating front that comes to rest — below a quarter of its
+/// Bingham (method.md §10.1): a decelerating front that comes to rest — below a quarter of its
 /// early speed (T* ∈ [0.5, 2.5]) by T* ∈ [3.5, 5.5], below 2 % of it over the last ΔT* = 5.
 pub fn bingham(front: &[FrontRow]) -> Trend {
     let t_end = last_t_star(front);
@@ -60,7 +60,7 @@ pub fn bingham(front: &[FrontRow]) -> Trend {
     }
 }
 
-/// Herschel–Bulkley (SPEC §10.1): constant, then decaying — the speed over T* ∈ [1, 3]
+/// Herschel–Bulkley (method.md §10.1): constant, then decaying — the speed over T* ∈ [1, 3]
 /// within 25 % of that over [0.5, 1.5], and over the last ΔT* = 5 below half of it.
 pub fn herschel_bulkley(front: &[FrontRow]) -> Trend {
     let t_end = last_t_star(front);

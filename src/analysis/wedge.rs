@@ -1,5 +1,5 @@
 //! Analytic references for a wedge entering water at constant speed
-//! (`../shared/validation/README.md` §2): von Kármán (1929), Wagner (1932) and the
+//! (`reference/README.md`): von Kármán (1929), Wagner (1932) and the
 //! generalised Wagner method of Zhao, Faltinsen & Aarsnes (1996) / Faltinsen (2005, ch. 8).
 //!
 //! Notation: β deadrise angle, V downward speed, t time since keel contact, c(t) wetted

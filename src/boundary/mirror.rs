@@ -1,4 +1,4 @@
-//! SPEC §4 image (mirror) boundaries for straight, axis-aligned walls.
+//! method.md §4 image (mirror) boundaries for straight, axis-aligned walls.
 //!
 //! Every fluid particle closer to a wall than the kernel support gets an image mirrored
 //! across it, with the same density, pressure and mass. No-slip reverses both velocity

@@ -1,4 +1,4 @@
-//! Boundary conditions (SPEC §4): mirror (image) walls and repulsive boundary particles.
+//! Boundary conditions (method.md §4): mirror (image) walls and repulsive boundary particles.
 
 pub mod mirror;
 pub mod repulsive;

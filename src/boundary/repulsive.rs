@@ -1,4 +1,4 @@
-//! SPEC §4 repulsive boundary particles (Monaghan 1994, Lennard-Jones form).
+//! method.md §4 repulsive boundary particles (Monaghan 1994, Lennard-Jones form).
 //!
 //! Boundary particles sit along polylines at a fixed spacing. They take no part in the SPH
 //! sums; a boundary particle at distance r < r0 from a fluid particle pushes it with
@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RepulsiveParams {
     /// Strength D0 (m²/s²): an acceleration times a length, of the order of the square of
-    /// the largest velocity (SPEC §4 Note).
+    /// the largest velocity (method.md §11 D3).
     pub d0: f64,
     /// Cut-off distance r0 (m), the initial particle spacing in the paper.
     pub r0: f64,
@@ -23,7 +23,7 @@ pub struct RepulsiveParams {
 }
 
 impl RepulsiveParams {
-    /// SPEC §4: acceleration of a fluid particle at offset `r` (fluid minus boundary) from one
+    /// method.md §4: acceleration of a fluid particle at offset `r` (fluid minus boundary) from one
     /// boundary particle.
     #[inline(always)]
     pub fn acceleration(&self, r: Vector) -> Vector {

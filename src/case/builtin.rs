@@ -4,37 +4,37 @@
 pub const CASES: &[(&str, &str, &str)] = &[
     (
         "wedge",
-        "SPEC §10.2 free drop of a 30° wedge into water (the default case)",
+        "method.md §10.2 free drop of a 30° wedge into water (the default case)",
         include_str!("../../cases/wedge.toml"),
     ),
     (
         "wedge-constant",
-        "the SPEC §10.2 wedge entering water at a constant 6.15 m/s",
+        "the method.md §10.2 wedge entering water at a constant 6.15 m/s",
         include_str!("../../cases/wedge-constant.toml"),
     ),
     (
         "wedge-hb1",
-        "SPEC §10.3 wedge drop into Herschel–Bulkley fluid 1 (τ_y = 10 Pa, N = 1.6)",
+        "method.md §10.3 wedge drop into Herschel–Bulkley fluid 1 (τ_y = 10 Pa, N = 1.6)",
         include_str!("../../cases/wedge-hb1.toml"),
     ),
     (
         "wedge-hb2",
-        "SPEC §10.3 wedge drop into Herschel–Bulkley fluid 2 (τ_y = 200 Pa, N = 1.6)",
+        "method.md §10.3 wedge drop into Herschel–Bulkley fluid 2 (τ_y = 200 Pa, N = 1.6)",
         include_str!("../../cases/wedge-hb2.toml"),
     ),
     (
         "wedge-hb3",
-        "SPEC §10.3 wedge drop into Herschel–Bulkley fluid 3 (τ_y = 200 Pa, N = 1.35)",
+        "method.md §10.3 wedge drop into Herschel–Bulkley fluid 3 (τ_y = 200 Pa, N = 1.35)",
         include_str!("../../cases/wedge-hb3.toml"),
     ),
     (
         "wedge-hb4",
-        "SPEC §10.3 wedge drop into Herschel–Bulkley fluid 4 (τ_y = 10 Pa, N = 1.6)",
+        "method.md §10.3 wedge drop into Herschel–Bulkley fluid 4 (τ_y = 10 Pa, N = 1.6)",
         include_str!("../../cases/wedge-hb4.toml"),
     ),
     (
         "wedge-newtonian-viscous",
-        "SPEC §10.3 fluid 5: the wedge drop into a Newtonian fluid with μ = 0.001 Pa·s",
+        "method.md §10.3 fluid 5: the wedge drop into a Newtonian fluid with μ = 0.001 Pa·s",
         include_str!("../../cases/wedge-newtonian-viscous.toml"),
     ),
     (
@@ -44,7 +44,7 @@ pub const CASES: &[(&str, &str, &str)] = &[
     ),
     (
         "hydrostatic",
-        "water at rest in a tank, from the SPEC §5 hydrostatic state",
+        "water at rest in a tank, from the method.md §5 hydrostatic state",
         include_str!("../../cases/hydrostatic.toml"),
     ),
     (
@@ -74,17 +74,17 @@ pub const CASES: &[(&str, &str, &str)] = &[
     ),
     (
         "dambreak-pseudoplastic",
-        "SPEC §10.1 power-law (N = 0.15) mud dam break",
+        "method.md §10.1 power-law (N = 0.15) mud dam break",
         include_str!("../../cases/dambreak-pseudoplastic.toml"),
     ),
     (
         "dambreak-bingham",
-        "SPEC §10.1 Bingham (τ_y = 25 Pa) mud dam break, with the static slump profile",
+        "method.md §10.1 Bingham (τ_y = 25 Pa) mud dam break, with the static slump profile",
         include_str!("../../cases/dambreak-bingham.toml"),
     ),
     (
         "dambreak-hb",
-        "SPEC §10.1 Herschel–Bulkley (τ_y = 3.5 Pa, N = 0.4) mud dam break",
+        "method.md §10.1 Herschel–Bulkley (τ_y = 3.5 Pa, N = 0.4) mud dam break",
         include_str!("../../cases/dambreak-hb.toml"),
     ),
 ];

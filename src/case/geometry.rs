@@ -7,9 +7,9 @@ use crate::eos::Tait;
 use crate::particles::Fluid;
 
 /// Fills the fluid blocks on a square lattice of spacing dx, the first row and column dx/2
-/// inside each block's edges. With `fluid.hydrostatic` the density follows SPEC §5 with
+/// inside each block's edges. With `fluid.hydrostatic` the density follows method.md §5 with
 /// the depth measured from the top of the particle's block (otherwise ρ0), the pressure the
-/// equation of state (SPEC §2) at that density; each particle's
+/// equation of state (method.md §2) at that density; each particle's
 /// mass is ρ dx² (its lattice cell), so the SPH density sum starts at ρ.
 pub fn fill_fluid(case: &Case, eos: &Tait) -> Fluid {
     let dx = case.numerics.dx;

@@ -144,7 +144,7 @@ impl Case {
     }
 
     /// Whether the momentum equation uses the artificial viscosity (resolved default:
-    /// only when there is no physical viscosity, SPEC §7).
+    /// only when there is no physical viscosity, method.md §7).
     pub fn uses_artificial_viscosity(&self) -> bool {
         self.numerics
             .artificial_viscosity
@@ -167,7 +167,7 @@ impl Case {
         self.numerics.h_over_dx * self.numerics.dx
     }
 
-    /// The SPEC §2 equation of state of the fluid.
+    /// The method.md §2 equation of state of the fluid.
     pub fn eos(&self) -> crate::eos::Tait {
         let f = &self.fluid;
         crate::eos::Tait {

@@ -23,13 +23,13 @@ pub struct Case {
     pub fluid: FluidSpec,
     /// Discretisation.
     pub numerics: Numerics,
-    /// Artificial viscosity (SPEC §2).
+    /// Artificial viscosity (method.md §2).
     #[serde(default)]
     pub viscosity: ArtificialViscosity,
-    /// Physical viscosity: the rheological law and the stress discretisation (SPEC §7).
+    /// Physical viscosity: the rheological law and the stress discretisation (method.md §7).
     #[serde(default)]
     pub rheology: Rheology,
-    /// Repulsive boundary particles (SPEC §4).
+    /// Repulsive boundary particles (method.md §4).
     #[serde(default)]
     pub boundary: BoundarySpec,
     /// Time span and output intervals.
@@ -37,13 +37,13 @@ pub struct Case {
     /// Runtime guards.
     #[serde(default)]
     pub guards: Guards,
-    /// Dam-break front analysis (SPEC §9); absent for other cases.
+    /// Dam-break front analysis (method.md §9); absent for other cases.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dambreak: Option<DamBreak>,
     /// Channel-flow profile analysis; absent for other cases.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub channel: Option<Channel>,
-    /// A rigid body in the fluid (SPEC §6, §10.2); absent for fluid-only cases.
+    /// A rigid body in the fluid (method.md §6, §10.2); absent for fluid-only cases.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub body: Option<BodySpec>,
 }
@@ -52,9 +52,9 @@ pub struct Case {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum WallModel {
-    /// SPEC §4 image particles mirrored across the walls.
+    /// method.md §4 image particles mirrored across the walls.
     Mirror,
-    /// SPEC §4 repulsive boundary particles along the walls.
+    /// method.md §4 repulsive boundary particles along the walls.
     Repulsive,
 }
 
@@ -76,8 +76,8 @@ pub struct Tank {
     #[serde(default)]
     pub closed_top: bool,
     /// Pressure given to mirror images: `"hydrostatic"` adds the hydrostatic difference
-    /// ρ_i g·(x_image − x_i) to the source's pressure (as SPEC §6 corrects sensor
-    /// pressures); `"same"` copies it unchanged (SPEC §4, literally). With `"same"` the
+    /// ρ_i g·(x_image − x_i) to the source's pressure (as method.md §6 corrects sensor
+    /// pressures); `"same"` copies it unchanged (the paper's, method.md §4). With `"same"` the
     /// wall layer lacks the weight of the fluid mirrored below it, and a tank at rest does
     /// not stay at rest when the Balsara switch is on (measured: max speed 0.05 m/s after
     /// 0.25 s instead of 5e-4 m/s).
@@ -115,16 +115,16 @@ fn default_walls() -> WallModel {
     WallModel::Mirror
 }
 
-/// Fluid properties (SPEC §2 equation of state) and where the fluid starts.
+/// Fluid properties (method.md §2 equation of state) and where the fluid starts.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FluidSpec {
     /// Reference density ρ0 (kg/m³).
     #[serde(default = "default_rho0")]
     pub rho0: f64,
-    /// Reference sound speed c0 (m/s); SPEC §2: ten times the largest expected speed.
+    /// Reference sound speed c0 (m/s); method.md §2: ten times the largest expected speed.
     pub c0: f64,
-    /// Largest expected flow speed U_max (m/s), used only to check c0 ≥ 10 U_max (SPEC §2).
+    /// Largest expected flow speed U_max (m/s), used only to check c0 ≥ 10 U_max (method.md §2).
     /// Default: 2 sqrt(g H), the front speed of a dam break of the tallest block's height.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub u_max: Option<f64>,
@@ -138,7 +138,7 @@ pub struct FluidSpec {
     #[serde(default)]
     pub d1: f64,
     /// Pressure floor p_min (Pa): the equation of state gives max(p, p_min). Not part of
-    /// the paper's method (SPEC §2 has none): absent, the default, means no floor. A floor
+    /// the paper's method (method.md §11 D13): absent, the default, means no floor. A floor
     /// at 0 takes away the tension that pulls free-surface particles into clumps (the
     /// tensile instability); docs/dambreaks.md has the measurements.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -146,7 +146,7 @@ pub struct FluidSpec {
     /// Gravity vector (m/s²).
     #[serde(default = "default_gravity")]
     pub gravity: [f64; 2],
-    /// Start from the SPEC §5 hydrostatic state (else uniform ρ0, p = P0).
+    /// Start from the method.md §5 hydrostatic state (else uniform ρ0, p = P0).
     #[serde(default = "yes")]
     pub hydrostatic: bool,
     /// Rectangular blocks of fluid on a square lattice of spacing dx.
@@ -167,7 +167,7 @@ fn yes() -> bool {
 }
 
 /// A rectangle `x[0] ≤ x ≤ x[1]`, `z[0] ≤ z ≤ z[1]` filled with particles at spacing dx, the
-/// first row and column dx/2 inside its edges. Its top is the free surface of the SPEC §5
+/// first row and column dx/2 inside its edges. Its top is the free surface of the method.md §5
 /// hydrostatic start.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -190,21 +190,21 @@ pub struct Numerics {
     /// Smoothing kernel.
     #[serde(default)]
     pub kernel: KernelKind,
-    /// CFL number of the SPEC §2 time step, in [0.1, 0.25).
+    /// CFL number of the method.md §2 time step, in [0.1, 0.25).
     #[serde(default = "default_cfl")]
     pub cfl: f64,
-    /// A fixed time step (s) instead of the SPEC §2 criterion; none (the default) uses the
+    /// A fixed time step (s) instead of the method.md §2 criterion; none (the default) uses the
     /// criterion. Meant for comparisons at equal steps; a step above the criterion's
     /// start-up value is warned about and may go unstable.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fixed_dt: Option<f64>,
-    /// XSPH ε (–), SPEC §2.
+    /// XSPH ε (–), method.md §2.
     #[serde(default = "default_xsph")]
     pub xsph_eps: f64,
-    /// Density re-initialisation method (SPEC §3).
+    /// Density re-initialisation method (method.md §3).
     #[serde(default)]
     pub density_reinit: DensityReinit,
-    /// Steps between re-initialisations (SPEC §3: 35).
+    /// Steps between re-initialisations (method.md §3: 35).
     #[serde(default = "default_reinit_every")]
     pub reinit_every: u64,
     /// MLS falls back to Shepard above this 1-norm condition number of the moment matrix.
@@ -222,8 +222,8 @@ pub struct Numerics {
     /// method; 0.1 is the usual value).
     #[serde(default)]
     pub delta_sph: f64,
-    /// Use the artificial viscosity Π_ij (SPEC §2; the paper's only viscosity for water).
-    /// Default: on when `rheology.model = "none"`, off otherwise (SPEC §7: non-Newtonian
+    /// Use the artificial viscosity Π_ij (method.md §2; the paper's only viscosity for water).
+    /// Default: on when `rheology.model = "none"`, off otherwise (method.md §7: non-Newtonian
     /// fluids run without it). The resolved case states the value used.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub artificial_viscosity: Option<bool>,
@@ -251,12 +251,12 @@ fn default_reorder() -> u64 {
     10
 }
 
-/// Repulsive boundary particles (SPEC §4).
+/// Repulsive boundary particles (method.md §4).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BoundarySpec {
     /// Strength D0 (m²/s²). Default: 5 g H with H the height of the tallest fluid block
-    /// (Monaghan 1994's choice; see SPEC §4 Note).
+    /// (Monaghan 1994's choice; see method.md §11 D3).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub d0: Option<f64>,
     /// Cut-off r0 over dx (–); the paper's r0 is the initial spacing.
@@ -366,7 +366,7 @@ fn default_dt_min() -> f64 {
     1.0e-10
 }
 
-/// Dam-break front tracking (SPEC §9): X* = (x − L0)/H0, T* = t sqrt(g/H0).
+/// Dam-break front tracking (method.md §9): X* = (x − L0)/H0, T* = t sqrt(g/H0).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct DamBreak {
@@ -381,7 +381,7 @@ pub struct DamBreak {
     /// Window over which `front.csv`'s mean front speed V* = ΔX*/ΔT* is taken (in T* units).
     #[serde(default = "one")]
     pub speed_window: f64,
-    /// Reference front data in the validation folder, columns T = t sqrt(g H0)/L0 and
+    /// Reference front data: built-in tables of `reference/` or CSV paths, columns T = t sqrt(g H0)/L0 and
     /// Z = x/L0 (Martin & Moyce notation). The first file is the one errors are computed
     /// against; the others are drawn in the plot.
     #[serde(default)]
@@ -437,7 +437,7 @@ pub enum BodyShape {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum BodyMotion {
-    /// Translation in x and z under gravity and the fluid force, M dV/dt = F + M g (SPEC §6),
+    /// Translation in x and z under gravity and the fluid force, M dV/dt = F + M g (method.md §6),
     /// in the same predictor–corrector stages as the fluid.
     #[default]
     Free,
@@ -449,7 +449,7 @@ pub enum BodyMotion {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum ForceMethod {
-    /// SPEC §6: wall pressure sampled in a rectangle on the fluid side of each wall
+    /// method.md §6: wall pressure sampled in a rectangle on the fluid side of each wall
     /// particle, F = −Σ p n dS (the paper's method, after Oger et al. 2006).
     #[default]
     Pressure,
@@ -463,15 +463,15 @@ pub enum ForceMethod {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum BodyBoundary {
-    /// SPEC §4 repulsive particles dx·`wall_offset_over_dx` inside the surface (the paper's).
+    /// method.md §4 repulsive particles dx·`wall_offset_over_dx` inside the surface (the paper's).
     /// The fluid's kernel is cut off at the surface.
     Repulsive,
     /// Dummy particles filling the body to the depth of the kernel support, with the
     /// pressure extrapolated from the fluid around them (Adami, Hu & Adams 2012, J. Comput.
     /// Phys. 231, 7057): they complete the fluid's kernel sums, so the pressure next to the
-    /// surface stays hydrostatic at rest. A departure from SPEC §4.
+    /// surface stays hydrostatic at rest. A departure from method.md §4.
     Dummy,
-    /// Both: dummy particles in the sums and the SPEC §4 repulsion as a guard against
+    /// Both: dummy particles in the sums and the method.md §4 repulsion as a guard against
     /// penetration (dummies alone let a few particles into a wedge entering at 6 m/s).
     #[default]
     DummyRepulsive,
@@ -482,14 +482,14 @@ impl BodyBoundary {
     pub fn has_dummies(self) -> bool {
         matches!(self, Self::Dummy | Self::DummyRepulsive)
     }
-    /// True with the SPEC §4 repulsion.
+    /// True with the method.md §4 repulsion.
     pub fn repels(self) -> bool {
         matches!(self, Self::Repulsive | Self::DummyRepulsive)
     }
 }
 
-/// A rigid body (SPEC §6, §10.2). Its wall particles sit on the surface at the fluid spacing
-/// dx and repel the fluid as SPEC §4. Units: SI (m, s, kg per metre of length in 2D).
+/// A rigid body (method.md §6, §10.2). Its wall particles sit on the surface at the fluid spacing
+/// dx and repel the fluid as method.md §4. Units: SI (m, s, kg per metre of length in 2D).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
@@ -515,7 +515,7 @@ pub struct BodySpec {
     /// surface (m); negative: below it.
     #[serde(default = "default_keel_height")]
     pub keel_height: f64,
-    /// Mass per metre of length (kg/m). SPEC §10.2: 241 kg for the 1 m drop-test rig.
+    /// Mass per metre of length (kg/m). method.md §10.2: 241 kg for the 1 m drop-test rig.
     #[serde(default = "default_body_mass")]
     pub mass: f64,
     /// Initial vertical velocity (m/s, negative downward).
@@ -527,25 +527,25 @@ pub struct BodySpec {
     /// `"free"` or `"prescribed"` (constant velocity).
     #[serde(default)]
     pub motion: BodyMotion,
-    /// Which force drives a free body: `"pressure"` (SPEC §6) or `"interaction"`.
+    /// Which force drives a free body: `"pressure"` (method.md §6) or `"interaction"`.
     #[serde(default)]
     pub force_method: ForceMethod,
-    /// How the body holds the fluid off: `"repulsive"` (SPEC §4), `"dummy"` (kernel-
+    /// How the body holds the fluid off: `"repulsive"` (method.md §4), `"dummy"` (kernel-
     /// completing dummy particles, Adami et al. 2012) or `"dummy-repulsive"` (both).
     #[serde(default)]
     pub boundary: BodyBoundary,
     /// Length of the measuring section (m): `body.csv`'s `fz_section` is fz times it
-    /// (SPEC §6: the drop test measured a 0.2 m section).
+    /// (method.md §6: the drop test measured a 0.2 m section).
     #[serde(default = "default_section")]
     pub section_length: f64,
-    /// SPEC §6 sampling rectangle: its length along the wall, S_sensor, over dx (–).
+    /// method.md §6 sampling rectangle: its length along the wall, S_sensor, over dx (–).
     #[serde(default = "default_sensor_length")]
     pub sensor_length_over_dx: f64,
-    /// SPEC §6 sampling rectangle: its depth normal to the wall, d, over h (–).
+    /// method.md §6 sampling rectangle: its depth normal to the wall, d, over h (–).
     #[serde(default = "default_sensor_depth")]
     pub sensor_depth_over_h: f64,
     /// Repulsive strength D0 of the body's wall particles (m²/s²). Default: the tank's
-    /// `boundary.d0` (5 g H). For the SPEC §10.2 wedge 5 g H = 59 m²/s², about 1.6 V² at
+    /// `boundary.d0` (5 g H). For the method.md §10.2 wedge 5 g H = 59 m²/s², about 1.6 V² at
     /// 6.15 m/s: a particle arriving at V is stopped within about a fifth of r0 (∫ f dr = V²/2
     /// at r = 0.83 r0), and the wall holds the peak impact pressure (Cp ≈ 8, 150 kPa) on the
     /// first fluid layer at r ≈ 0.9 r0 (f = p/(ρ dx)).
@@ -570,17 +570,17 @@ pub struct BodySpec {
     /// motion uses the raw force. 0: no filtering.
     #[serde(default = "default_filter_window")]
     pub filter_window: f64,
-    /// Times of the `cp_t<time>.csv` pressure-coefficient files (s); SPEC §10.2.
+    /// Times of the `cp_t<time>.csv` pressure-coefficient files (s); method.md §10.2.
     #[serde(default = "default_cp_times")]
     pub cp_times: Vec<f64>,
     /// Time of the pressure-field picture `field_t<time>.png` (s); none when absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub field_time: Option<f64>,
-    /// Measured force, in the validation folder (columns `t_s`, and `F3_measured_N` on the
+    /// Measured force: a built-in table of `reference/` or a CSV path (columns `t_s`, and `F3_measured_N` on the
     /// measuring section), drawn over `force_vertical.png`; t = 0 at keel contact.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub force_reference: Option<String>,
-    /// Measured downward velocity, in the validation folder (columns `t_s`,
+    /// Measured downward velocity: a built-in table of `reference/` or a CSV path (columns `t_s`,
     /// `V_measured_m_per_s`), drawn over `velocity_vertical.png`; t = 0 at keel contact.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity_reference: Option<String>,

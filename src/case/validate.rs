@@ -95,6 +95,12 @@ impl Checker<'_> {
             self.err(key, x, allowed);
         }
     }
+    /// A reference table named by the case must exist (`analysis::reference`).
+    fn reference(&mut self, key: &str, name: &str) {
+        if let Some(allowed) = crate::analysis::reference::problem(name) {
+            self.err(key, format!("\"{name}\""), allowed);
+        }
+    }
     fn finite(&mut self, key: &str, x: f64, unit: &str) {
         if !x.is_finite() {
             self.err(key, x, format!("must be a finite number ({unit})"));
@@ -120,7 +126,7 @@ pub fn validate(case: &Case) -> Validation {
         c.err(
             "fluid.gamma",
             f.gamma,
-            "must be a number ≥ 1 (the SPEC uses 7)",
+            "must be a number ≥ 1 (the paper uses 7)",
         );
     }
     c.finite("fluid.p0", f.p0, "Pa");
@@ -156,7 +162,11 @@ pub fn validate(case: &Case) -> Validation {
         );
     }
     if !(n.cfl >= 0.1 && n.cfl < 0.25) {
-        c.err("numerics.cfl", n.cfl, "must lie in [0.1, 0.25) (SPEC §2)");
+        c.err(
+            "numerics.cfl",
+            n.cfl,
+            "must lie in [0.1, 0.25) (method.md §2)",
+        );
     }
     c.within(
         "numerics.xsph_eps",
@@ -216,7 +226,7 @@ pub fn validate(case: &Case) -> Validation {
         c.err(
             "boundary.p1",
             format!("{} (p2 = {})", b.p1, b.p2),
-            "needs p1 > p2 ≥ 1 so the force repels (SPEC §4: 12 and 6)",
+            "needs p1 > p2 ≥ 1 so the force repels (method.md §4: 12 and 6)",
         );
     }
     for (i, pl) in b.polylines.iter().enumerate() {
@@ -257,14 +267,14 @@ pub fn validate(case: &Case) -> Validation {
         && f.c0.is_finite()
         && f.c0 > 0.0
     {
-        // The acoustic part of SPEC §2 at rest: the largest step the criterion would take.
+        // The acoustic part of method.md §2 at rest: the largest step the criterion would take.
         let acoustic = n.cfl * n.h_over_dx * n.dx / f.c0;
         if dt > acoustic {
             c.warn(
                 "numerics.fixed_dt",
                 dt,
                 format!(
-                    "exceeds the SPEC §2 acoustic limit cfl·h/c0 = {acoustic:.3e} s: the run may go unstable"
+                    "exceeds the method.md §2 acoustic limit cfl·h/c0 = {acoustic:.3e} s: the run may go unstable"
                 ),
             );
         }
@@ -327,7 +337,7 @@ pub fn validate(case: &Case) -> Validation {
             "is only available with tank.walls = \"mirror\"",
         );
     }
-    // SPEC §2: c0 ≈ 10 U_max. The largest speed of a collapsing column is about 2 sqrt(g H).
+    // method.md §2: c0 ≈ 10 U_max. The largest speed of a collapsing column is about 2 sqrt(g H).
     let (u_est, what) = match f.u_max {
         Some(u) => {
             c.positive("fluid.u_max", u, "m/s");
@@ -439,6 +449,9 @@ pub fn validate(case: &Case) -> Validation {
         c.positive("dambreak.h0", db.h0, "m");
         c.positive("dambreak.front_gap_over_dx", db.front_gap_over_dx, "–");
         c.positive("dambreak.speed_window", db.speed_window, "– (T* units)");
+        for (k, name) in db.reference.iter().enumerate() {
+            c.reference(&format!("dambreak.reference[{k}]"), name);
+        }
     }
     v
 }
@@ -496,7 +509,7 @@ fn check_rheology(c: &mut Checker, case: &Case) {
                 "tau_y" | "mu_inf" => c.non_negative(&key, x, unit),
                 "alpha" => {
                     if !(x.is_finite() && x >= 1.0) {
-                        c.err(&key, x, "must be a finite number ≥ 1 (SPEC §7: 100)");
+                        c.err(&key, x, "must be a finite number ≥ 1 (method.md §7: 100)");
                     }
                 }
                 _ => {
@@ -532,14 +545,14 @@ fn check_rheology(c: &mut Checker, case: &Case) {
         c.err(
             "rheology.eta_over_h",
             r.eta_over_h,
-            "must lie in [0, 1) (–; SPEC §7: 0.1)",
+            "must lie in [0, 1) (–; method.md §7: 0.1)",
         );
     }
     if m != Model::None && case.uses_artificial_viscosity() {
         c.warn(
             "numerics.artificial_viscosity",
             true,
-            "is on together with a physical viscosity (SPEC §7 runs non-Newtonian fluids without it)",
+            "is on together with a physical viscosity (the paper runs non-Newtonian fluids without it, method.md §7)",
         );
     }
 }
@@ -603,6 +616,14 @@ fn check_body(c: &mut Checker, case: &Case) {
         "must lie in [0, 1]",
     );
     c.non_negative("body.filter_window", b.filter_window, "s");
+    for (key, name) in [
+        ("body.force_reference", &b.force_reference),
+        ("body.velocity_reference", &b.velocity_reference),
+    ] {
+        if let Some(name) = name {
+            c.reference(key, name);
+        }
+    }
     if let Some(d0) = b.d0 {
         c.positive("body.d0", d0, "m²/s²");
     }

@@ -1,11 +1,11 @@
-//! Outputs of a run with a rigid body (SPEC §6, §9, §10.2): `body.csv`, the
+//! Outputs of a run with a rigid body (method.md §6, §9, §10.2): `body.csv`, the
 //! `cp_t<time>.csv` pressure coefficients, the pressure-field picture, the force, velocity
 //! and Cp plots with the experiment and the analytic references, and the body figures of
 //! `summary.json`.
 
 use super::plot::{Plot, Series, Style};
 use super::{csv_text, write_atomic};
-use crate::analysis::reference::{Table, interpolate, validation_dir};
+use crate::analysis::reference::{Table, interpolate};
 use crate::analysis::wedge::{WedgeEntry, speed_under_force};
 use crate::case::{BodyMotion, BodyShape, Case};
 use crate::sim::Simulation;
@@ -34,9 +34,9 @@ pub struct BodyRow {
     pub fz_section: f64,
     /// fz averaged over `body.filter_window` centred on t (N/m), filled at the end.
     pub fz_filtered: f64,
-    /// SPEC §6 pressure force, horizontal (N/m).
+    /// method.md §6 pressure force, horizontal (N/m).
     pub fx_pressure: f64,
-    /// SPEC §6 pressure force, vertical (N/m).
+    /// method.md §6 pressure force, vertical (N/m).
     pub fz_pressure: f64,
     /// Reaction to the fluid–body forces (repulsion, dummy pairs), horizontal (N/m).
     pub fx_interaction: f64,
@@ -48,7 +48,7 @@ pub struct BodyRow {
     pub fluid_inside: usize,
 }
 
-/// One row of `cp_t<time>.csv`: a wetted body wall particle (SPEC §9).
+/// One row of `cp_t<time>.csv`: a wetted body wall particle (method.md §9).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CpRow {
     /// Horizontal distance from the keel (m).
@@ -388,7 +388,7 @@ impl BodyProbe {
             y_label: format!("F_z × {section} m (N)"),
             series: vec![
                 Series::new(
-                    "rheosph, SPEC §6 pressure",
+                    "rheosph, sampled wall pressure (method.md §6)",
                     pts(&|r| r.fz_pressure * section),
                     Style::Line,
                 ),
@@ -455,7 +455,7 @@ impl BodyProbe {
             y_label: format!("F_x × {section} m (N)"),
             series: vec![
                 Series::new(
-                    "rheosph, SPEC §6 pressure",
+                    "rheosph, sampled wall pressure (method.md §6)",
                     pts(&|r| r.fx_pressure * section),
                     Style::Line,
                 ),
@@ -528,7 +528,7 @@ fn implied_speed(
     Some((t.clone(), v))
 }
 
-/// Reference curves named by the `[body]` table, read from the validation folder.
+/// Reference curves named by the `[body]` table (`analysis::reference`).
 #[derive(Default)]
 struct References {
     force: Option<(Vec<f64>, Vec<f64>)>,
@@ -539,17 +539,8 @@ struct References {
 impl References {
     fn load(spec: &crate::case::BodySpec) -> Result<Self> {
         let mut r = Self::default();
-        if spec.force_reference.is_none() && spec.velocity_reference.is_none() {
-            return Ok(r);
-        }
-        let Some(vd) = validation_dir() else {
-            eprintln!(
-                "warning: no validation folder found (set RHEOSPH_VALIDATION_DIR); the experiment is not drawn"
-            );
-            return Ok(r);
-        };
         if let Some(f) = &spec.force_reference {
-            let t = Table::read(&vd.join(f))?;
+            let t = Table::load(f)?;
             r.force = Some((t.column("t_s")?, t.column("F3_measured_N")?));
             r.force_numerical = t
                 .column("F3_ZFA_nonlinear_2D_N")
@@ -557,7 +548,7 @@ impl References {
                 .map(|c| (t.column("t_s").expect("read above"), c));
         }
         if let Some(f) = &spec.velocity_reference {
-            let t = Table::read(&vd.join(f))?;
+            let t = Table::load(f)?;
             r.velocity = Some((t.column("t_s")?, t.column("V_measured_m_per_s")?));
         }
         Ok(r)
@@ -610,7 +601,7 @@ fn cp_plots(sim: &Simulation, t: f64, rows: &[CpRow], z_d: f64, v: f64, dir: &Pa
     Ok(())
 }
 
-/// SPEC Fig. 14: the pressure field and free surface around the body at time `t`.
+/// the paper's Fig. 14: the pressure field and free surface around the body at time `t`.
 fn write_field(sim: &Simulation, t: f64, dir: &Path) -> Result<()> {
     let Some(b) = &sim.body else {
         return Ok(());

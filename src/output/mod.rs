@@ -120,7 +120,7 @@ pub struct ChannelSummary {
     pub plug_half_width_model: Option<f64>,
 }
 
-/// One row of `front.csv` (SPEC §9).
+/// One row of `front.csv` (method.md §9).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FrontRow {
     /// Time (s).
@@ -140,7 +140,7 @@ pub struct FrontRow {
 }
 
 /// Fills each row's V* = (X*_k − X*_j)/(T*_k − T*_j), j the earliest row with
-/// T*_j ≥ T*_k − `window` (SPEC §9 mean front speed).
+/// T*_j ≥ T*_k − `window` (method.md §9 mean front speed).
 pub fn fill_front_speed(rows: &mut [FrontRow], window: f64) {
     let mut j = 0;
     for k in 0..rows.len() {
@@ -235,7 +235,7 @@ pub struct Summary {
     pub body: Option<body::BodySummary>,
 }
 
-/// Plots X* against T* (SPEC §9) of several finished dam-break runs in one PNG, and V*
+/// Plots X* against T* (method.md §9) of several finished dam-break runs in one PNG, and V*
 /// against T* in a second one next to it (`<stem>_speed.png`). Each folder must hold a
 /// `front.csv`; the legend uses the case name of its `summary.json` (or the folder name).
 pub fn plot_fronts(dirs: &[std::path::PathBuf], out: &Path) -> Result<()> {

@@ -16,7 +16,7 @@ use vtkio::model::{
 
 /// Particle kind field in snapshots.
 pub const KIND_FLUID: u8 = 0;
-/// Particle kind field in snapshots: wall particle of the rigid body (pressure: the SPEC §6
+/// Particle kind field in snapshots: wall particle of the rigid body (pressure: the method.md §6
 /// sampled wall pressure).
 pub const KIND_BODY: u8 = 1;
 /// Particle kind field in snapshots: repulsive boundary particle.

@@ -1,4 +1,4 @@
-//! SPEC §2 artificial viscosity with the Balsara-type switch.
+//! method.md §2 artificial viscosity with the Balsara-type switch.
 
 use crate::dim::{Tensor, Vector, double_dot_self, trace};
 use serde::{Deserialize, Serialize};
@@ -15,7 +15,7 @@ pub struct ArtificialViscosity {
     pub eta_over_h: f64,
     /// Apply the switch k_i (otherwise k_i = 1).
     pub balsara: bool,
-    /// The ε of the switch's denominator term ε c_i/h (–); SPEC: 1e−4.
+    /// The ε of the switch's denominator term ε c_i/h (–); the paper: 1e−4.
     pub balsara_eps: f64,
 }
 
@@ -31,8 +31,8 @@ impl Default for ArtificialViscosity {
     }
 }
 
-/// SPEC §2 switch k_i = |∇·u_i| / (|∇·u_i| + sqrt(S_i : S_i) + ε c_i/h), with S_i the
-/// shear-rate tensor ½(∇u + ∇uᵀ) of the particle itself (SPEC §2 Note).
+/// method.md §2 switch k_i = |∇·u_i| / (|∇·u_i| + sqrt(S_i : S_i) + ε c_i/h), with S_i the
+/// shear-rate tensor ½(∇u + ∇uᵀ) of the particle itself (method.md §11 D2).
 #[inline(always)]
 pub fn balsara_switch(grad_u: &Tensor, c_i: f64, h: f64, eps: f64) -> f64 {
     let div = trace(grad_u).abs();
@@ -57,7 +57,7 @@ pub struct AvPair {
     pub rho_mean: f64,
 }
 
-/// SPEC §2 Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄ for approaching pairs (u_ij·r_ij < 0), else 0,
+/// method.md §2 Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄ for approaching pairs (u_ij·r_ij < 0), else 0,
 /// with μ_ij = h k̄ (u_ij·r_ij)/(|r_ij|² + η²). Returns Π_ij (m⁵/(kg s²)).
 #[inline(always)]
 pub fn artificial_viscosity_pi(av: &ArtificialViscosity, h: f64, pair: &AvPair) -> f64 {

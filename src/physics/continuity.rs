@@ -1,4 +1,4 @@
-//! SPEC §2 continuity: Dρ_i/Dt = Σ_j m_j u_ij · ∇_i W_ij.
+//! method.md §2 continuity: Dρ_i/Dt = Σ_j m_j u_ij · ∇_i W_ij.
 
 use crate::dim::Vector;
 

@@ -1,5 +1,5 @@
 //! δ-SPH density diffusion (Molteni & Colagrossi 2009, with the hydrostatic correction of
-//! Fourtakas et al. 2019) — the modern alternative SPEC §3 welcomes as an option; off by
+//! Fourtakas et al. 2019) — the modern alternative the paper's account of density correction invites (method.md §3); off by
 //! default (`numerics.delta_sph = 0`), since the paper relies on MLS re-initialisation.
 //!
 //! Dρ_i/Dt += δ h c0 · 2 Σ_j V_j [ (ρ_i − ρ_j) − (ρ_i − ρ_j)_H ] (r_ij · ∇_i W_ij)/(|r_ij|² + η²)

@@ -1,4 +1,4 @@
-//! The fused pass of [`super::passes::fused`] (SPEC §2: continuity, XSPH, ∇u, δ-SPH
+//! The fused pass of [`super::passes::fused`] (method.md §2: continuity, XSPH, ∇u, δ-SPH
 //! diffusion, pressure and artificial viscosity) written for throughput.
 //!
 //! Each particle first collects its neighbours within the support from the cell-ordered
@@ -98,7 +98,7 @@ impl LaneKernel for CubicSpline {}
 /// polynomial of degree 8, 2^k from the exponent bits. Relative error below
 /// [`EXP_LANES_REL_ERROR`] (the truncation, at most (ln 2 / 2)⁹/9! · √2 = 2.8e-10; test
 /// `lane_exp_is_accurate`), well inside the 1e-6 relative error allowed a cheaper kernel
-/// evaluation: degree 12, exact to rounding, made the Gaussian force pass about 10 % slower.
+/// evaluation; degree 12, exact to rounding, is slower (docs/performance.md, stop 20).
 #[inline(always)]
 pub fn exp_lanes(x: &L) -> L {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
@@ -290,7 +290,7 @@ pub(super) fn lane(v: &[f64; BATCH], j: usize) -> L {
     v[j..j + LANES].try_into().expect("j + LANES ≤ BATCH")
 }
 
-/// The SPEC §2 pair terms of one set of lanes (the same formulas as the scalar pass).
+/// The method.md §2 pair terms of one set of lanes (the same formulas as the scalar pass).
 #[inline(always)]
 fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool>(
     k: &K,

@@ -1,4 +1,4 @@
-//! The fused pass of [`super::passes::fused`] (SPEC §2: continuity, XSPH, δ-SPH diffusion,
+//! The fused pass of [`super::passes::fused`] (method.md §2: continuity, XSPH, δ-SPH diffusion,
 //! pressure and artificial viscosity) with each pair evaluated once.
 //!
 //! The velocity gradient is left out unless asked for (`grad_u`): without physical
@@ -8,7 +8,7 @@
 //! with ∇u, is the first of the two passes ([`super::viscous_fast`] adds the viscous term):
 //! ∇u's pair term −V_j u_ij ⊗ ∇W is symmetric in the pair with V_j swapped for V_i.
 //!
-//! Every SPEC §2 pair term is symmetric or antisymmetric in the pair: with
+//! Every method.md §2 pair term is symmetric or antisymmetric in the pair: with
 //! r_ji = −r_ij, u_ji = −u_ij and ∇_j W_ji = −∇_i W_ij, particle j's term follows from
 //! particle i's by swapping m_i for m_j (V_i for V_j) and, for XSPH, δ-SPH and the
 //! pressure and artificial-viscosity force, flipping the sign. So each pair is computed once, by the
@@ -177,7 +177,7 @@ impl Out {
     }
 }
 
-/// The SPEC §2 pair terms of one set of lanes, for both particles: the first's into the
+/// The method.md §2 pair terms of one set of lanes, for both particles: the first's into the
 /// lane accumulators, the second's into `shares`.
 #[inline(always)]
 fn lanes<K: LaneKernel, const DIFFUSE: bool, const AV: bool, const GRAD_U: bool>(

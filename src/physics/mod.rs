@@ -1,7 +1,7 @@
-//! The SPH terms of SPEC §2, one unit each, and the fused neighbour passes that assemble them.
+//! The SPH terms of method.md §2, one unit each, and the fused neighbour passes that assemble them.
 //!
 //! Each term is a small `#[inline(always)]` function of one pair (or one particle), carrying
-//! its SPEC equation; [`passes`] loops over the neighbours once per stage and sums them.
+//! its equation in `docs/method.md`; [`passes`] loops over the neighbours once per stage and sums them.
 
 pub mod artificial_viscosity;
 pub mod continuity;

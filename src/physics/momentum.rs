@@ -1,4 +1,4 @@
-//! SPEC §2 momentum, pressure part: −Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij.
+//! method.md §2 momentum, pressure part: −Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij.
 
 use crate::dim::Vector;
 

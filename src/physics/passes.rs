@@ -1,4 +1,4 @@
-//! The fused neighbour loops of one force evaluation (SPEC §2).
+//! The fused neighbour loops of one force evaluation (method.md §2).
 //!
 //! Pass 1 ([`rates`]) reads positions and velocities: continuity, XSPH and the velocity
 //! gradient, from which the Balsara switch follows. Pass 2 ([`momentum`]) needs the
@@ -53,7 +53,7 @@ pub struct MomentumParams {
     pub use_av: bool,
     /// Gravity g (m/s²).
     pub gravity: Vector,
-    /// SPEC §7 physical viscous stress: its form and pair mean (`None`: no physical
+    /// method.md §7 physical viscous stress: its form and pair mean (`None`: no physical
     /// viscosity).
     pub viscous: Option<(StressForm, PairMean)>,
     /// η² of the Morris forms (m²): `rheology.eta_over_h` × h, squared.
@@ -254,7 +254,7 @@ pub fn rates<K: Kernel>(
 
 /// Pass 2: Du/Dt = −Σ m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij + (1/ρ ∇·τ)_i + g +
 /// repulsive walls. Needs the neighbours' switch and, with physical viscosity, their μ and
-/// τ (SPEC §7), so pass 1 and the viscous state must be complete for every particle.
+/// τ (method.md §7), so pass 1 and the viscous state must be complete for every particle.
 pub fn momentum<K: Kernel>(
     kernel: &K,
     src: &SourceSet,

@@ -41,9 +41,9 @@ pub struct Source {
     /// Lower bound of p_i/ρ_i² + p_j/ρ_j² in the momentum pass: −∞ for fluid particles; for
     /// images 0 when walls may not pull (see [`ImageParams::pressure_floor`]).
     pub p_sum_floor: f64,
-    /// Effective viscosity μ (Pa·s), SPEC §7 (zero without physical viscosity).
+    /// Effective viscosity μ (Pa·s), method.md §7 (zero without physical viscosity).
     pub mu: f64,
-    /// Viscous stress over density squared, τ/ρ² (m⁵/(kg s²) per component), SPEC §7.
+    /// Viscous stress over density squared, τ/ρ² (m⁵/(kg s²) per component), method.md §7.
     pub tau_rho2: Tensor,
 }
 
@@ -376,7 +376,7 @@ impl SourceSet {
     /// With `full`, the packed [`Source`] array that the separate passes (and the viscous
     /// and switch refreshes) read is filled too; without it only the sorted positions and
     /// the [`Hot`] fields are (what the fused pass, the density re-initialisation and the
-    /// body's pressure sensing read), which saves 136 bytes per source.
+    /// body's pressure sensing read), which saves memory (docs/performance.md).
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,

@@ -1,5 +1,5 @@
-//! SPEC §7 SPH gradient of the velocity, (∂u_a/∂x_b)_i = Σ_j (m_j/ρ_j)(u_j − u_i)_a (∇_i W_ij)_b,
-//! used for the Balsara-type switch (SPEC §2) and the deformation tensor (SPEC §7).
+//! method.md §7 SPH gradient of the velocity, (∂u_a/∂x_b)_i = Σ_j (m_j/ρ_j)(u_j − u_i)_a (∇_i W_ij)_b,
+//! used for the Balsara-type switch (method.md §2) and the deformation tensor (method.md §7).
 
 use super::sources::SourceSet;
 use crate::dim::{Tensor, Vector, outer};

@@ -1,4 +1,4 @@
-//! SPEC §7 viscous stress: the per-particle state (D, |D|, μ, τ) and the two pair forms of
+//! method.md §7 viscous stress: the per-particle state (D, |D|, μ, τ) and the two pair forms of
 //! (1/ρ) ∇·τ.
 
 use super::sources::SourceSet;
@@ -12,12 +12,12 @@ use rayon::prelude::*;
 pub struct ViscousExtremes {
     /// max μ (Pa·s).
     pub mu_max: f64,
-    /// max μ/ρ (m²/s), for the SPEC §2 viscous time-step criterion.
+    /// max μ/ρ (m²/s), for the method.md §2 viscous time-step criterion.
     pub nu_max: f64,
 }
 
 /// Sets μ_i = μ(|D_i|) (capped) from the velocity gradient of the last first pass,
-/// D = ∇u + ∇uᵀ (SPEC §7); τ_i = μ_i D_i follows ([`Fluid::tau_of`]). Returns the extremes
+/// D = ∇u + ∇uᵀ (method.md §7); τ_i = μ_i D_i follows ([`Fluid::tau_of`]). Returns the extremes
 /// (exact maxima, so independent of the thread count). The densities are those of `src`,
 /// the evaluation's neighbour set ([`SourceSet::fluid_state`]: the fluid's arrays may hold
 /// the derivatives).
@@ -60,10 +60,10 @@ pub struct ViscousI {
 
 /// Contribution of neighbour j to (1/ρ ∇·τ)_i (m/s²).
 ///
-/// - [`StressForm::Tau`] (SPEC §7, the paper's): m_j (τ_i/ρ_i² + τ_j/ρ_j²)·∇_i W_ij.
+/// - [`StressForm::Tau`] (method.md §7, the paper's): m_j (τ_i/ρ_i² + τ_j/ρ_j²)·∇_i W_ij.
 /// - [`StressForm::Morris`]: m_j (μ_i + μ_j)/(ρ_i ρ_j) (r_ij·∇_i W_ij)/(r² + η²) u_ij.
 /// - [`StressForm::MorrisSpec`]: the Morris term plus the same factor times
-///   (u_ij·∇_i W_ij) r_ij, as SPEC §7 prints it.
+///   (u_ij·∇_i W_ij) r_ij, as the paper prints it (method.md §7).
 ///
 /// In the Morris forms μ_i + μ_j = 2 × the arithmetic mean; with [`PairMean::Harmonic`] it
 /// is replaced by 2 × the harmonic mean, 4 μ_i μ_j/(μ_i + μ_j) (equal for equal μ).

@@ -1,8 +1,8 @@
-//! The SPEC §7 physical viscous term in lanes: the second pass of a viscous evaluation when
+//! The method.md §7 physical viscous term in lanes: the second pass of a viscous evaluation when
 //! no term needs the switch.
 //!
 //! A viscous evaluation needs ∇u of every particle before any viscous force (μ and τ
-//! follow from it), so it runs as two passes. Without the SPEC §2 switch the first pass
+//! follow from it), so it runs as two passes. Without the method.md §2 switch the first pass
 //! is the lane-wise fused pass with ∇u ([`super::fast_sym::fused_symmetric`], or
 //! [`super::fast::fused_fast`] with `--pass gather`: continuity, XSPH, ∇u, δ-SPH,
 //! pressure and artificial viscosity), and this pass adds the viscous term
@@ -41,7 +41,7 @@ const PAR_CHUNK: usize = 256;
 /// [`StressForm`] as a compile-time constant.
 const TAU: u8 = 0;
 const MORRIS: u8 = 1;
-const MORRIS_SPEC: u8 = 2;
+const MORRIS_PRINTED: u8 = 2;
 
 /// The particle whose viscous sum is taken (the scalar pass's `ViscousI` and u_i), with
 /// τ_i/ρ_i² by its three components (it is symmetric, see [`ViscHot`]).
@@ -113,7 +113,7 @@ impl ViscLanes {
     }
 }
 
-/// The SPEC §7 viscous terms of the pairs (i, j) of the lanes `j .. j + LANES` without their
+/// The method.md §7 viscous terms of the pairs (i, j) of the lanes `j .. j + LANES` without their
 /// mass factor: the term of i is this times m_j, that of j this times −m_i (the τ form
 /// m_j (τ_i/ρ_i² + τ_j/ρ_j²)·∇_i W_ij and both Morris forms are antisymmetric in the pair
 /// with the masses swapped: r_ji = −r_ij, u_ji = −u_ij, ∇_j W_ji = −∇_i W_ij). Padding
@@ -265,10 +265,10 @@ fn particle_any<K: LaneKernel, const SIMD: bool>(
         (StressForm::Morris, true) => particle::<K, MORRIS, true, SIMD>(k, eta2, src, me, nb),
         (StressForm::Morris, false) => particle::<K, MORRIS, false, SIMD>(k, eta2, src, me, nb),
         (StressForm::MorrisSpec, true) => {
-            particle::<K, MORRIS_SPEC, true, SIMD>(k, eta2, src, me, nb)
+            particle::<K, MORRIS_PRINTED, true, SIMD>(k, eta2, src, me, nb)
         }
         (StressForm::MorrisSpec, false) => {
-            particle::<K, MORRIS_SPEC, false, SIMD>(k, eta2, src, me, nb)
+            particle::<K, MORRIS_PRINTED, false, SIMD>(k, eta2, src, me, nb)
         }
     }
 }
@@ -287,7 +287,7 @@ fn particle_avx2<K: LaneKernel>(
     particle_any::<K, true>(k, visc, eta2, src, me, nb)
 }
 
-/// Adds the SPEC §7 viscous acceleration Σ_j (the [`super::viscous::viscous_term`] of the
+/// Adds the method.md §7 viscous acceleration Σ_j (the [`super::viscous::viscous_term`] of the
 /// pair) to `fluid.acc`, on a neighbour set built with the packed sources and refreshed
 /// with μ and τ ([`SourceSet::refresh_viscous`]); `fluid.mu` and `fluid.vel_grad` hold
 /// this evaluation's μ_i and ∇u_i (τ_i from them: [`Fluid::tau_of`]). `eta2` = η² of the Morris forms (m²); `avx2` picks the AVX2
@@ -419,8 +419,8 @@ fn flush_sym<K: LaneKernel, const FORM: u8, const HARMONIC: bool>(
 }
 
 /// [`flush_sym`] compiled for AVX2 as a function of its own: inlined into the strip loop,
-/// the lane arithmetic is not vectorised (measured: scalar code, 20 % slower than the
-/// gather pass), compiled on its own it is; one call per batch of up to [`BATCH`] pairs.
+/// the lane arithmetic is not vectorised (docs/performance.md), compiled on its own it
+/// is; one call per batch of up to [`BATCH`] pairs.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline(never)]
@@ -512,8 +512,8 @@ fn strip_any<K: LaneKernel, const SIMD: bool>(
         (StressForm::Tau, _) => strip::<K, TAU, false, SIMD>(p, s, nb),
         (StressForm::Morris, true) => strip::<K, MORRIS, true, SIMD>(p, s, nb),
         (StressForm::Morris, false) => strip::<K, MORRIS, false, SIMD>(p, s, nb),
-        (StressForm::MorrisSpec, true) => strip::<K, MORRIS_SPEC, true, SIMD>(p, s, nb),
-        (StressForm::MorrisSpec, false) => strip::<K, MORRIS_SPEC, false, SIMD>(p, s, nb),
+        (StressForm::MorrisSpec, true) => strip::<K, MORRIS_PRINTED, true, SIMD>(p, s, nb),
+        (StressForm::MorrisSpec, false) => strip::<K, MORRIS_PRINTED, false, SIMD>(p, s, nb),
     }
 }
 

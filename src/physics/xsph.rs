@@ -1,4 +1,4 @@
-//! SPEC §2 particle motion with XSPH: dr_i/dt = u_i − ε Σ_j m_j u_ij / ρ̄_ij · W_ij.
+//! method.md §2 particle motion with XSPH: dr_i/dt = u_i − ε Σ_j m_j u_ij / ρ̄_ij · W_ij.
 
 use crate::dim::Vector;
 

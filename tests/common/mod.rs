@@ -1,7 +1,7 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use rheosph::analysis::reference::{Table, validation_dir};
+use rheosph::analysis::reference::Table;
 use rheosph::case;
 use rheosph::run::{RunOptions, RunResult, run_case};
 use std::path::{Path, PathBuf};
@@ -11,6 +11,17 @@ use std::process::{Command, Output};
 pub fn rheosph(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rheosph"))
         .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// Runs the `rheosph` binary with `args` from the folder `cwd`, without
+/// `$RHEOSPH_VALIDATION_DIR`: as a user of an installed binary would.
+pub fn rheosph_in(cwd: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rheosph"))
+        .args(args)
+        .current_dir(cwd)
+        .env_remove("RHEOSPH_VALIDATION_DIR")
         .output()
         .expect("the binary runs")
 }
@@ -59,8 +70,7 @@ pub fn run_builtin(
     (r, dir)
 }
 
-/// A reference table of `../shared/validation/`.
+/// A reference table of `reference/` (embedded in the library).
 pub fn table(file: &str) -> Table {
-    let dir = validation_dir().expect("../shared/validation is present");
-    Table::read(&dir.join(file)).unwrap()
+    Table::load(file).unwrap()
 }
