@@ -428,6 +428,23 @@ fn body_inputs_are_checked() {
         &["run", "wedge", "--set", "body.cp_times=[-0.01]"],
         &["body.cp_times[0]", "positive time"],
     );
+    rejects(
+        &["run", "wedge", "--set", "body.noise_window=0"],
+        &["body.noise_window", "positive"],
+    );
+    rejects(
+        &[
+            "run",
+            "wedge",
+            "--set",
+            "body.force_reference=\"nowhere.csv\"",
+        ],
+        &[
+            "body.force_reference",
+            "nowhere.csv",
+            "zhao1996_wedge30_force",
+        ],
+    );
 }
 
 #[test]
@@ -483,6 +500,11 @@ fn a_short_body_run_writes_the_body_outputs() {
     assert!(
         ts.windows(2).all(|w| w[1] - w[0] <= 1.0001e-4),
         "body.csv rows too sparse"
+    );
+    let noise = common::summary(&out)["body"]["fz_noise_rms_over_peak"].as_f64();
+    assert!(
+        noise.is_some_and(|n| n.is_finite() && n >= 0.0),
+        "summary.json: fz_noise_rms_over_peak = {noise:?}"
     );
     let cp = std::fs::read_to_string(out.join("cp_t0.004.csv")).unwrap();
     assert_eq!(cp.lines().next().unwrap(), "x,z,Zf,Zc,p,Cp");

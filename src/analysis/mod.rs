@@ -3,5 +3,6 @@
 pub mod channel;
 pub mod front;
 pub mod reference;
+pub mod signal;
 pub mod trends;
 pub mod wedge;

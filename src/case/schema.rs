@@ -570,6 +570,10 @@ pub struct BodySpec {
     /// motion uses the raw force. 0: no filtering.
     #[serde(default = "default_filter_window")]
     pub filter_window: f64,
+    /// Width of the centred moving average that `summary.json`'s `fz_noise_rms_over_peak`
+    /// measures the force's particle noise about (s). Post-processing only.
+    #[serde(default = "default_noise_window")]
+    pub noise_window: f64,
     /// Times of the `cp_t<time>.csv` pressure-coefficient files (s); method.md §10.2.
     #[serde(default = "default_cp_times")]
     pub cp_times: Vec<f64>,
@@ -618,6 +622,10 @@ fn default_clearance() -> f64 {
 }
 fn default_filter_window() -> f64 {
     1.0e-3
+}
+
+fn default_noise_window() -> f64 {
+    2e-3
 }
 fn default_cp_times() -> Vec<f64> {
     vec![0.01085, 0.0223, 0.0267]

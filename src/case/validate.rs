@@ -616,6 +616,7 @@ fn check_body(c: &mut Checker, case: &Case) {
         "must lie in [0, 1]",
     );
     c.non_negative("body.filter_window", b.filter_window, "s");
+    c.positive("body.noise_window", b.noise_window, "s");
     for (key, name) in [
         ("body.force_reference", &b.force_reference),
         ("body.velocity_reference", &b.velocity_reference),

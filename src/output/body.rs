@@ -6,6 +6,7 @@
 use super::plot::{Plot, Series, Style};
 use super::{csv_text, write_atomic};
 use crate::analysis::reference::{Table, interpolate};
+use crate::analysis::signal::{centred_moving_average, noise_rms};
 use crate::analysis::wedge::{WedgeEntry, speed_under_force};
 use crate::case::{BodyMotion, BodyShape, Case};
 use crate::sim::Simulation;
@@ -81,6 +82,11 @@ pub struct BodySummary {
     pub peak_fz_time: f64,
     /// Largest vertical force on the measuring section (N).
     pub peak_fz_section: f64,
+    /// The force's particle noise: the RMS of fz minus its centred moving average over
+    /// `body.noise_window`, from contact on, over the peak fz (–;
+    /// [`crate::analysis::signal::noise_rms`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fz_noise_rms_over_peak: Option<f64>,
     /// Largest `fz_filtered` (N/m).
     pub peak_fz_filtered: f64,
     /// Time of the largest `fz_filtered` (s).
@@ -256,7 +262,12 @@ impl BodyProbe {
     pub fn finish(&mut self, sim: &Simulation, dir: &Path) -> Result<BodySummary> {
         let case = &sim.case;
         let spec = case.body.as_ref().expect("a body case");
-        moving_average(&mut self.rows, spec.filter_window);
+        let t: Vec<f64> = self.rows.iter().map(|r| r.t).collect();
+        let fz: Vec<f64> = self.rows.iter().map(|r| r.fz).collect();
+        let filtered = centred_moving_average(&t, &fz, spec.filter_window);
+        for (r, f) in self.rows.iter_mut().zip(filtered) {
+            r.fz_filtered = f;
+        }
         write_atomic(&dir.join("body.csv"), &csv_text(&self.rows)?)?;
         let section = spec.section_length;
         let rows = &self.rows;
@@ -296,6 +307,9 @@ impl BodyProbe {
         s.peak_fz_filtered = peak_f;
         s.peak_fz_filtered_time = peak_ft;
         s.peak_fz_section = peak * section;
+        s.fz_noise_rms_over_peak = s
+            .impact_time
+            .and_then(|t0| noise_rms(&t, &fz, spec.noise_window, t0, peak));
         s.max_abs_fx_over_peak_fz = if peak > 0.0 { fx_max / peak } else { 0.0 };
         s.impulse_z = rows
             .windows(2)
@@ -495,23 +509,6 @@ impl BodyProbe {
             series: vec![Series::new("rheosph", pts(&|r| r.vx), Style::Line)],
         }
         .write_png(&dir.join("velocity_horizontal.png"))
-    }
-}
-
-/// Fills `fz_filtered`: the mean of `fz` over the rows within ±`window`/2 of each row.
-fn moving_average(rows: &mut [BodyRow], window: f64) {
-    let fz: Vec<f64> = rows.iter().map(|r| r.fz).collect();
-    let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
-    let (mut lo, mut hi) = (0, 0);
-    for k in 0..rows.len() {
-        while t[lo] < t[k] - 0.5 * window {
-            lo += 1;
-        }
-        while hi + 1 < rows.len() && t[hi + 1] <= t[k] + 0.5 * window {
-            hi += 1;
-        }
-        let n = (hi + 1 - lo) as f64;
-        rows[k].fz_filtered = fz[lo..=hi].iter().sum::<f64>() / n;
     }
 }
 
