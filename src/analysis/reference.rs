@@ -48,27 +48,28 @@ pub fn text_in(overrides: Option<&Path>, name: &str) -> Option<Cow<'static, str>
         .flatten()
 }
 
+/// What a reference name may be, for messages: the built-in tables or a CSV file.
+fn allowed() -> String {
+    let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
+    format!(
+        "must name a built-in reference table ({}) or an existing CSV file",
+        names.join(", ")
+    )
+}
+
 /// Why a reference name is not usable, or `None` when it is: for the case validator, which
 /// reports it with the key.
 pub fn problem(name: &str) -> Option<String> {
-    text_in(override_dir().as_deref(), name).is_none().then(|| {
-        let names: Vec<&str> = EMBEDDED.iter().map(|(n, _)| *n).collect();
-        format!(
-            "must name a built-in reference table ({}) or an existing CSV file",
-            names.join(", ")
-        )
-    })
+    text_in(override_dir().as_deref(), name)
+        .is_none()
+        .then(allowed)
 }
 
 /// The text of the reference `name`, with `$RHEOSPH_VALIDATION_DIR` as the override folder
 /// ([`text_in`]).
 pub fn text(name: &str) -> Result<Cow<'static, str>> {
-    text_in(override_dir().as_deref(), name).ok_or_else(|| {
-        anyhow!(
-            "no reference data `{name}`: {}",
-            problem(name).unwrap_or_default()
-        )
-    })
+    text_in(override_dir().as_deref(), name)
+        .ok_or_else(|| anyhow!("no reference data `{name}`: {}", allowed()))
 }
 
 /// A reference table: its column names, rows and the `# source:` line.
