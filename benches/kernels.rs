@@ -6,7 +6,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rheosph::bench::dambreak_case;
 use rheosph::kernel::{Gaussian, Kernel, WendlandC2};
-use rheosph::physics::fast::{LANES, LaneKernel};
+use rheosph::physics::lanes::{F64s, LANES};
 use rheosph::sim::{FusedImpl, Simulation};
 use std::hint::black_box;
 
@@ -28,11 +28,10 @@ fn evaluation(c: &mut Criterion) {
         g.sample_size(20);
         for (name, imp) in [
             ("scalar", FusedImpl::Scalar),
-            ("gather-lanes-auto", FusedImpl::Gather),
             ("symmetric-lanes-baseline", FusedImpl::Baseline),
             ("symmetric-lanes-auto", FusedImpl::Auto),
         ] {
-            sim.fused_impl = imp;
+            sim.set_passes(imp);
             g.bench_function(name, |b| b.iter(|| pool.install(|| sim.evaluate())));
         }
         g.finish();
@@ -54,7 +53,11 @@ fn kernels(c: &mut Criterion) {
     g.bench_function("wendland-lanes", |b| {
         b.iter(|| {
             r2.chunks_exact(LANES)
-                .map(|x| wk.w_and_f_lanes(black_box(x.try_into().unwrap())).1[0])
+                .map(|x| {
+                    wk.w_and_f_inside(black_box(F64s(x.try_into().unwrap())))
+                        .1
+                        .0[0]
+                })
                 .sum::<f64>()
         })
     });
@@ -64,7 +67,11 @@ fn kernels(c: &mut Criterion) {
     g.bench_function("gaussian-lanes", |b| {
         b.iter(|| {
             r2.chunks_exact(LANES)
-                .map(|x| gk.w_and_f_lanes(black_box(x.try_into().unwrap())).1[0])
+                .map(|x| {
+                    gk.w_and_f_inside(black_box(F64s(x.try_into().unwrap())))
+                        .1
+                        .0[0]
+                })
                 .sum::<f64>()
         })
     });

@@ -33,7 +33,7 @@ pub struct BenchRow {
     /// Force evaluations per step (predictor–corrector: 2).
     pub evaluations_per_step: u32,
     /// The passes the set-ups ran (`Auto`: each pair once, the viscous term included;
-    /// `Gather`: each pair from both sides; `Scalar`: the reference passes).
+    /// `Baseline`: the same without AVX2; `Scalar`: the reference passes).
     pub pass: String,
     /// Mean neighbours within the support per particle (self and nothing beyond the
     /// support counted; images included).
@@ -190,7 +190,7 @@ pub fn measure(
         .build()?;
     pool.install(|| {
         let mut sim = Simulation::new(case);
-        sim.fused_impl = pass;
+        sim.set_passes(pass);
         let n = sim.fluid.len();
         let steps = steps.unwrap_or_else(|| default_steps(n, quick));
         let t_stop = f64::INFINITY;
@@ -260,6 +260,149 @@ pub fn peak_rss_bytes() -> Option<u64> {
     let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
+}
+
+/// What `rheosph bench` measures (its command-line options).
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
+    /// Small sizes and few steps.
+    pub quick: bool,
+    /// Thread counts to measure.
+    pub threads: Vec<usize>,
+    /// Timed steps per set-up (`None`: about 10 M particle-steps).
+    pub steps: Option<u64>,
+    /// Timed blocks per set-up; the fastest is reported.
+    pub repeat: usize,
+    /// Only the set-ups whose label contains this text.
+    pub only: Option<String>,
+    /// List the set-ups instead of measuring.
+    pub list: bool,
+    /// Which passes the set-ups run.
+    pub pass: FusedImpl,
+    /// Where `bench.json` goes.
+    pub output: std::path::PathBuf,
+}
+
+/// Measures the set-ups `a` asks for, prints the table (particle-steps and pair
+/// interactions per second, stages, memory, and the speed-up over one thread) and writes
+/// `bench.json` into `a.output`.
+pub fn run(a: &BenchOptions) -> Result<()> {
+    let started = std::time::Instant::now();
+    let mut cases = cases(a.quick)?;
+    if let Some(filter) = &a.only {
+        cases.retain(|c| c.label.contains(filter.as_str()));
+        if cases.is_empty() {
+            anyhow::bail!("--only {filter:?} matches no set-up (try `rheosph bench --list`)");
+        }
+    }
+    if a.list {
+        for c in &cases {
+            println!(
+                "{:<26} {} dx = {:.4e} m",
+                c.label, c.case.name, c.case.numerics.dx
+            );
+        }
+        return Ok(());
+    }
+    if let Some(t) = a.threads.iter().find(|&&t| t == 0) {
+        anyhow::bail!("--threads {t}: thread counts must be at least 1");
+    }
+    std::fs::create_dir_all(&a.output)
+        .with_context(|| format!("creating {}", a.output.display()))?;
+    let mut rows: Vec<BenchRow> = Vec::new();
+    println!(
+        "{:<26} {:>9} {:>3} {:>6} {:>11} {:>13} {:>9} {:>6}  stages (ns per particle-step)",
+        "set-up", "particles", "thr", "neigh", "M p-steps/s", "M pair-int/s", "ns/p-step", "B/part"
+    );
+    for bc in &cases {
+        for (k, &t) in a.threads.iter().enumerate() {
+            let vtu = (k == 0).then_some(a.output.as_path());
+            let r = measure(bc, t, 2, a.steps, a.repeat, a.quick, vtu, a.pass)?;
+            let stages = named_figures(&r.stage_ns_per_particle_step, 0.5, 0);
+            println!(
+                "{:<26} {:>9} {:>3} {:>6.1} {:>11.3} {:>13.1} {:>9.0} {:>6.0}  {}",
+                r.label,
+                r.particles,
+                r.threads,
+                r.mean_neighbours,
+                r.particle_steps_per_s / 1e6,
+                r.pair_interactions_per_s / 1e6,
+                r.ns_per_particle_step,
+                r.bytes_per_particle,
+                stages
+            );
+            rows.push(r);
+        }
+        if let Some(o) = rows
+            .iter()
+            .filter(|r| r.label == bc.label)
+            .find_map(|r| r.output_ns_per_particle)
+        {
+            println!("{:<26} one VTU snapshot: {o:.0} ns per particle", "");
+        }
+        if let Some(r) = rows.iter().rev().find(|r| r.label == bc.label) {
+            let parts = named_figures(&r.bytes_by_part, 0.05, 1);
+            println!("{:<26} bytes/particle: {parts}", "");
+        }
+    }
+    // Speed-up of the largest thread count over one thread, per set-up.
+    let mut speedups = Vec::new();
+    for bc in &cases {
+        let of = |t: usize| {
+            rows.iter()
+                .find(|r| r.label == bc.label && r.threads == t)
+                .map(|r| r.particle_steps_per_s)
+        };
+        let tmax = a.threads.iter().copied().max().unwrap_or(1);
+        if let (Some(one), Some(many)) = (of(1), of(tmax))
+            && tmax > 1
+        {
+            speedups.push(serde_json::json!({
+                "label": bc.label, "threads": tmax, "speedup": many / one,
+            }));
+            println!(
+                "{:<26} {tmax} threads / 1 thread: {:.2}x",
+                bc.label,
+                many / one
+            );
+        }
+    }
+    let _ = std::fs::remove_file(a.output.join("bench.vtu"));
+    let peak = peak_rss_bytes();
+    let path = a.output.join("bench.json");
+    let doc = serde_json::json!({
+        "version": env!("CARGO_PKG_VERSION"),
+        "quick": a.quick,
+        "rows": rows,
+        "speedups": speedups,
+        "peak_rss_bytes": peak,
+        "wall_s": started.elapsed().as_secs_f64(),
+    });
+    crate::output::write_atomic(&path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
+    if let Some(b) = peak {
+        println!(
+            "peak resident memory of the benchmark process: {:.0} MB",
+            b as f64 / 1e6
+        );
+    }
+    println!(
+        "(each step is two force evaluations of the method.md §8 predictor–corrector; pair \
+         interactions = particle-steps × neighbours)\nwritten {} in {:.0} s",
+        path.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// `name value` pairs of the figures at least `min`, with `decimals` decimals, joined by
+/// commas (the bench table's stage and memory columns).
+fn named_figures(figures: &[(String, f64)], min: f64, decimals: usize) -> String {
+    figures
+        .iter()
+        .filter(|(_, v)| *v >= min)
+        .map(|(n, v)| format!("{n} {v:.decimals$}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 #[cfg(test)]

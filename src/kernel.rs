@@ -5,10 +5,17 @@
 //! once per stage by [`with_kernel!`](crate::with_kernel).
 
 use crate::dim::{DIM, Vector};
+use crate::real::Real;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// A radially symmetric smoothing kernel W(r, h) with compact support `SUPPORT · h`.
+///
+/// Each kernel is written once, as W and F = (dW/dr)/r of the squared distance over any
+/// [`Real`] ([`Kernel::w_and_f_inside`]): the scalar passes evaluate it on `f64`, the
+/// lane-wise passes on lanes, so ∇_i W_ij = F r_ij is the same formula everywhere (the lane
+/// `exp` of the Gaussian differs from the platform's by less than
+/// [`crate::physics::lanes::EXP_LANES_REL_ERROR`]).
 pub trait Kernel: Copy + Send + Sync {
     /// Name used in case files and reports.
     const NAME: &'static str;
@@ -18,38 +25,35 @@ pub trait Kernel: Copy + Send + Sync {
     fn new(h: f64) -> Self;
     /// Smoothing length h (m).
     fn h(&self) -> f64;
-    /// W(r) (1/m^DIM); zero beyond the support.
-    fn w(&self, r: f64) -> f64;
-    /// dW/dr (1/m^(DIM+1)); zero beyond the support.
-    fn dw_dr(&self, r: f64) -> f64;
+    /// W (1/m^DIM) and F = (dW/dr)/r (1/m^(DIM+2)) at squared distance `r2` (m²), which
+    /// must lie inside the support (r² < (SUPPORT h)²). F(0) is the limit r → 0 (finite for
+    /// these kernels); r_ij = 0 makes the gradient zero anyway.
+    fn w_and_f_inside<T: Real>(&self, r2: T) -> (T, T);
 
     /// Support radius (m).
     #[inline(always)]
     fn radius(&self) -> f64 {
         Self::SUPPORT * self.h()
     }
-    /// W and dW/dr together (one transcendental evaluation where the kernel has one).
-    #[inline(always)]
-    fn w_and_dw(&self, r: f64) -> (f64, f64) {
-        (self.w(r), self.dw_dr(r))
-    }
-    /// W and F = (dW/dr)/r from the squared distance, so that ∇_i W_ij = F r_ij. Kernels
-    /// override it to avoid the square root and the division where they can. F(0) is the
-    /// limit r → 0 (finite for these kernels); r_ij = 0 makes the gradient zero anyway.
+    /// W and F at squared distance `r2` (m²), zero beyond the support.
     #[inline(always)]
     fn w_and_f(&self, r2: f64) -> (f64, f64) {
-        let r = r2.sqrt();
-        let (w, dw) = self.w_and_dw(r);
-        (w, if r > 0.0 { dw / r } else { 0.0 })
-    }
-    /// ∇_i W_ij = dW/dr · r_ij/|r_ij| (zero at r = 0).
-    #[inline(always)]
-    fn grad(&self, rij: Vector, r: f64) -> Vector {
-        if r > 0.0 {
-            rij * (self.dw_dr(r) / r)
+        let radius = self.radius();
+        if r2 < radius * radius {
+            self.w_and_f_inside(r2)
         } else {
-            Vector::ZERO
+            (0.0, 0.0)
         }
+    }
+    /// W(r) (1/m^DIM) at distance `r` (m); zero beyond the support.
+    #[inline(always)]
+    fn w(&self, r: f64) -> f64 {
+        self.w_and_f(r * r).0
+    }
+    /// ∇_i W_ij = F r_ij (1/m^(DIM+1)) for r_ij = `rij`.
+    #[inline(always)]
+    fn grad(&self, rij: Vector) -> Vector {
+        rij * self.w_and_f(rij.length_squared()).1
     }
 }
 
@@ -108,20 +112,18 @@ macro_rules! with_kernel {
 
 /// method.md §2: the truncated, renormalised Gaussian
 /// W = α (exp(−q²) − C_a)/(1 − C_b) for q = r/h ≤ 3, C_a = e⁻⁹, C_b = 10 C_a, α = 1/(π h²).
-/// C_b makes the 2D integral exactly one.
+/// C_b makes the 2D integral exactly one. F = −2/h² · α exp(−q²)/(1 − C_b).
 #[derive(Debug, Clone, Copy)]
 pub struct Gaussian {
     h: f64,
-    inv_h: f64,
+    /// α/(1 − C_b).
     norm: f64,
-    ca: f64,
-}
-
-impl Gaussian {
-    /// (α/(1 − C_b), 1/h, C_a) of the method.md §2 formula, for the lane-wise evaluation.
-    pub fn coefficients(&self) -> (f64, f64, f64) {
-        (self.norm, self.inv_h, self.ca)
-    }
+    /// 1/h².
+    inv_h2: f64,
+    /// α C_a/(1 − C_b).
+    norm_ca: f64,
+    /// −2/h², the factor of F.
+    f_coef: f64,
 }
 
 impl Kernel for Gaussian {
@@ -136,11 +138,15 @@ impl Kernel for Gaussian {
         };
         let ca = (-9.0f64).exp();
         let cb = 10.0 * ca;
+        let norm = 1.0 / (PI * h * h) / (1.0 - cb);
+        let inv_h = 1.0 / h;
+        let inv_h2 = inv_h * inv_h;
         Self {
             h,
-            inv_h: 1.0 / h,
-            norm: 1.0 / (PI * h * h) / (1.0 - cb),
-            ca,
+            norm,
+            inv_h2,
+            norm_ca: norm * ca,
+            f_coef: -2.0 * inv_h2,
         }
     }
     #[inline(always)]
@@ -148,58 +154,21 @@ impl Kernel for Gaussian {
         self.h
     }
     #[inline(always)]
-    fn w(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        if q > 3.0 {
-            0.0
-        } else {
-            self.norm * ((-q * q).exp() - self.ca)
-        }
-    }
-    #[inline(always)]
-    fn dw_dr(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        if q > 3.0 {
-            0.0
-        } else {
-            -2.0 * q * self.inv_h * self.norm * (-q * q).exp()
-        }
-    }
-    #[inline(always)]
-    fn w_and_dw(&self, r: f64) -> (f64, f64) {
-        let q = r * self.inv_h;
-        if q > 3.0 {
-            (0.0, 0.0)
-        } else {
-            let e = self.norm * (-q * q).exp();
-            (e - self.norm * self.ca, -2.0 * q * self.inv_h * e)
-        }
-    }
-    #[inline(always)]
-    fn w_and_f(&self, r2: f64) -> (f64, f64) {
-        let q2 = r2 * self.inv_h * self.inv_h;
-        if q2 > 9.0 {
-            (0.0, 0.0)
-        } else {
-            let e = self.norm * (-q2).exp();
-            (e - self.norm * self.ca, -2.0 * self.inv_h * self.inv_h * e)
-        }
+    fn w_and_f_inside<T: Real>(&self, r2: T) -> (T, T) {
+        let e = T::splat(self.norm) * (-r2 * T::splat(self.inv_h2)).exp();
+        (e - T::splat(self.norm_ca), T::splat(self.f_coef) * e)
     }
 }
 
-/// Wendland C2: W = α_d (1 − q/2)⁴ (2q + 1) for q ≤ 2, α_d = 7/(4π h²) in 2D.
+/// Wendland C2: W = α_d (1 − q/2)⁴ (2q + 1) for q ≤ 2, α_d = 7/(4π h²) in 2D;
+/// F = −5 α_d/h² (1 − q/2)³.
 #[derive(Debug, Clone, Copy)]
 pub struct WendlandC2 {
     h: f64,
     inv_h: f64,
     norm: f64,
-}
-
-impl WendlandC2 {
-    /// (α_d, 1/h), for the lane-wise evaluation.
-    pub fn coefficients(&self) -> (f64, f64) {
-        (self.norm, self.inv_h)
-    }
+    /// −5 α_d/h², the factor of F.
+    f_coef: f64,
 }
 
 impl Kernel for WendlandC2 {
@@ -210,10 +179,12 @@ impl Kernel for WendlandC2 {
             2 => 7.0 / (4.0 * PI * h * h),
             _ => 21.0 / (16.0 * PI * h * h * h),
         };
+        let inv_h = 1.0 / h;
         Self {
             h,
-            inv_h: 1.0 / h,
+            inv_h,
             norm,
+            f_coef: -5.0 * norm * inv_h * inv_h,
         }
     }
     #[inline(always)]
@@ -221,44 +192,20 @@ impl Kernel for WendlandC2 {
         self.h
     }
     #[inline(always)]
-    fn w(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        if q >= 2.0 {
-            0.0
-        } else {
-            let t = 1.0 - 0.5 * q;
-            let t2 = t * t;
-            self.norm * t2 * t2 * (2.0 * q + 1.0)
-        }
-    }
-    #[inline(always)]
-    fn dw_dr(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        if q >= 2.0 {
-            0.0
-        } else {
-            let t = 1.0 - 0.5 * q;
-            -5.0 * q * t * t * t * self.norm * self.inv_h
-        }
-    }
-    #[inline(always)]
-    fn w_and_f(&self, r2: f64) -> (f64, f64) {
-        let q = r2.sqrt() * self.inv_h;
-        if q >= 2.0 {
-            (0.0, 0.0)
-        } else {
-            let t = 1.0 - 0.5 * q;
-            let t3 = t * t * t;
-            (
-                self.norm * t3 * t * (2.0 * q + 1.0),
-                -5.0 * t3 * self.norm * self.inv_h * self.inv_h,
-            )
-        }
+    fn w_and_f_inside<T: Real>(&self, r2: T) -> (T, T) {
+        let one = T::splat(1.0);
+        let q = r2.sqrt() * T::splat(self.inv_h);
+        let t = one - T::splat(0.5) * q;
+        let t3 = t * t * t;
+        (
+            T::splat(self.norm) * t3 * t * (T::splat(2.0) * q + one),
+            t3 * T::splat(self.f_coef),
+        )
     }
 }
 
 /// Monaghan's cubic spline: σ [1 − 1.5q² + 0.75q³] for q < 1, σ 0.25 (2 − q)³ for 1 ≤ q < 2,
-/// σ = 10/(7π h²) in 2D.
+/// σ = 10/(7π h²) in 2D; F = σ/h² (−3 + 2.25 q) for q < 1, −0.75 σ/h² (2 − q)²/q beyond.
 #[derive(Debug, Clone, Copy)]
 pub struct CubicSpline {
     h: f64,
@@ -285,28 +232,17 @@ impl Kernel for CubicSpline {
         self.h
     }
     #[inline(always)]
-    fn w(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        if q < 1.0 {
-            self.norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            self.norm * 0.25 * t * t * t
-        } else {
-            0.0
-        }
-    }
-    #[inline(always)]
-    fn dw_dr(&self, r: f64) -> f64 {
-        let q = r * self.inv_h;
-        let d = if q < 1.0 {
-            -3.0 * q + 2.25 * q * q
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            -0.75 * t * t
-        } else {
-            0.0
-        };
-        self.norm * self.inv_h * d
+    fn w_and_f_inside<T: Real>(&self, r2: T) -> (T, T) {
+        let s = |x: f64| T::splat(x);
+        let q = r2.sqrt() * s(self.inv_h);
+        let (norm, fn_) = (s(self.norm), s(self.norm * self.inv_h * self.inv_h));
+        let inner = q.lt(s(1.0));
+        let t = s(2.0) - q;
+        let w_in = norm * (s(1.0) - s(1.5) * q * q + s(0.75) * q * q * q);
+        let w_out = norm * s(0.25) * t * t * t;
+        let f_in = fn_ * (s(-3.0) + s(2.25) * q);
+        // Selected only for q ≥ 1, where the division is safe.
+        let f_out = fn_ * (s(-0.75) * t * t) / q.max(s(1.0));
+        (T::select(inner, w_in, w_out), T::select(inner, f_in, f_out))
     }
 }

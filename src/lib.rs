@@ -21,6 +21,7 @@ pub mod neighbors;
 pub mod output;
 pub mod particles;
 pub mod physics;
+pub mod real;
 pub mod report;
 pub mod reproduce;
 pub mod rheology;

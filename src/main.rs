@@ -2,7 +2,7 @@
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use rheosph::bench::{self, BenchRow};
+use rheosph::bench;
 use rheosph::case::{self, builtin};
 use rheosph::run::{Progress, RunOptions, interrupt_requested, run_case};
 use rheosph::sim::FusedImpl;
@@ -179,9 +179,9 @@ struct BenchArgs {
     #[arg(long, default_value_t = 3)]
     repeat: usize,
     /// Which passes the set-ups run: `symmetric` (each pair once, the default; the viscous
-    /// term of the mud set-up too), `gather` (each pair from both sides), `scalar` (the
+    /// term of the mud set-up too), `baseline` (the same without AVX2), `scalar` (the
     /// reference passes).
-    #[arg(long, default_value = "symmetric", value_parser = ["symmetric", "gather", "scalar"])]
+    #[arg(long, default_value = "symmetric", value_parser = ["symmetric", "baseline", "scalar"])]
     pass: String,
     /// List the set-ups and exit.
     #[arg(long)]
@@ -426,125 +426,20 @@ fn execute(
 }
 
 fn bench_cmd(a: BenchArgs) -> Result<ExitCode> {
-    let started = std::time::Instant::now();
-    let mut cases = bench::cases(a.quick)?;
-    if let Some(filter) = &a.only {
-        cases.retain(|c| c.label.contains(filter.as_str()));
-        if cases.is_empty() {
-            anyhow::bail!("--only {filter:?} matches no set-up (try `rheosph bench --list`)");
-        }
-    }
-    if a.list {
-        for c in &cases {
-            println!(
-                "{:<26} {} dx = {:.4e} m",
-                c.label, c.case.name, c.case.numerics.dx
-            );
-        }
-        return Ok(ExitCode::SUCCESS);
-    }
-    if let Some(t) = a.threads.iter().find(|&&t| t == 0) {
-        anyhow::bail!("--threads {t}: thread counts must be at least 1");
-    }
-    let imp = match a.pass.as_str() {
-        "gather" => FusedImpl::Gather,
+    let pass = match a.pass.as_str() {
+        "baseline" => FusedImpl::Baseline,
         "scalar" => FusedImpl::Scalar,
         _ => FusedImpl::Auto,
     };
-    std::fs::create_dir_all(&a.output)
-        .with_context(|| format!("creating {}", a.output.display()))?;
-    let mut rows: Vec<BenchRow> = Vec::new();
-    println!(
-        "{:<26} {:>9} {:>3} {:>6} {:>11} {:>13} {:>9} {:>6}  stages (ns per particle-step)",
-        "set-up", "particles", "thr", "neigh", "M p-steps/s", "M pair-int/s", "ns/p-step", "B/part"
-    );
-    for bc in &cases {
-        for (k, &t) in a.threads.iter().enumerate() {
-            let vtu = (k == 0).then_some(a.output.as_path());
-            let r = bench::measure(bc, t, 2, a.steps, a.repeat, a.quick, vtu, imp)?;
-            let stages = named_figures(&r.stage_ns_per_particle_step, 0.5, 0);
-            println!(
-                "{:<26} {:>9} {:>3} {:>6.1} {:>11.3} {:>13.1} {:>9.0} {:>6.0}  {}",
-                r.label,
-                r.particles,
-                r.threads,
-                r.mean_neighbours,
-                r.particle_steps_per_s / 1e6,
-                r.pair_interactions_per_s / 1e6,
-                r.ns_per_particle_step,
-                r.bytes_per_particle,
-                stages
-            );
-            rows.push(r);
-        }
-        if let Some(o) = rows
-            .iter()
-            .filter(|r| r.label == bc.label)
-            .find_map(|r| r.output_ns_per_particle)
-        {
-            println!("{:<26} one VTU snapshot: {o:.0} ns per particle", "");
-        }
-        if let Some(r) = rows.iter().rev().find(|r| r.label == bc.label) {
-            let parts = named_figures(&r.bytes_by_part, 0.05, 1);
-            println!("{:<26} bytes/particle: {parts}", "");
-        }
-    }
-    // Speed-up of the largest thread count over one thread, per set-up.
-    let mut speedups = Vec::new();
-    for bc in &cases {
-        let of = |t: usize| {
-            rows.iter()
-                .find(|r| r.label == bc.label && r.threads == t)
-                .map(|r| r.particle_steps_per_s)
-        };
-        let tmax = a.threads.iter().copied().max().unwrap_or(1);
-        if let (Some(one), Some(many)) = (of(1), of(tmax))
-            && tmax > 1
-        {
-            speedups.push(serde_json::json!({
-                "label": bc.label, "threads": tmax, "speedup": many / one,
-            }));
-            println!(
-                "{:<26} {tmax} threads / 1 thread: {:.2}x",
-                bc.label,
-                many / one
-            );
-        }
-    }
-    let _ = std::fs::remove_file(a.output.join("bench.vtu"));
-    let peak = bench::peak_rss_bytes();
-    let path = a.output.join("bench.json");
-    let doc = serde_json::json!({
-        "version": env!("CARGO_PKG_VERSION"),
-        "quick": a.quick,
-        "rows": rows,
-        "speedups": speedups,
-        "peak_rss_bytes": peak,
-        "wall_s": started.elapsed().as_secs_f64(),
-    });
-    rheosph::output::write_atomic(&path, serde_json::to_string_pretty(&doc)?.as_bytes())?;
-    if let Some(b) = peak {
-        println!(
-            "peak resident memory of the benchmark process: {:.0} MB",
-            b as f64 / 1e6
-        );
-    }
-    println!(
-        "(each step is two force evaluations of the method.md §8 predictor–corrector; pair \
-         interactions = particle-steps × neighbours)\nwritten {} in {:.0} s",
-        path.display(),
-        started.elapsed().as_secs_f64()
-    );
+    bench::run(&bench::BenchOptions {
+        quick: a.quick,
+        threads: a.threads,
+        steps: a.steps,
+        repeat: a.repeat,
+        only: a.only,
+        list: a.list,
+        pass,
+        output: a.output,
+    })?;
     Ok(ExitCode::SUCCESS)
-}
-
-/// `name value` pairs of the figures at least `min`, with `decimals` decimals, joined by
-/// commas (the bench table's stage and memory columns).
-fn named_figures(figures: &[(String, f64)], min: f64, decimals: usize) -> String {
-    figures
-        .iter()
-        .filter(|(_, v)| *v >= min)
-        .map(|(n, v)| format!("{n} {v:.decimals$}"))
-        .collect::<Vec<_>>()
-        .join(", ")
 }

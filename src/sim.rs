@@ -9,14 +9,13 @@ use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::integrate::{advance, extremes, predict, time_step};
 use crate::particles::{Fluid, PermuteScratch};
-use crate::physics::fast::fused_fast;
-use crate::physics::fast_sym::fused_symmetric;
-use crate::physics::passes::{count_pairs, dummy_reaction, fused, momentum, rates};
+use crate::physics::reference::{count_pairs, dummy_reaction, fused, momentum, rates};
 use crate::physics::sources::Dummies;
+use crate::physics::symmetric::fused_symmetric;
 use crate::physics::viscous::{ViscousExtremes, viscous_state};
-use crate::physics::viscous_fast::{add_viscous, add_viscous_symmetric};
-use crate::physics::{ImageParams, MomentumParams, RatesParams, SourceSet};
-use crate::rheology::Law;
+use crate::physics::viscous_pass::add_viscous_symmetric;
+use crate::physics::{ImageParams, MomentumParams, PairConstants, RatesParams, SourceSet};
+use crate::rheology::{Law, PairMean, StressForm};
 use crate::with_kernel;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -90,28 +89,88 @@ impl StageTimes {
 /// exp), bounded by the tests.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum FusedImpl {
-    /// The lane-wise passes with each pair evaluated once ([`crate::physics::fast_sym`],
-    /// [`crate::physics::viscous_fast::add_viscous_symmetric`]), in their AVX2 copies where
+    /// The lane-wise passes with each pair evaluated once ([`crate::physics::symmetric`],
+    /// [`crate::physics::viscous_pass::add_viscous_symmetric`]), in their AVX2 copies where
     /// the processor has AVX2.
     #[default]
     Auto,
     /// The same, x86-64 baseline instructions only.
     Baseline,
-    /// The lane-wise gather passes ([`crate::physics::fast`],
-    /// [`crate::physics::viscous_fast::add_viscous`]: each particle evaluates all its
-    /// pairs, so each pair is evaluated twice), AVX2 where the processor has it.
-    Gather,
-    /// The scalar reference pass ([`crate::physics::passes::fused`]).
+    /// The scalar reference passes ([`crate::physics::reference`]).
     Scalar,
 }
 
-/// Adds the time since `t0` to `slot` and returns now.
-#[inline]
-fn lap(slot: &mut f64, t0: Instant) -> Instant {
-    let now = Instant::now();
-    *slot += (now - t0).as_secs_f64();
-    now
+/// The passes of one force evaluation (method.md §2, §7), chosen once from the case and the
+/// [`FusedImpl`] ([`Plan::of`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Plan {
+    /// The symmetric lane pass alone: no switch, no physical viscosity.
+    Lanes { avx2: bool },
+    /// The symmetric lane pass with ∇u, the viscous state, then the viscous term in lanes.
+    LanesViscous {
+        avx2: bool,
+        form: (StressForm, PairMean),
+    },
+    /// The scalar reference pass in one sweep (no switch, no physical viscosity).
+    ScalarFused,
+    /// Scalar pass 1, the neighbours' switch and/or the viscous state, scalar pass 2.
+    ScalarTwoPass { switch: bool, viscous: bool },
 }
+
+impl Plan {
+    /// The plan for a case with the switch in use (`switch`) and the physical viscosity
+    /// `viscous`, on the passes `imp`.
+    fn of(imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Self {
+        let avx2 = imp == FusedImpl::Auto;
+        match (imp, switch, viscous) {
+            (FusedImpl::Scalar, false, None) => Plan::ScalarFused,
+            (FusedImpl::Scalar, _, _) | (_, true, _) => Plan::ScalarTwoPass {
+                switch,
+                viscous: viscous.is_some(),
+            },
+            (_, false, None) => Plan::Lanes { avx2 },
+            (_, false, Some(form)) => Plan::LanesViscous { avx2, form },
+        }
+    }
+
+    /// Whether the passes read the packed sources (the scalar passes do).
+    fn reads_packed_sources(self) -> bool {
+        matches!(self, Plan::ScalarFused | Plan::ScalarTwoPass { .. })
+    }
+
+    /// Which of ∇u, the switch and μ the passes write, so the fluid holds them: the
+    /// symmetric pass writes the switch never and ∇u only with physical viscosity (40 bytes
+    /// per particle); μ is held only with physical viscosity (8 bytes; τ follows from ∇u
+    /// and μ).
+    fn holds(self) -> (bool, bool, bool) {
+        match self {
+            Plan::Lanes { .. } => (false, false, false),
+            Plan::LanesViscous { .. } => (true, false, true),
+            Plan::ScalarFused => (true, true, false),
+            Plan::ScalarTwoPass { viscous, .. } => (true, true, viscous),
+        }
+    }
+}
+
+/// The parameters of every evaluation, derived once from the case.
+#[derive(Debug, Clone, Copy)]
+struct EvaluationParams {
+    rates: RatesParams,
+    momentum: MomentumParams,
+    constants: PairConstants,
+}
+
+/// Runs `f`, adding its wall time to `slot` (s).
+#[inline]
+fn timed<R>(slot: &mut f64, f: impl FnOnce() -> R) -> R {
+    let t0 = Instant::now();
+    let r = f();
+    *slot += t0.elapsed().as_secs_f64();
+    r
+}
+
+/// A [`StageTimes`] field.
+type Stage = fn(&mut StageTimes) -> &mut f64;
 
 /// What a checkpoint stores of a simulation: every value a step reads that it does not
 /// recompute (the fluid in its current order, so sums run in the same order after a
@@ -160,8 +219,9 @@ pub struct Simulation {
     pub body: Option<Body>,
     /// Wall time per stage of the steps taken (not stored in checkpoints).
     pub times: StageTimes,
-    /// Which code computes the fused pass.
-    pub fused_impl: FusedImpl,
+    fused_impl: FusedImpl,
+    plan: Plan,
+    params: EvaluationParams,
     law: Law,
     gravity: Vector,
     images: Images,
@@ -195,6 +255,12 @@ impl Simulation {
             body,
             times: StageTimes::default(),
             fused_impl: FusedImpl::Auto,
+            plan: Plan::of(
+                FusedImpl::Auto,
+                Self::switch_in_use(case),
+                Self::physical_viscosity(case),
+            ),
+            params: Self::evaluation_params(case, &eos),
             law: case.rheology.law(),
             gravity: Vector::new(f.gravity[0], f.gravity[1]),
             images: Images::default(),
@@ -333,16 +399,70 @@ impl Simulation {
         self.sources.refresh_dummies(&b.dummies, &self.eos, img);
     }
 
-    /// Whether a force evaluation reads the packed sources: the scalar passes do (the method.md
-    /// §2 switch with artificial viscosity, or `FusedImpl::Scalar`); the lane passes, the
-    /// viscous one included, read the hot and viscous lines.
+    /// Whether a force evaluation reads the packed sources (the scalar passes); the lane
+    /// passes, the viscous one included, read the hot and viscous lines.
     fn needs_packed_sources(&self) -> bool {
-        self.needs_switch() || self.fused_impl == FusedImpl::Scalar
+        self.plan.reads_packed_sources()
     }
 
     /// Whether the momentum pass uses the neighbours' method.md §2 switch k_j.
-    fn needs_switch(&self) -> bool {
-        self.case.viscosity.balsara && self.case.uses_artificial_viscosity()
+    fn switch_in_use(case: &Case) -> bool {
+        case.viscosity.balsara && case.uses_artificial_viscosity()
+    }
+
+    /// The method.md §7 stress form and pair mean, if the case has a physical viscosity.
+    fn physical_viscosity(case: &Case) -> Option<(StressForm, PairMean)> {
+        let r = &case.rheology;
+        r.is_viscous().then_some((r.stress_form, r.pair_mean))
+    }
+
+    /// The parameters of every force evaluation of `case`.
+    fn evaluation_params(case: &Case, eos: &Tait) -> EvaluationParams {
+        let (n, h) = (&case.numerics, case.h());
+        let gravity = Vector::new(case.fluid.gravity[0], case.fluid.gravity[1]);
+        let rates = RatesParams {
+            xsph_eps: n.xsph_eps,
+            av: case.viscosity,
+            delta: n.delta_sph,
+            c0: eos.c0,
+            rho0: eos.rho0,
+            gravity,
+        };
+        let momentum = MomentumParams {
+            av: case.viscosity,
+            use_av: case.uses_artificial_viscosity(),
+            gravity,
+            viscous: Self::physical_viscosity(case),
+            eta2: (case.rheology.eta_over_h * h).powi(2),
+        };
+        let wall_floor = if case.tank.wall_tension {
+            f64::NEG_INFINITY
+        } else {
+            0.0
+        };
+        EvaluationParams {
+            rates,
+            momentum,
+            constants: PairConstants::new(h, &rates, &momentum, wall_floor),
+        }
+    }
+
+    /// Which code computes the passes.
+    pub fn passes(&self) -> FusedImpl {
+        self.fused_impl
+    }
+
+    /// Chooses the code that computes the passes (for comparisons and benchmarks; the
+    /// default is [`FusedImpl::Auto`]).
+    pub fn set_passes(&mut self, imp: FusedImpl) {
+        self.fused_impl = imp;
+        self.plan = Plan::of(
+            imp,
+            Self::switch_in_use(&self.case),
+            Self::physical_viscosity(&self.case),
+        );
+        // The packed sources are built, or not, for the passes of the plan.
+        self.sources.invalidate();
     }
 
     /// method.md §3 re-initialisation of the density (and pressure) on the current neighbour set.
@@ -367,110 +487,83 @@ impl Simulation {
         stats.shepard_fallbacks
     }
 
-    /// One force evaluation on the prepared neighbour set: fills acc, drho and drdt.
+    /// One force evaluation on the prepared neighbour set (method.md §2, §7 and the body
+    /// coupling of §6): pass 1, the viscous state, pass 2, the body; fills acc, drho and drdt.
     fn derivatives(&mut self) {
-        let h = self.h();
-        let n = &self.case.numerics;
-        let rp = RatesParams {
-            xsph_eps: n.xsph_eps,
-            av: self.case.viscosity,
-            delta: n.delta_sph,
-            c0: self.eos.c0,
-            rho0: self.eos.rho0,
-            gravity: self.gravity,
-        };
-        let rheology = &self.case.rheology;
-        let mp = MomentumParams {
-            av: self.case.viscosity,
-            use_av: self.case.uses_artificial_viscosity(),
-            gravity: self.gravity,
-            viscous: rheology
-                .is_viscous()
-                .then_some((rheology.stress_form, rheology.pair_mean)),
-            eta2: (rheology.eta_over_h * h).powi(2),
-        };
-        let kind = n.kernel;
-        let needs_switch = self.needs_switch();
-        let viscous = mp.viscous.is_some();
-        // ∇u and the switch are held only for the passes that write them (the symmetric
-        // fused pass writes the switch never, ∇u only with physical viscosity: 40 bytes
-        // per particle), μ only with physical viscosity (8 bytes; τ follows from ∇u and μ).
-        let symmetric =
-            !needs_switch && matches!(self.fused_impl, FusedImpl::Auto | FusedImpl::Baseline);
-        self.fluid
-            .hold_optional(!symmetric || viscous, !symmetric, viscous);
-        // The viscous term in lanes: everywhere but with the switch or the scalar passes.
-        let lane_viscous = mp
-            .viscous
-            .filter(|_| !needs_switch && self.fused_impl != FusedImpl::Scalar);
+        let (hold_grad, hold_switch, hold_mu) = self.plan.holds();
+        self.fluid.hold_optional(hold_grad, hold_switch, hold_mu);
+        let EvaluationParams {
+            rates: rp,
+            momentum: mp,
+            constants: c,
+        } = self.params;
+        let (src, eos, walls) = (&self.sources, &self.eos, self.repulsive.as_ref());
         let times = &mut self.times;
-        let mut t0 = Instant::now();
-        with_kernel!(kind, h, k => {
-            if let Some(visc) = lane_viscous {
-                // Pass 1 in lanes (the fused pass without the viscous term, with ∇u), the
-                // viscous state, then the viscous term in lanes: each pair once, or, where
-                // the gather pass is asked for, each pair from both sides.
-                let walls = self.repulsive.as_ref();
-                let avx2 = self.fused_impl != FusedImpl::Baseline;
+        let fluid = &mut self.fluid;
+        with_kernel!(self.case.numerics.kernel, self.case.h(), k => match self.plan {
+            Plan::Lanes { avx2 } => timed(&mut times.forces, || {
+                fused_symmetric(&k, src, &c, &mp, walls, fluid, avx2, false)
+            }),
+            Plan::LanesViscous { avx2, form } => {
+                // Pass 1 in lanes with ∇u (the fused pass without the viscous term).
                 let mp1 = MomentumParams { viscous: None, ..mp };
-                if symmetric {
-                    fused_symmetric(&k, &self.sources, &rp, &mp1, walls, &mut self.fluid, avx2, true);
-                } else {
-                    fused_fast(&k, &self.sources, &self.eos, &rp, &mp1, walls, &mut self.fluid, avx2);
-                }
-                t0 = lap(&mut times.rates, t0);
-                self.viscous = viscous_state(rheology, &self.law, &self.sources, &mut self.fluid);
-                self.sources.refresh_viscous(&self.fluid, &self.images);
-                t0 = lap(&mut times.viscous, t0);
-                if symmetric {
-                    add_viscous_symmetric(&k, &self.sources, visc, mp.eta2, &mut self.fluid, avx2);
-                } else {
-                    add_viscous(&k, &self.sources, visc, mp.eta2, &mut self.fluid, avx2);
-                }
-            } else if needs_switch || viscous {
-                rates(&k, &self.sources, &self.eos, &rp, &mut self.fluid);
-                if needs_switch {
-                    self.sources.refresh_switch(&self.fluid);
-                }
-                t0 = lap(&mut times.rates, t0);
-                if viscous {
-                    self.viscous = viscous_state(rheology, &self.law, &self.sources, &mut self.fluid);
-                    self.sources.refresh_viscous(&self.fluid, &self.images);
-                    t0 = lap(&mut times.viscous, t0);
-                }
-                momentum(&k, &self.sources, &self.eos, &mp, self.repulsive.as_ref(), &mut self.fluid);
-            } else {
-                let walls = self.repulsive.as_ref();
-                match self.fused_impl {
-                    FusedImpl::Scalar => fused(&k, &self.sources, &self.eos, &rp, &mp, walls, &mut self.fluid),
-                    FusedImpl::Gather => fused_fast(&k, &self.sources, &self.eos, &rp, &mp, walls, &mut self.fluid, true),
-                    FusedImpl::Auto | FusedImpl::Baseline => {
-                        let avx2 = self.fused_impl == FusedImpl::Auto;
-                        fused_symmetric(&k, &self.sources, &rp, &mp, walls, &mut self.fluid, avx2, false);
-                    }
-                }
-            }
-        });
-        t0 = lap(&mut times.forces, t0);
-        if let Some(b) = &mut self.body {
-            if b.boundary.repels() {
-                b.repel(&self.sources, &mut self.fluid);
-            } else {
-                b.force_interaction = Vector::ZERO;
-            }
-            if !b.dummies.is_empty() {
-                let floor = if self.case.tank.wall_tension {
-                    f64::NEG_INFINITY
-                } else {
-                    0.0
-                };
-                b.force_interaction += with_kernel!(kind, h, k => {
-                    dummy_reaction(&k, &self.sources, &self.eos, &mp, &self.fluid, &b.dummies, floor)
+                timed(&mut times.rates, || {
+                    fused_symmetric(&k, src, &c, &mp1, walls, fluid, avx2, true)
+                });
+                self.viscous = timed(&mut times.viscous, || {
+                    let v = viscous_state(&self.case.rheology, &self.law, &self.sources, fluid);
+                    self.sources.refresh_viscous(fluid, &self.images);
+                    v
+                });
+                timed(&mut times.forces, || {
+                    add_viscous_symmetric(&k, &self.sources, form, mp.eta2, fluid, avx2)
                 });
             }
-            b.sense(&self.sources, &self.eos);
-            lap(&mut times.bodies, t0);
+            Plan::ScalarFused => timed(&mut times.forces, || {
+                fused(&k, src, eos, &c, &mp, walls, fluid)
+            }),
+            Plan::ScalarTwoPass { switch, viscous } => {
+                timed(&mut times.rates, || {
+                    rates(&k, &self.sources, eos, &c, rp.av.balsara, fluid);
+                    if switch {
+                        self.sources.refresh_switch(fluid);
+                    }
+                });
+                if viscous {
+                    self.viscous = timed(&mut times.viscous, || {
+                        let v = viscous_state(&self.case.rheology, &self.law, &self.sources, fluid);
+                        self.sources.refresh_viscous(fluid, &self.images);
+                        v
+                    });
+                }
+                timed(&mut times.forces, || {
+                    momentum(&k, &self.sources, eos, &c, &mp, walls, fluid)
+                });
+            }
+        });
+        if self.body.is_some() {
+            self.timed(|t| &mut t.bodies, |s| s.body_coupling(&c, &mp));
         }
+    }
+
+    /// method.md §4/§6 body coupling on this evaluation's neighbour set: the repulsion on the
+    /// fluid, the dummies' reaction (6.4) and the pressure sensing (6.1)–(6.3).
+    fn body_coupling(&mut self, c: &PairConstants, mp: &MomentumParams) {
+        let Some(b) = &mut self.body else {
+            return;
+        };
+        if b.boundary.repels() {
+            b.repel(&self.sources, &mut self.fluid);
+        } else {
+            b.force_interaction = Vector::ZERO;
+        }
+        if !b.dummies.is_empty() {
+            let (src, eos, fluid) = (&self.sources, &self.eos, &self.fluid);
+            b.force_interaction += with_kernel!(self.case.numerics.kernel, self.case.h(), k => {
+                dummy_reaction(&k, src, eos, c, mp, fluid, &b.dummies, c.wall_floor)
+            });
+        }
+        b.sense(&self.sources, &self.eos);
     }
 
     /// ∇u of every fluid particle (1/s) as the last force evaluation saw it: the passes'
@@ -514,35 +607,74 @@ impl Simulation {
         )
     }
 
+    /// Runs `f` on the simulation, adding its wall time to the stage `stage`.
+    #[inline]
+    fn timed<R>(&mut self, stage: Stage, f: impl FnOnce(&mut Self) -> R) -> R {
+        let mut elapsed = 0.0;
+        let r = timed(&mut elapsed, || f(self));
+        *stage(&mut self.times) += elapsed;
+        r
+    }
+
     /// Advances one method.md §8 predictor–corrector step, not past `t_stop`.
     pub fn step(&mut self, t_stop: f64) -> Result<StepInfo, Instability> {
-        let (reorder_every, reinit_every) = (
-            self.case.numerics.reorder_every,
-            self.case.numerics.reinit_every,
+        let n = &self.case.numerics;
+        let reorder = self.step > 0 && self.step.is_multiple_of(n.reorder_every);
+        let reinit = self.step > 0 && self.step.is_multiple_of(n.reinit_every);
+        if reorder {
+            self.timed(|t| &mut t.reorder, Self::reorder);
+        }
+        self.timed(
+            |t| &mut t.integrate,
+            |s| {
+                if let Some(b) = &mut s.body {
+                    b.save_step_start();
+                }
+            },
         );
-        let mut t0 = Instant::now();
-        if self.step > 0 && self.step.is_multiple_of(reorder_every) {
-            self.reorder();
-            t0 = lap(&mut self.times.reorder, t0);
-        }
-        let reinit = self.step > 0 && self.step.is_multiple_of(reinit_every);
-        if let Some(b) = &mut self.body {
-            b.save_step_start();
-        }
-        t0 = lap(&mut self.times.integrate, t0);
-        self.prepare();
-        t0 = lap(&mut self.times.neighbours, t0);
+        // Fⁿ, Dⁿ, Vⁿ at the state n (re-initialised first every `reinit_every` steps: the
+        // re-initialised density is the new state at n).
+        self.timed(|t| &mut t.neighbours, Self::prepare);
         let shepard = if reinit {
-            let s = self.reinit_density();
-            // The re-initialised density is the new state at n (`reinit_density`).
-            lap(&mut self.times.reinit, t0);
-            s
+            self.timed(|t| &mut t.reinit, Self::reinit_density)
         } else {
             0
         };
         self.derivatives();
-        t0 = Instant::now();
-        let mut dt = self.stable_dt();
+        let dt = self.timed(|t| &mut t.integrate, |s| s.time_step(t_stop))?;
+        // (8.1) predictor: the state at n + ½.
+        let mut reflections = self.timed(|t| &mut t.integrate, |s| s.predictor(0.5 * dt));
+        self.timed(|t| &mut t.neighbours, Self::prepare);
+        // From here to the final advance the neighbour set holds the state at n + ½, and
+        // its arrays take the derivatives.
+        self.fluid.lend_state();
+        self.derivatives();
+        // (8.2)–(8.3) corrector and advance, the runtime guards applied in the same pass.
+        self.timed(
+            |t| &mut t.integrate,
+            |s| {
+                let (n, bad) = s.correct_and_advance(dt);
+                reflections += n;
+                s.t += dt;
+                s.step += 1;
+                s.last = StepInfo {
+                    dt,
+                    shepard_fallbacks: shepard,
+                    images: s.sources.n_images(),
+                    wall_reflections: reflections,
+                };
+                // The fluid's guards ran in the final advance; the full check names the
+                // offenders.
+                if bad > 0 { s.check() } else { s.check_body() }
+            },
+        )?;
+        Ok(self.last)
+    }
+
+    /// The step (2.10) for the derivatives just computed, not past `t_stop`; an error if it
+    /// collapsed below `guards.dt_min`.
+    fn time_step(&self, t_stop: f64) -> Result<f64, Instability> {
+        let dt = self.stable_dt();
         if !dt.is_finite() || dt < self.case.guards.dt_min {
             return Err(Instability {
                 reason: format!(
@@ -553,54 +685,40 @@ impl Simulation {
             });
         }
         let remaining = t_stop - self.t;
-        if remaining > 0.0 && remaining < dt {
-            dt = remaining;
-        }
-        // Predictor: state at n + ½, particles kept in the domain.
+        Ok(if remaining > 0.0 && remaining < dt {
+            remaining
+        } else {
+            dt
+        })
+    }
+
+    /// (8.1) predictor over `half_dt`, particles kept in the domain; returns the wall
+    /// reflections.
+    fn predictor(&mut self, half_dt: f64) -> usize {
         let walls = self.mirror.as_ref();
-        let (mut reflections, _) = predict(&mut self.fluid, 0.5 * dt, |x, u, _| {
+        let (reflections, _) = predict(&mut self.fluid, half_dt, |x, u, _| {
             (walls.map_or(0, |m| m.enforce(x, u)), false)
         });
         if let Some(b) = &mut self.body {
-            b.advance(0.5 * dt);
+            b.advance(half_dt);
         }
-        t0 = lap(&mut self.times.integrate, t0);
-        self.prepare();
-        lap(&mut self.times.neighbours, t0);
-        // From here to the final advance the neighbour set holds the state at n + ½, and
-        // its arrays take the derivatives.
-        self.fluid.lend_state();
-        self.derivatives();
-        t0 = Instant::now();
-        // Corrector and advance: r^{n+1} = r^n + Δt V^{½}, particles kept in the domain and
-        // the runtime guards applied in the same pass.
+        reflections
+    }
+
+    /// (8.2)–(8.3) corrector and advance over `dt`: r^{n+1} = r^n + Δt V^{½}, particles kept
+    /// in the domain and the runtime guards applied in the same pass; returns the wall
+    /// reflections and the number of particles the guards caught.
+    fn correct_and_advance(&mut self, dt: f64) -> (usize, usize) {
         let walls = self.mirror.as_ref();
         let guard = Guard::of(self);
         let (n, bad) = advance(&mut self.fluid, dt, |x, u, r| {
             let n = walls.map_or(0, |m| m.enforce(x, u));
             (n, guard.fault(*x, *u, r).is_some())
         });
-        reflections += n;
         if let Some(b) = &mut self.body {
             b.advance(dt);
         }
-        self.t += dt;
-        self.step += 1;
-        self.last = StepInfo {
-            dt,
-            shepard_fallbacks: shepard,
-            images: self.sources.n_images(),
-            wall_reflections: reflections,
-        };
-        // The fluid's guards ran in the final advance; the full check names the offenders.
-        let checked = if bad > 0 {
-            self.check()
-        } else {
-            self.check_body()
-        };
-        lap(&mut self.times.integrate, t0);
-        checked?;
-        Ok(self.last)
+        (n, bad)
     }
 
     /// Indices of the particles with the largest acceleration (diagnosis).

@@ -46,9 +46,9 @@ fn check_gradient<K: Kernel>() {
         (-1.3, -0.2),
     ] {
         let r = Vector::new(qx * h, qz * h);
-        let g = k.grad(r, r.length());
+        let g = k.grad(r);
         // Odd: ∇W(−r) = −∇W(r).
-        let gm = k.grad(-r, r.length());
+        let gm = k.grad(-r);
         assert!(
             (g + gm).length() <= 1e-12 * g.length(),
             "{}: gradient not odd at {r}",
@@ -67,15 +67,17 @@ fn check_gradient<K: Kernel>() {
             "{}: gradient {g} vs finite difference {fd} at q = ({qx}, {qz})",
             K::NAME
         );
-        let (w, dw) = k.w_and_dw(r.length());
+        // The one form of W and F: W(r) and F r are the same evaluation.
+        let (w, f) = k.w_and_f(r.length_squared());
+        assert_eq!(w, k.w_and_f_inside(r.length_squared()).0);
         assert!(
             (w - k.w(r.length())).abs() <= 1e-14 * w.abs(),
-            "w_and_dw differs from w beyond round-off"
+            "W of r² differs from W of r beyond round-off"
         );
-        assert!((dw - k.dw_dr(r.length())).abs() <= 1e-12 * dw.abs());
+        assert_eq!(g, r * f);
     }
     assert_eq!(k.w(K::SUPPORT * h * 1.0001), 0.0);
-    assert_eq!(k.dw_dr(K::SUPPORT * h * 1.0001), 0.0);
+    assert_eq!(k.w_and_f((K::SUPPORT * h * 1.0001).powi(2)), (0.0, 0.0));
 }
 
 #[test]

@@ -1,6 +1,7 @@
-//! method.md §2 artificial viscosity with the Balsara-type switch.
+//! method.md §2 (2.6) artificial viscosity Π_ij with the Balsara-type switch k_i.
 
-use crate::dim::{Tensor, Vector, double_dot_self, trace};
+use crate::dim::{Tensor, double_dot_self, trace};
+use crate::real::Real;
 use serde::{Deserialize, Serialize};
 
 /// Parameters of Π_ij (case section `[viscosity]`).
@@ -40,32 +41,31 @@ pub fn balsara_switch(grad_u: &Tensor, c_i: f64, h: f64, eps: f64) -> f64 {
     div / (div + double_dot_self(&s).sqrt() + eps * c_i / h)
 }
 
-/// The pair quantities Π_ij depends on.
+/// The coefficients α_π, β_π of Π_ij over a [`Real`].
 #[derive(Debug, Clone, Copy)]
-pub struct AvPair {
-    /// u_ij = u_i − u_j (m/s).
-    pub u_ij: Vector,
-    /// r_ij = r_i − r_j (m).
-    pub r_ij: Vector,
-    /// |r_ij|² (m²).
-    pub r2: f64,
-    /// (k_i + k_j)/2 (–).
-    pub k_mean: f64,
-    /// (c_i + c_j)/2 (m/s).
-    pub c_mean: f64,
-    /// (ρ_i + ρ_j)/2 (kg/m³).
-    pub rho_mean: f64,
+pub struct PiCoefficients<T> {
+    alpha: T,
+    beta: T,
 }
 
-/// method.md §2 Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄ for approaching pairs (u_ij·r_ij < 0), else 0,
-/// with μ_ij = h k̄ (u_ij·r_ij)/(|r_ij|² + η²). Returns Π_ij (m⁵/(kg s²)).
-#[inline(always)]
-pub fn artificial_viscosity_pi(av: &ArtificialViscosity, h: f64, pair: &AvPair) -> f64 {
-    let ur = pair.u_ij.dot(pair.r_ij);
-    if ur >= 0.0 {
-        return 0.0;
+impl<T: Real> PiCoefficients<T> {
+    /// α_π and β_π of `av`.
+    #[inline(always)]
+    pub fn of(av: &ArtificialViscosity) -> Self {
+        Self {
+            alpha: T::splat(av.alpha),
+            beta: T::splat(av.beta),
+        }
     }
-    let eta = av.eta_over_h * h;
-    let mu = h * pair.k_mean * ur / (pair.r2 + eta * eta);
-    (-av.alpha * pair.c_mean * mu + av.beta * mu * mu) / pair.rho_mean
+
+    /// method.md (2.6a–b) Π_ij = (−α c̄ μ_ij + β μ_ij²)/ρ̄ for approaching pairs
+    /// (u_ij·r_ij < 0), else 0, with μ_ij = h k̄ (u_ij·r_ij)/(|r_ij|² + η²), given h k̄
+    /// (`h_k`, m), u_ij·r_ij (`ur`, m²/s), 1/(|r_ij|² + η²), c̄ (m/s) and 1/ρ̄. Returns Π_ij
+    /// (m⁵/(kg s²)), an input of [`super::momentum::Momentum::pair`].
+    #[inline(always)]
+    pub fn pi(&self, h_k: T, ur: T, inv_r2_eta2: T, c_mean: T, inv_rho_mean: T) -> T {
+        let zero = T::splat(0.0);
+        let mu = T::select(ur.lt(zero), h_k * ur * inv_r2_eta2, zero);
+        (-self.alpha * c_mean * mu + self.beta * mu * mu) * inv_rho_mean
+    }
 }

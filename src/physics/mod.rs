@@ -1,20 +1,31 @@
-//! The SPH terms of method.md §2, one unit each, and the fused neighbour passes that assemble them.
+//! The SPH terms of method.md §2 and §7, one file each and written once over [`crate::real::Real`],
+//! and the neighbour passes that assemble them.
 //!
-//! Each term is a small `#[inline(always)]` function of one pair (or one particle), carrying
-//! its equation in `docs/method.md`; [`passes`] loops over the neighbours once per stage and sums them.
+//! Layers, each using only those above it:
+//! - [`lanes`]: the lane type and the machinery of the lane-wise passes;
+//! - [`params`]: the evaluation's parameters and constants; [`pair`]: what a pair term is;
+//! - the terms: [`continuity`], [`xsph`], [`density_diffusion`], [`velocity_gradient`],
+//!   [`artificial_viscosity`], [`momentum`], [`viscous`];
+//! - the neighbour fields in lanes: [`lane_fields`];
+//! - the passes: [`reference`] (scalar, the reference the others are tested against),
+//!   [`symmetric`] (lanes, each pair once: the default) and [`viscous_pass`] (the viscous
+//!   term in lanes, each pair once).
 
 pub mod artificial_viscosity;
 pub mod continuity;
 pub mod density_diffusion;
-pub mod fast;
-pub mod fast_sym;
+pub mod lane_fields;
+pub mod lanes;
 pub mod momentum;
-pub mod passes;
+pub mod pair;
+pub mod params;
+pub mod reference;
 pub mod sources;
+pub mod symmetric;
 pub mod velocity_gradient;
 pub mod viscous;
-pub mod viscous_fast;
+pub mod viscous_pass;
 pub mod xsph;
 
-pub use passes::{MomentumParams, RatesParams};
+pub use params::{MomentumParams, PairConstants, RatesParams};
 pub use sources::{ImageParams, Source, SourceSet};

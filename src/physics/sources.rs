@@ -14,7 +14,7 @@ use crate::particles::{Fluid, resize_tight};
 use rayon::prelude::*;
 
 /// Padding of the sorted positions for whole-vector loads (the fast passes' lanes).
-const SCAN: usize = super::fast::SCAN;
+const SCAN: usize = super::lanes::SCAN;
 
 /// One neighbour as the pair loops see it. `Default` is all zeros (not derived: glam's
 /// default matrix is the identity).
@@ -146,7 +146,7 @@ impl Hot {
 }
 
 /// The fields of a source that the lane-wise viscous pass reads
-/// ([`super::viscous_fast`]), packed in one cache line (64 bytes). τ/ρ² is symmetric (it is
+/// ([`super::viscous_pass`]), packed in one cache line (64 bytes). τ/ρ² is symmetric (it is
 /// μ (G + Gᵀ)/ρ² for the fluid and for images alike, and a + b = b + a in floating point),
 /// so its off-diagonal is held once.
 #[derive(Debug, Clone, Copy, Default)]
@@ -356,7 +356,7 @@ pub struct SourceSet {
 /// `nf`), in parallel; `order` is a permutation (the grid's), so each entry is written once.
 fn invert_fluid_order(order: &[u32], nf: usize, out: &mut Vec<u32>) {
     resize_tight(out, nf, 0);
-    let out = super::fast_sym::Scatter::new(out);
+    let out = super::lanes::Scatter::new(out);
     order
         .par_iter()
         .enumerate()

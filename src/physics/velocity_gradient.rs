@@ -1,20 +1,39 @@
-//! method.md §7 SPH gradient of the velocity, (∂u_a/∂x_b)_i = Σ_j (m_j/ρ_j)(u_j − u_i)_a (∇_i W_ij)_b,
+//! method.md (7.1) SPH gradient of the velocity, (∂u_a/∂x_b)_i = Σ_j V_j (u_j − u_i)_a (∇_i W_ij)_b,
 //! used for the Balsara-type switch (method.md §2) and the deformation tensor (method.md §7).
 
+use super::pair::{PairTerm, Partner};
 use super::sources::SourceSet;
-use crate::dim::{Tensor, Vector, outer};
+use crate::dim::{Tensor, Vector};
 use crate::kernel::Kernel;
+use crate::real::{Mat2, Real, Vec2};
 use rayon::prelude::*;
 
-/// Contribution of neighbour j to ∇u_i (1/s).
-#[inline(always)]
-pub fn velocity_gradient_term(volume_j: f64, u_ji: Vector, grad_w: Vector) -> Tensor {
-    outer(u_ji * volume_j, grad_w)
+/// The pair value u_ji ⊗ ∇_i W_ij (1/(m s)); particle i receives V_j times it, particle j
+/// V_i times it (symmetric: u_ij ⊗ ∇_j W_ji = u_ji ⊗ ∇_i W_ij).
+#[derive(Debug, Clone, Copy)]
+pub struct VelocityGradient<T>(pub Mat2<T>);
+
+impl<T: Real> VelocityGradient<T> {
+    /// The pair value of a pair with u_ij = `u_ij` and ∇_i W_ij = `grad_w`.
+    #[inline(always)]
+    pub fn pair(u_ij: Vec2<T>, grad_w: Vec2<T>) -> Self {
+        Self(Mat2::outer(-u_ij, grad_w))
+    }
+}
+
+impl<T: Real> PairTerm<T> for VelocityGradient<T> {
+    type Share = Mat2<T>;
+    const PARTNER: Partner = Partner::Same;
+    /// V_j u_ji ⊗ ∇_i W_ij (1/s).
+    #[inline(always)]
+    fn share(&self, vol: T) -> Mat2<T> {
+        self.0.scaled_by(vol)
+    }
 }
 
 /// ∇u of every fluid particle from the neighbour set alone (the velocities the set holds,
 /// images and dummies included): what the gather passes compute in the evaluation that
-/// used `src`, for the passes that leave it out ([`super::fast_sym`]). `n_fluid` is the
+/// used `src`, for the passes that leave it out ([`super::symmetric`]). `n_fluid` is the
 /// number of fluid particles the set was built from; the result is in fluid order.
 pub fn from_sources<K: Kernel>(k: &K, src: &SourceSet, n_fluid: usize) -> Vec<Tensor> {
     let slot_of = src.fluid_slots();
@@ -30,14 +49,14 @@ pub fn from_sources<K: Kernel>(k: &K, src: &SourceSet, n_fluid: usize) -> Vec<Te
         .with_min_len(1024)
         .map(|&s| {
             let (x, ui) = (spos[s as usize], hot[s as usize].vel);
-            let mut g = Tensor::ZERO;
-            src.for_each_hot_neighbor(x, radius, |h, rij, r2| {
+            let mut g = Mat2::zero();
+            src.for_each_hot_neighbor(x, radius, |h, rij: Vector, r2| {
                 if r2 > 0.0 {
-                    let grad_w = rij * k.w_and_f(r2).1;
-                    g += velocity_gradient_term(h.vol(), h.vel - ui, grad_w);
+                    let grad_w = Vec2::from(rij * k.w_and_f(r2).1);
+                    g += VelocityGradient::pair(Vec2::from(ui - h.vel), grad_w).share(h.vol());
                 }
             });
-            g
+            g.into()
         })
         .collect()
 }

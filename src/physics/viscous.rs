@@ -1,9 +1,10 @@
-//! method.md §7 viscous stress: the per-particle state (D, |D|, μ, τ) and the two pair forms of
-//! (1/ρ) ∇·τ.
+//! method.md §7 viscous stress: the per-particle state (7.2)–(7.4) (D, |D|, μ, τ) and the pair
+//! forms (7.5)–(7.7) of (1/ρ) ∇·τ.
 
+use super::pair::{PairTerm, Partner};
 use super::sources::SourceSet;
-use crate::dim::{Tensor, Vector};
 use crate::particles::Fluid;
+use crate::real::{Real, Sym2, Vec2};
 use crate::rheology::{Law, PairMean, Rheology, StressForm, deformation, magnitude};
 use rayon::prelude::*;
 
@@ -49,62 +50,72 @@ pub fn viscous_state(
 
 /// What one particle brings to the viscous pair term.
 #[derive(Debug, Clone, Copy)]
-pub struct ViscousI {
-    /// τ_i/ρ_i².
-    pub tau_rho2: Tensor,
-    /// μ_i (Pa·s).
-    pub mu: f64,
-    /// ρ_i (kg/m³).
-    pub rho: f64,
+pub struct ViscousSide<T> {
+    /// τ/ρ² (m⁵/(kg s²) per component).
+    pub tau_rho2: Sym2<T>,
+    /// μ (Pa·s).
+    pub mu: T,
+    /// ρ (kg/m³).
+    pub rho: T,
 }
 
-/// Contribution of neighbour j to (1/ρ ∇·τ)_i (m/s²).
+/// The pair value of (1/ρ ∇·τ): particle i receives m_j times it, particle j the opposite
+/// with m_i (every form is antisymmetric in the pair: r_ji = −r_ij, u_ji = −u_ij,
+/// ∇_j W_ji = −∇_i W_ij).
 ///
-/// - [`StressForm::Tau`] (method.md §7, the paper's): m_j (τ_i/ρ_i² + τ_j/ρ_j²)·∇_i W_ij.
-/// - [`StressForm::Morris`]: m_j (μ_i + μ_j)/(ρ_i ρ_j) (r_ij·∇_i W_ij)/(r² + η²) u_ij.
-/// - [`StressForm::MorrisSpec`]: the Morris term plus the same factor times
-///   (u_ij·∇_i W_ij) r_ij, as the paper prints it (method.md §7).
+/// - [`StressForm::Tau`] (method.md (7.5), the paper's): (τ_i/ρ_i² + τ_j/ρ_j²)·∇_i W_ij.
+/// - [`StressForm::Morris`] (7.6): μ̄_ij/(ρ_i ρ_j) (r_ij·∇_i W_ij)/(r² + η²) u_ij.
+/// - [`StressForm::MorrisSpec`] (7.7): the Morris term plus the same factor times
+///   (u_ij·∇_i W_ij) r_ij, as the paper prints it.
 ///
-/// In the Morris forms μ_i + μ_j = 2 × the arithmetic mean; with [`PairMean::Harmonic`] it
-/// is replaced by 2 × the harmonic mean, 4 μ_i μ_j/(μ_i + μ_j) (equal for equal μ).
-/// `r2_eta2` = r² + η²; with η = 0 a pair at r = 0 (a particle on a mirror wall and its
-/// image) contributes nothing instead of 0/0.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub fn viscous_term(
-    (form, mean): (StressForm, PairMean),
-    i: &ViscousI,
-    m_j: f64,
-    rho_j: f64,
-    mu_j: f64,
-    tau_rho2_j: &Tensor,
-    u_ij: Vector,
-    r_ij: Vector,
-    r2_eta2: f64,
-    grad_w: Vector,
-) -> Vector {
-    match form {
-        StressForm::Tau => (i.tau_rho2 + *tau_rho2_j) * grad_w * m_j,
-        _ if r2_eta2 <= 0.0 => Vector::ZERO,
-        StressForm::Morris => {
-            let f = m_j * pair_sum(mean, i.mu, mu_j) / (i.rho * rho_j * r2_eta2);
-            u_ij * (f * r_ij.dot(grad_w))
+/// In the Morris forms μ̄_ij = μ_i + μ_j (2 × the arithmetic mean) or, with
+/// [`PairMean::Harmonic`], 4 μ_i μ_j/(μ_i + μ_j) (2 × the harmonic mean; 0 where both are 0).
+#[derive(Debug, Clone, Copy)]
+pub struct Viscous<T>(Vec2<T>);
+
+impl<T: Real> Viscous<T> {
+    /// The pair value, given the form and mean, both particles' [`ViscousSide`], u_ij, r_ij,
+    /// r² + η² (`r2_eta2` > 0: the passes leave out pairs at r = 0) and ∇_i W_ij.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn pair(
+        (form, mean): (StressForm, PairMean),
+        i: &ViscousSide<T>,
+        j: &ViscousSide<T>,
+        u_ij: Vec2<T>,
+        r_ij: Vec2<T>,
+        r2_eta2: T,
+        grad_w: Vec2<T>,
+    ) -> Self {
+        if form == StressForm::Tau {
+            return Self((i.tau_rho2 + j.tau_rho2).apply(grad_w));
         }
-        StressForm::MorrisSpec => {
-            let f = m_j * pair_sum(mean, i.mu, mu_j) / (i.rho * rho_j * r2_eta2);
-            (u_ij * r_ij.dot(grad_w) + r_ij * u_ij.dot(grad_w)) * f
+        let mu_sum = match mean {
+            PairMean::Arithmetic => i.mu + j.mu,
+            PairMean::Harmonic => {
+                // The quotient taken unconditionally and selected (no branch in lanes).
+                let zero = T::splat(0.0);
+                let s = i.mu + j.mu;
+                T::select(s.gt(zero), T::splat(4.0) * i.mu * j.mu / s, zero)
+            }
+        };
+        let fac = mu_sum / (i.rho * j.rho * r2_eta2);
+        let rg = r_ij.dot(grad_w);
+        if form == StressForm::Morris {
+            Self(u_ij * (fac * rg))
+        } else {
+            let ug = u_ij.dot(grad_w);
+            Self((u_ij * rg + r_ij * ug) * fac)
         }
     }
 }
 
-/// μ_i + μ_j (arithmetic) or 4 μ_i μ_j/(μ_i + μ_j) (harmonic) (Pa·s).
-#[inline(always)]
-fn pair_sum(mean: PairMean, mu_i: f64, mu_j: f64) -> f64 {
-    match mean {
-        PairMean::Arithmetic => mu_i + mu_j,
-        PairMean::Harmonic => {
-            let s = mu_i + mu_j;
-            if s > 0.0 { 4.0 * mu_i * mu_j / s } else { 0.0 }
-        }
+impl<T: Real> PairTerm<T> for Viscous<T> {
+    type Share = Vec2<T>;
+    const PARTNER: Partner = Partner::Opposite;
+    /// m_j × the pair value (m/s²).
+    #[inline(always)]
+    fn share(&self, m: T) -> Vec2<T> {
+        self.0 * m
     }
 }

@@ -1,9 +1,33 @@
-//! method.md §2 particle motion with XSPH: dr_i/dt = u_i − ε Σ_j m_j u_ij / ρ̄_ij · W_ij.
+//! method.md §2 particle motion with XSPH (2.9): dr_i/dt = u_i − ε Σ_j m_j u_ij / ρ̄_ij · W_ij.
 
-use crate::dim::Vector;
+use super::pair::{PairTerm, Partner};
+use crate::real::{Real, Vec2};
 
-/// Σ-term of neighbour j, without the factor −ε (m/s).
-#[inline(always)]
-pub fn xsph_term(m_j: f64, u_ij: Vector, rho_mean: f64, w: f64) -> Vector {
-    u_ij * (m_j * w / rho_mean)
+/// The pair value: u_ij and W_ij/ρ̄_ij; particle i receives m_j u_ij W_ij/ρ̄_ij (the Σ-term,
+/// without the factor −ε), particle j the opposite with m_i (u_ji = −u_ij).
+#[derive(Debug, Clone, Copy)]
+pub struct Xsph<T> {
+    u_ij: Vec2<T>,
+    w_over_rho: T,
+}
+
+impl<T: Real> Xsph<T> {
+    /// The pair value from u_ij, W_ij and 1/ρ̄_ij = 2/(ρ_i + ρ_j).
+    #[inline(always)]
+    pub fn pair(u_ij: Vec2<T>, w: T, inv_rho_mean: T) -> Self {
+        Self {
+            u_ij,
+            w_over_rho: w * inv_rho_mean,
+        }
+    }
+}
+
+impl<T: Real> PairTerm<T> for Xsph<T> {
+    type Share = Vec2<T>;
+    const PARTNER: Partner = Partner::Opposite;
+    /// m_j u_ij W_ij/ρ̄_ij (m/s).
+    #[inline(always)]
+    fn share(&self, m: T) -> Vec2<T> {
+        self.u_ij * (m * self.w_over_rho)
+    }
 }

@@ -1,4 +1,6 @@
-//! The fused neighbour loops of one force evaluation (method.md §2).
+//! The scalar reference passes of one force evaluation (method.md §2): each fluid particle
+//! gathers its pairs one at a time, in `f64`, from the same term functions as the lane-wise
+//! passes ([`super::symmetric`], [`super::gather`]), which are tested against these.
 //!
 //! Pass 1 ([`rates`]) reads positions and velocities: continuity, XSPH and the velocity
 //! gradient, from which the Balsara switch follows. Pass 2 ([`momentum`]) needs the
@@ -6,134 +8,70 @@
 //! particle gathers its own sums in the fixed cell order of the [`SourceSet`], so the
 //! result does not depend on the number of threads.
 
-use super::artificial_viscosity::{
-    ArtificialViscosity, AvPair, artificial_viscosity_pi, balsara_switch,
-};
-use super::continuity::continuity_term;
-use super::density_diffusion::density_diffusion_term;
-use super::momentum::pressure_term;
+use super::artificial_viscosity::{PiCoefficients, balsara_switch};
+use super::continuity::Continuity;
+use super::density_diffusion::DensityDiffusion;
+use super::momentum::Momentum;
+use super::pair::PairTerm;
+use super::params::{MomentumParams, PairConstants};
 use super::sources::{Dummies, Source, SourceSet};
-use super::velocity_gradient::velocity_gradient_term;
-use super::viscous::{ViscousI, viscous_term};
-use super::xsph::xsph_term;
+use super::velocity_gradient::VelocityGradient;
+use super::viscous::{Viscous, ViscousSide};
+use super::xsph::Xsph;
 use crate::boundary::RepulsiveWall;
 use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::kernel::Kernel;
 use crate::particles::Fluid;
-use crate::rheology::{PairMean, StressForm};
+use crate::real::{Mat2, Sym2, Vec2};
 use rayon::prelude::*;
 
 /// Minimum number of particles a thread takes at once in the pair loops.
 const PAR_CHUNK: usize = 256;
 
-/// Parameters of pass 1.
-#[derive(Debug, Clone, Copy)]
-pub struct RatesParams {
-    /// XSPH ε (–).
-    pub xsph_eps: f64,
-    /// Artificial viscosity and switch parameters.
-    pub av: ArtificialViscosity,
-    /// δ of the density diffusion (0: off).
-    pub delta: f64,
-    /// Reference sound speed c0 (m/s) and density ρ0 (kg/m³) of the diffusion term.
-    pub c0: f64,
-    /// Reference density (kg/m³).
-    pub rho0: f64,
-    /// Gravity (m/s²), for the diffusion term's hydrostatic correction.
-    pub gravity: Vector,
-}
-
-/// Parameters of pass 2.
-#[derive(Debug, Clone, Copy)]
-pub struct MomentumParams {
-    /// Artificial viscosity (switch through `av.balsara`).
-    pub av: ArtificialViscosity,
-    /// Use the artificial viscosity at all.
-    pub use_av: bool,
-    /// Gravity g (m/s²).
-    pub gravity: Vector,
-    /// method.md §7 physical viscous stress: its form and pair mean (`None`: no physical
-    /// viscosity).
-    pub viscous: Option<(StressForm, PairMean)>,
-    /// η² of the Morris forms (m²): `rheology.eta_over_h` × h, squared.
-    pub eta2: f64,
-}
-
-/// Per-particle constants of pass 1.
-#[derive(Clone, Copy)]
-struct RatesCtx {
-    diffuse: bool,
-    delta_hc: f64,
-    hydro_scale: f64,
-    eta2: f64,
-    gravity: Vector,
-}
-
-impl RatesCtx {
-    fn new(prm: &RatesParams, h: f64) -> Self {
-        Self {
-            diffuse: prm.delta > 0.0,
-            delta_hc: prm.delta * h * prm.c0,
-            hydro_scale: prm.rho0 / (prm.c0 * prm.c0),
-            eta2: (prm.av.eta_over_h * h).powi(2),
-            gravity: prm.gravity,
-        }
-    }
-}
-
 /// Pass-1 sums of one particle.
 #[derive(Clone, Copy)]
 struct RatesSum {
     drho: f64,
-    xsph: Vector,
-    grad_u: Tensor,
-    diffusion: f64,
+    xsph: Vec2<f64>,
+    grad_u: Mat2<f64>,
 }
 
-// Not derived: glam's `Default` for a matrix is the identity, and a sum starts at zero.
 impl Default for RatesSum {
     fn default() -> Self {
         Self {
             drho: 0.0,
-            xsph: Vector::ZERO,
-            grad_u: Tensor::ZERO,
-            diffusion: 0.0,
+            xsph: Vec2::zero(),
+            grad_u: Mat2::zero(),
         }
     }
 }
 
 impl RatesSum {
-    /// Adds neighbour `s` (continuity, XSPH, velocity gradient, density diffusion) for a
-    /// particle with velocity `ui` and density `rhoi`.
+    /// Adds neighbour `s` (continuity and density diffusion, XSPH, velocity gradient) for a
+    /// particle with velocity `ui` and density `rhoi`, the pair at offset `rij` (r² = `r2`)
+    /// with kernel values `w`, ∇W = `grad`.
     #[inline(always)]
-    fn add(&mut self, ctx: &RatesCtx, s: &Source, ui: Vector, rhoi: f64, pair: &Pair) {
-        let uij = ui - s.vel;
-        self.drho += continuity_term(s.m, uij, pair.grad);
-        self.xsph += xsph_term(s.m, uij, 0.5 * (rhoi + s.rho), pair.w);
-        self.grad_u += velocity_gradient_term(s.vol, -uij, pair.grad);
-        if ctx.diffuse {
-            let hydro = ctx.hydro_scale * ctx.gravity.dot(pair.rij);
-            self.diffusion += density_diffusion_term(
-                s.vol,
-                rhoi - s.rho,
-                hydro,
-                pair.rij,
-                pair.r2 + ctx.eta2,
-                pair.grad,
-            );
+    fn add(&mut self, c: &PairConstants, s: &Source, (ui, rhoi): (Vector, f64), pair: &Pair) {
+        let u_ij = Vec2::from(ui - s.vel);
+        let (r, g) = (Vec2::from(pair.rij), Vec2::from(pair.grad));
+        let mut drho = Continuity::pair(u_ij, g).share(s.m);
+        if c.diffuse {
+            let inv_r2e = 1.0 / (pair.r2 + c.eta2);
+            let hydro = Vec2::from(c.hydro);
+            drho +=
+                DensityDiffusion::pair(c.delta_hc, rhoi - s.rho, hydro, r, g, inv_r2e).share(s.vol);
         }
+        self.drho += drho;
+        let inv_rho_mean = 1.0 / (0.5 * (rhoi + s.rho));
+        self.xsph += Xsph::pair(u_ij, pair.w, inv_rho_mean).share(s.m);
+        self.grad_u += VelocityGradient::pair(u_ij, g).share(s.vol);
     }
-}
 
-impl RatesSum {
-    /// Dρ/Dt (continuity plus δ h c0 × diffusion) and dr/dt (XSPH) from the sums.
+    /// Dρ/Dt and dr/dt (XSPH, method.md (2.9)) from the sums.
     #[inline(always)]
-    fn finish(&self, ctx: &RatesCtx, ui: Vector, xsph_eps: f64) -> (f64, Vector) {
-        (
-            self.drho + ctx.delta_hc * self.diffusion,
-            ui - self.xsph * xsph_eps,
-        )
+    fn finish(&self, c: &PairConstants, ui: Vector) -> (f64, Vector) {
+        (self.drho, ui - Vector::from(self.xsph) * c.xsph_eps)
     }
 }
 
@@ -154,65 +92,79 @@ struct MomentumI {
     p_rho2: f64,
     c: f64,
     k: f64,
-    visc: ViscousI,
+    visc: ViscousSide<f64>,
 }
 
-/// Contribution of neighbour `s` to Du_i/Dt: pressure and artificial viscosity.
+/// Contribution of neighbour `s` to Du_i/Dt: pressure, artificial viscosity and, with
+/// physical viscosity, the viscous stress (method.md (2.5), (2.6), (7.5)–(7.7)).
 #[inline(always)]
 fn momentum_pair(
+    c: &PairConstants,
     prm: &MomentumParams,
-    h: f64,
     i: &MomentumI,
     s: &Source,
     rij: Vector,
     r2: f64,
     grad: Vector,
 ) -> Vector {
-    let pi_ij = if prm.use_av {
-        let pair = AvPair {
-            u_ij: i.u - s.vel,
-            r_ij: rij,
-            r2,
-            k_mean: 0.5 * (i.k + s.k),
-            c_mean: 0.5 * (i.c + s.c),
-            rho_mean: 0.5 * (i.rho + s.rho),
-        };
-        artificial_viscosity_pi(&prm.av, h, &pair)
+    let u_ij = Vec2::from(i.u - s.vel);
+    let (r, g) = (Vec2::from(rij), Vec2::from(grad));
+    let pi_ij = if c.use_av {
+        let h_k = c.h * (0.5 * (i.k + s.k));
+        let inv_r2e = 1.0 / (r2 + c.eta2);
+        let inv_rho_mean = 1.0 / (0.5 * (i.rho + s.rho));
+        PiCoefficients::of(&c.av).pi(h_k, u_ij.dot(r), inv_r2e, 0.5 * (i.c + s.c), inv_rho_mean)
     } else {
         0.0
     };
-    let p_sum = (i.p_rho2 + s.p_rho2).max(s.p_sum_floor);
-    let a = pressure_term(s.m, p_sum, pi_ij, grad);
-    match prm.viscous {
-        None => a,
-        Some(form) => {
-            a + viscous_term(
-                form,
-                &i.visc,
-                s.m,
-                s.rho,
-                s.mu,
-                &s.tau_rho2,
-                i.u - s.vel,
-                rij,
-                r2 + prm.eta2,
-                grad,
-            )
-        }
+    let mut a = Momentum::pair(i.p_rho2, s.p_rho2, s.p_sum_floor, pi_ij, g).share(s.m);
+    if let Some(form) = prm.viscous {
+        let j = ViscousSide {
+            tau_rho2: Sym2::of(&s.tau_rho2),
+            mu: s.mu,
+            rho: s.rho,
+        };
+        a += Viscous::pair(form, &i.visc, &j, u_ij, r, r2 + prm.eta2, g).share(s.m);
+    }
+    a.into()
+}
+
+/// The viscous side of fluid particle `i` of density `rho`.
+#[inline(always)]
+fn viscous_side(f: &Fluid, i: usize, rho: f64) -> ViscousSide<f64> {
+    ViscousSide {
+        tau_rho2: Sym2::of(&(f.tau_of(i) * (1.0 / (rho * rho)))),
+        mu: f.mu_of(i),
+        rho,
     }
 }
 
-/// Pass 1: Dρ/Dt (continuity), dr/dt (XSPH), ∇u and the switch k for every fluid particle.
+/// The particle's pass-2 state: its own from the set (the fluid's arrays may hold the
+/// derivatives: [`Fluid::lend_state`]), its switch and viscous state from the fluid.
+#[inline(always)]
+fn momentum_side(f: &Fluid, i: usize, vel: Vector, rho: f64, eos: &Tait) -> MomentumI {
+    MomentumI {
+        u: vel,
+        rho,
+        p_rho2: eos.pressure(rho) / (rho * rho),
+        c: eos.sound_speed(rho),
+        k: f.switch_of(i),
+        visc: viscous_side(f, i, rho),
+    }
+}
+
+/// Pass 1: Dρ/Dt (continuity, δ-SPH), dr/dt (XSPH), ∇u and the switch k for every fluid
+/// particle.
 pub fn rates<K: Kernel>(
     kernel: &K,
     src: &SourceSet,
     eos: &Tait,
-    prm: &RatesParams,
+    c: &PairConstants,
+    balsara: bool,
     fluid: &mut Fluid,
 ) {
     let radius = kernel.radius();
     let h = kernel.h();
-    let ctx = RatesCtx::new(prm, h);
     // Each particle's own state from the set (the fluid's arrays may hold the
     // derivatives: [`Fluid::lend_state`]).
     fluid
@@ -229,23 +181,13 @@ pub fn rates<K: Kernel>(
             let mut sum = RatesSum::default();
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 let (w, f) = kernel.w_and_f(r2);
-                sum.add(
-                    &ctx,
-                    s,
-                    ui,
-                    rhoi,
-                    &Pair {
-                        rij,
-                        r2,
-                        w,
-                        grad: rij * f,
-                    },
-                );
+                let grad = rij * f;
+                sum.add(c, s, (ui, rhoi), &Pair { rij, r2, w, grad });
             });
-            (*drho, *drdt) = sum.finish(&ctx, ui, prm.xsph_eps);
-            *grad_u = sum.grad_u;
-            *switch = if prm.av.balsara {
-                balsara_switch(&sum.grad_u, eos.sound_speed(rhoi), h, prm.av.balsara_eps)
+            (*drho, *drdt) = sum.finish(c, ui);
+            *grad_u = Tensor::from(sum.grad_u);
+            *switch = if balsara {
+                balsara_switch(grad_u, eos.sound_speed(rhoi), h, c.av.balsara_eps)
             } else {
                 1.0
             };
@@ -255,16 +197,17 @@ pub fn rates<K: Kernel>(
 /// Pass 2: Du/Dt = −Σ m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij + (1/ρ ∇·τ)_i + g +
 /// repulsive walls. Needs the neighbours' switch and, with physical viscosity, their μ and
 /// τ (method.md §7), so pass 1 and the viscous state must be complete for every particle.
+#[allow(clippy::too_many_arguments)]
 pub fn momentum<K: Kernel>(
     kernel: &K,
     src: &SourceSet,
     eos: &Tait,
+    c: &PairConstants,
     prm: &MomentumParams,
     walls: Option<&RepulsiveWall>,
     fluid: &mut Fluid,
 ) {
     let radius = kernel.radius();
-    let h = kernel.h();
     // acc is taken out so that the optional arrays can be read through their accessors.
     let mut out = std::mem::take(&mut fluid.acc);
     let f = &*fluid;
@@ -272,56 +215,42 @@ pub fn momentum<K: Kernel>(
         .enumerate()
         .with_min_len(PAR_CHUNK)
         .for_each(|(i, acc)| {
-            // The particle's own state from the set, as in `rates`.
             let (xi, me) = src.fluid_state(i);
-            let rho = me.rho;
-            let rho2 = rho * rho;
-            let mi = MomentumI {
-                u: me.vel,
-                rho,
-                p_rho2: eos.pressure(rho) / rho2,
-                c: eos.sound_speed(rho),
-                k: f.switch_of(i),
-                visc: ViscousI {
-                    tau_rho2: f.tau_of(i) * (1.0 / rho2),
-                    mu: f.mu_of(i),
-                    rho,
-                },
-            };
+            let mi = momentum_side(f, i, me.vel, me.rho, eos);
             let mut a = Vector::ZERO;
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 if r2 > 0.0 {
-                    a += momentum_pair(prm, h, &mi, s, rij, r2, rij * kernel.w_and_f(r2).1);
+                    let grad = rij * kernel.w_and_f(r2).1;
+                    a += momentum_pair(c, prm, &mi, s, rij, r2, grad);
                 }
             });
             if let Some(w) = walls {
                 a += w.acceleration(xi);
             }
-            *acc = a + prm.gravity;
+            *acc = a + c.gravity;
         });
     fluid.acc = out;
 }
 
 /// Passes 1 and 2 in one sweep, for when the momentum pass does not need the neighbours'
-/// switch (switch off, k = 1, or no artificial viscosity): every neighbour is read and its
-/// kernel evaluated once per evaluation instead of twice. Same sums, same order.
+/// switch (switch off, k = 1, or no artificial viscosity) nor their viscous stress: every
+/// neighbour is read and its kernel evaluated once per evaluation instead of twice. Same
+/// sums, same order.
+#[allow(clippy::too_many_arguments)]
 pub fn fused<K: Kernel>(
     kernel: &K,
     src: &SourceSet,
     eos: &Tait,
-    rp: &RatesParams,
+    c: &PairConstants,
     mp: &MomentumParams,
     walls: Option<&RepulsiveWall>,
     fluid: &mut Fluid,
 ) {
     assert!(
-        !(rp.av.balsara && mp.use_av) && mp.viscous.is_none(),
+        !(c.av.balsara && c.use_av) && mp.viscous.is_none(),
         "the fused pass needs k_j = 1 and no physical viscosity"
     );
     let radius = kernel.radius();
-    let h = kernel.h();
-    let ctx = RatesCtx::new(rp, h);
-    // Each particle's own state from the set, as in `rates`.
     fluid
         .drho
         .par_iter_mut()
@@ -340,8 +269,8 @@ pub fn fused<K: Kernel>(
                 p_rho2: eos.pressure(rhoi) / (rhoi * rhoi),
                 c: eos.sound_speed(rhoi),
                 k: 1.0,
-                visc: ViscousI {
-                    tau_rho2: Tensor::ZERO,
+                visc: ViscousSide {
+                    tau_rho2: Sym2::zero(),
                     mu: 0.0,
                     rho: rhoi,
                 },
@@ -351,36 +280,39 @@ pub fn fused<K: Kernel>(
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 let (w, f) = kernel.w_and_f(r2);
                 let grad = rij * f;
-                sum.add(&ctx, s, ui, rhoi, &Pair { rij, r2, w, grad });
+                sum.add(c, s, (ui, rhoi), &Pair { rij, r2, w, grad });
                 if r2 > 0.0 {
-                    a += momentum_pair(mp, h, &mi, s, rij, r2, grad);
+                    a += momentum_pair(c, mp, &mi, s, rij, r2, grad);
                 }
             });
-            (*drho, *drdt) = sum.finish(&ctx, ui, rp.xsph_eps);
-            *grad_u = sum.grad_u;
+            (*drho, *drdt) = sum.finish(c, ui);
+            *grad_u = Tensor::from(sum.grad_u);
             *switch = 1.0;
             if let Some(w) = walls {
                 a += w.acceleration(xi);
             }
-            *acc = a + mp.gravity;
+            *acc = a + c.gravity;
         });
 }
 
 /// Force of a body's dummy particles on the fluid, summed as the reaction on the body (N per
 /// metre): −Σ_w Σ_i m_i a_{i←w}, with a_{i←w} the pair term of pass 2 (pressure, artificial
 /// viscosity and, with physical viscosity, the viscous stress) that fluid particle i got
-/// from dummy w. Each dummy sums its fluid neighbours in cell order and the dummies are
-/// summed in their own order, so the result does not depend on the number of threads.
+/// from dummy w (method.md (6.4)). Each dummy sums its fluid neighbours in cell order and
+/// the dummies are summed in their own order, so the result does not depend on the number
+/// of threads.
+#[allow(clippy::too_many_arguments)]
 pub fn dummy_reaction<K: Kernel>(
     kernel: &K,
     src: &SourceSet,
     eos: &Tait,
+    c: &PairConstants,
     prm: &MomentumParams,
     fluid: &Fluid,
     dummies: &Dummies,
     floor: f64,
 ) -> Vector {
-    let (radius, h) = (kernel.radius(), kernel.h());
+    let radius = kernel.radius();
     let per_dummy: Vec<Vector> = (0..dummies.len())
         .into_par_iter()
         .map(|k| {
@@ -392,24 +324,9 @@ pub fn dummy_reaction<K: Kernel>(
                 if r2 == 0.0 {
                     return;
                 }
-                // The particle's state from the set (the fluid's arrays may hold the
-                // derivatives: [`Fluid::lend_state`]).
-                let (rho, p) = (hi.rho, eos.pressure(hi.rho));
-                let rho2 = rho * rho;
-                let mi = MomentumI {
-                    u: hi.vel,
-                    rho,
-                    p_rho2: p / rho2,
-                    c: eos.sound_speed(rho),
-                    k: fluid.switch_of(i),
-                    visc: ViscousI {
-                        tau_rho2: fluid.tau_of(i) * (1.0 / rho2),
-                        mu: fluid.mu_of(i),
-                        rho,
-                    },
-                };
+                let mi = momentum_side(fluid, i, hi.vel, hi.rho, eos);
                 let grad = rij * kernel.w_and_f(r2).1;
-                f -= momentum_pair(prm, h, &mi, &s, rij, r2, grad) * fluid.mass[i];
+                f -= momentum_pair(c, prm, &mi, &s, rij, r2, grad) * fluid.mass[i];
             });
             f
         })
@@ -432,6 +349,8 @@ mod tests {
     use super::*;
     use crate::boundary::Images;
     use crate::kernel::Gaussian;
+    use crate::physics::artificial_viscosity::ArtificialViscosity;
+    use crate::physics::params::RatesParams;
 
     /// A jittered, moving block of fluid: enough to exercise every term.
     fn block() -> Fluid {
@@ -493,11 +412,12 @@ mod tests {
             Default::default(),
             true,
         );
+        let c = PairConstants::new(k.h(), &rp, &mp, src.wall_floor());
         let mut a = base.clone();
-        rates(&k, &src, &eos, &rp, &mut a);
-        momentum(&k, &src, &eos, &mp, None, &mut a);
+        rates(&k, &src, &eos, &c, false, &mut a);
+        momentum(&k, &src, &eos, &c, &mp, None, &mut a);
         let mut b = base.clone();
-        fused(&k, &src, &eos, &rp, &mp, None, &mut b);
+        fused(&k, &src, &eos, &c, &mp, None, &mut b);
         assert!(a.acc == b.acc, "accelerations differ");
         assert!(a.drho == b.drho, "density rates differ");
         assert!(a.drdt == b.drdt, "XSPH velocities differ");

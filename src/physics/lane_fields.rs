@@ -1,0 +1,86 @@
+//! A neighbour set's fields for the lanes `j .. j + LANES` of a batch, one lane each, so that
+//! the terms read whole vectors: [`NeighbourLanes`] from the hot line (the fused passes),
+//! [`ViscousLanes`] from the viscous line (the viscous passes).
+
+use super::lanes::{Batch, F64s, LANES};
+use super::sources::{Hot, ViscHot};
+use super::viscous::ViscousSide;
+use crate::real::{Sym2, Vec2};
+
+/// The [`Hot`] fields of the neighbours `nb.slot[j .. j + LANES]`.
+pub struct NeighbourLanes {
+    /// Velocity (m/s).
+    pub u: Vec2<F64s>,
+    /// Density (kg/m³).
+    pub rho: F64s,
+    /// Mass (kg/m).
+    pub m: F64s,
+    /// Volume m/ρ (m²).
+    pub vol: F64s,
+    /// p/ρ² (m⁵/(kg s²)).
+    pub p_rho2: F64s,
+    /// Sound speed (m/s).
+    pub c: F64s,
+    /// Lower bound of the pair pressure sum: the wall floor for images and dummies, −∞ for
+    /// fluid particles ([`Hot::p_sum_floor`]).
+    pub floor: F64s,
+}
+
+impl NeighbourLanes {
+    /// Gathers the lanes `j .. j + LANES` of `nb` from the hot line `hot`, whose images and
+    /// dummies have the pressure-sum floor `wall_floor`.
+    #[inline(always)]
+    pub fn gather(hot: &[Hot], nb: &Batch, j: usize, wall_floor: f64) -> Self {
+        let h: [&Hot; LANES] = std::array::from_fn(|l| &hot[nb.slot[j + l] as usize]);
+        let rho = F64s::from_fn(|l| h[l].rho);
+        let m = F64s::from_fn(|l| h[l].m);
+        let c = F64s::from_fn(|l| h[l].c_signed());
+        Self {
+            u: Vec2::new(F64s::from_fn(|l| h[l].vel.x), F64s::from_fn(|l| h[l].vel.y)),
+            rho,
+            m,
+            // Hot::vol, Hot::c and Hot::p_sum_floor lane-wise.
+            vol: m / rho,
+            p_rho2: F64s::from_fn(|l| h[l].p_rho2),
+            c: F64s::from_fn(|l| c.0[l].abs()),
+            floor: F64s::from_fn(|l| {
+                if c.0[l].is_sign_negative() {
+                    wall_floor
+                } else {
+                    f64::NEG_INFINITY
+                }
+            }),
+        }
+    }
+}
+
+/// The [`ViscHot`] fields of the neighbours `nb.slot[j .. j + LANES]`.
+pub struct ViscousLanes {
+    /// Velocity (m/s).
+    pub u: Vec2<F64s>,
+    /// Mass (kg/m).
+    pub m: F64s,
+    /// Density, μ and τ/ρ².
+    pub side: ViscousSide<F64s>,
+}
+
+impl ViscousLanes {
+    /// Gathers the lanes `j .. j + LANES` of `nb` from the viscous line `pts`.
+    #[inline(always)]
+    pub fn gather(pts: &[ViscHot], nb: &Batch, j: usize) -> Self {
+        let v: [&ViscHot; LANES] = std::array::from_fn(|l| &pts[nb.slot[j + l] as usize]);
+        Self {
+            u: Vec2::new(F64s::from_fn(|l| v[l].vel.x), F64s::from_fn(|l| v[l].vel.y)),
+            m: F64s::from_fn(|l| v[l].m),
+            side: ViscousSide {
+                tau_rho2: Sym2 {
+                    xx: F64s::from_fn(|l| v[l].txx),
+                    xy: F64s::from_fn(|l| v[l].txy),
+                    yy: F64s::from_fn(|l| v[l].tyy),
+                },
+                mu: F64s::from_fn(|l| v[l].mu),
+                rho: F64s::from_fn(|l| v[l].rho),
+            },
+        }
+    }
+}

@@ -1,0 +1,459 @@
+//! The lane machinery of the lane-wise passes: the lane type [`F64s`] (a [`Real`], so the
+//! terms and kernels written once serve it), the batch of neighbours a particle evaluates
+//! [`LANES`] at a time, the candidate scan that fills it (baseline and AVX2), the scattered
+//! write of the symmetric passes and the run-time choice of the AVX2 copies.
+//!
+//! The lane arithmetic is straight-line code on `[f64; LANES]` that the compiler turns into
+//! vector instructions. The baseline (SSE2) and AVX2 copies of a pass perform the same IEEE
+//! operations in the same order (no fused multiply–add), so they give bit-identical results.
+
+use crate::dim::Vector;
+use crate::real::Real;
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+
+/// Pair lanes evaluated together.
+pub const LANES: usize = 4;
+
+/// Candidates tested together by the neighbour scan ([`scan_group_any`]).
+pub const SCAN: usize = 4;
+
+/// Bound on the relative error of the lane `exp` ([`Real::exp`] of [`F64s`]), and so of the
+/// Gaussian's W and F in the lane-wise passes.
+pub const EXP_LANES_REL_ERROR: f64 = 3e-10;
+
+/// [`LANES`] values of `f64`, operated on lane by lane.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[repr(transparent)]
+pub struct F64s(pub [f64; LANES]);
+
+impl F64s {
+    /// The sum of the lanes, in lane order.
+    #[inline(always)]
+    pub fn sum(self) -> f64 {
+        let mut s = 0.0;
+        for x in self.0 {
+            s += x;
+        }
+        s
+    }
+    /// Lane by lane, `f` of the lane index (a plain loop: it vectorises where
+    /// `std::array::from_fn` may not).
+    #[inline(always)]
+    pub fn from_fn(mut f: impl FnMut(usize) -> f64) -> Self {
+        let mut o = [0.0; LANES];
+        for (l, x) in o.iter_mut().enumerate() {
+            *x = f(l);
+        }
+        Self(o)
+    }
+}
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F64s {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, b: Self) -> Self {
+                Self::from_fn(|l| self.0[l] $op b.0[l])
+            }
+        }
+    };
+}
+
+macro_rules! lane_assign {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F64s {
+            #[inline(always)]
+            fn $f(&mut self, b: Self) {
+                for l in 0..LANES {
+                    self.0[l] = self.0[l] $op b.0[l];
+                }
+            }
+        }
+    };
+}
+
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+lane_op!(Div, div, /);
+lane_assign!(AddAssign, add_assign, +);
+lane_assign!(SubAssign, sub_assign, -);
+
+impl Neg for F64s {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self::from_fn(|l| -self.0[l])
+    }
+}
+
+impl Real for F64s {
+    type Mask = [bool; LANES];
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        Self([x; LANES])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        Self::from_fn(|l| self.0[l].sqrt())
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        exp_lanes(self)
+    }
+    #[inline(always)]
+    fn max(self, b: Self) -> Self {
+        Self::from_fn(|l| self.0[l].max(b.0[l]))
+    }
+    #[inline(always)]
+    fn lt(self, b: Self) -> [bool; LANES] {
+        let mut m = [false; LANES];
+        for (l, x) in m.iter_mut().enumerate() {
+            *x = self.0[l] < b.0[l];
+        }
+        m
+    }
+    #[inline(always)]
+    fn gt(self, b: Self) -> [bool; LANES] {
+        let mut m = [false; LANES];
+        for (l, x) in m.iter_mut().enumerate() {
+            *x = self.0[l] > b.0[l];
+        }
+        m
+    }
+    #[inline(always)]
+    fn select(m: [bool; LANES], a: Self, b: Self) -> Self {
+        Self::from_fn(|l| if m[l] { a.0[l] } else { b.0[l] })
+    }
+}
+
+/// exp(x) for x in [−745, 0] lane by lane, in operations that vectorise: x = k ln 2 + r with
+/// |r| ≤ ln 2 / 2 (k by the round-to-nearest of adding 1.5·2⁵²), exp(r) by its Taylor
+/// polynomial of degree 8, 2^k from the exponent bits. Relative error below
+/// [`EXP_LANES_REL_ERROR`] (the truncation, at most (ln 2 / 2)⁹/9! · √2 = 2.8e-10; test
+/// `lane_exp_is_accurate`), well inside the 1e-6 relative error allowed a cheaper kernel
+/// evaluation; degree 12, exact to rounding, is slower (docs/performance.md, stop 20).
+#[inline(always)]
+fn exp_lanes(x: F64s) -> F64s {
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    // ln 2 split so that k·LN2_HI is exact for |k| < 2¹¹.
+    const LN2_HI: f64 = 6.931_471_803_691_238e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 · 2⁵²
+    F64s::from_fn(|l| {
+        let xl = x.0[l].max(-708.0);
+        let t = xl * LOG2E + MAGIC;
+        let k = t - MAGIC;
+        let kbits = t.to_bits().wrapping_sub(MAGIC.to_bits());
+        let r = (xl - k * LN2_HI) - k * LN2_LO;
+        // Horner, 1/n! coefficients.
+        let mut p = 1.0 / 40_320.0;
+        p = p * r + 1.0 / 5_040.0;
+        p = p * r + 1.0 / 720.0;
+        p = p * r + 1.0 / 120.0;
+        p = p * r + 1.0 / 24.0;
+        p = p * r + 1.0 / 6.0;
+        p = p * r + 0.5;
+        p = p * r + 1.0;
+        p = p * r + 1.0;
+        let scale = f64::from_bits(kbits.wrapping_add(1023) << 52);
+        p * scale
+    })
+}
+
+/// Neighbours gathered before the lane loop runs over them; a particle with more
+/// neighbours runs the loop once per batch.
+pub const BATCH: usize = 128;
+
+/// One batch of a particle's neighbours within the support: the slot and the offset
+/// r_ij = x_i − x_j, padded to whole lanes with the set's null source (no mass, no volume:
+/// it contributes exactly zero) at a harmless distance inside the support.
+pub struct Batch {
+    /// Sorted slot of each neighbour.
+    pub slot: [u32; BATCH],
+    /// x of r_ij (m).
+    pub rx: [f64; BATCH],
+    /// y of r_ij (m).
+    pub ry: [f64; BATCH],
+    /// |r_ij|² (m²).
+    pub r2: [f64; BATCH],
+    /// Neighbours held.
+    pub n: usize,
+}
+
+impl Default for Batch {
+    fn default() -> Self {
+        Self {
+            slot: [0; BATCH],
+            rx: [0.0; BATCH],
+            ry: [0.0; BATCH],
+            r2: [0.0; BATCH],
+            n: 0,
+        }
+    }
+}
+
+impl Batch {
+    /// Appends the neighbour in `slot` at offset `rij` (r² = `r2`); the batch must have room.
+    #[inline(always)]
+    pub fn push(&mut self, slot: usize, rij: Vector, r2: f64) {
+        let n = self.n;
+        self.slot[n] = slot as u32;
+        self.rx[n] = rij.x;
+        self.ry[n] = rij.y;
+        self.r2[n] = r2;
+        self.n = n + 1;
+    }
+
+    /// Fills the batch up to whole lanes with the `null` source at squared distance
+    /// `pad_r2` (inside the support); returns the padded length. `n` is unchanged.
+    #[inline(always)]
+    pub fn pad_to_lanes(&mut self, null: u32, pad_r2: f64) -> usize {
+        let mut end = self.n;
+        while !end.is_multiple_of(LANES) {
+            self.slot[end] = null;
+            self.rx[end] = pad_r2.sqrt();
+            self.ry[end] = 0.0;
+            self.r2[end] = pad_r2;
+            end += 1;
+        }
+        end
+    }
+
+    /// (r_ij, r²) of the lanes `j .. j + LANES`.
+    #[inline(always)]
+    pub fn offsets(&self, j: usize) -> (crate::real::Vec2<F64s>, F64s) {
+        let lane = |v: &[f64; BATCH]| F64s(v[j..j + LANES].try_into().expect("j + LANES ≤ BATCH"));
+        (
+            crate::real::Vec2::new(lane(&self.rx), lane(&self.ry)),
+            lane(&self.r2),
+        )
+    }
+}
+
+/// One of the fluid's arrays, written through a raw pointer by the strips of one colour at
+/// a time (the symmetric passes: no two threads touch the same particle); the pass that
+/// makes it holds the array borrowed mutably while the strips run.
+#[derive(Clone, Copy)]
+pub struct Scatter<T> {
+    ptr: *mut T,
+    n: usize,
+}
+
+// SAFETY: the pointer is only dereferenced by strips of one colour, which write to
+// disjoint particles, while the pass that made it holds the array borrowed mutably.
+unsafe impl<T: Send> Send for Scatter<T> {}
+unsafe impl<T: Send> Sync for Scatter<T> {}
+
+impl<T: Copy + std::ops::AddAssign> Scatter<T> {
+    /// The array `v`, which the caller must not touch while the strips run.
+    pub fn new(v: &mut [T]) -> Self {
+        Self {
+            ptr: v.as_mut_ptr(),
+            n: v.len(),
+        }
+    }
+
+    /// Adds `x` to entry `i`.
+    ///
+    /// # Safety
+    /// `i` is below the array's length, and no other thread touches entry `i` meanwhile.
+    #[inline(always)]
+    pub unsafe fn add(&self, i: usize, x: T) {
+        debug_assert!(i < self.n);
+        // SAFETY: in bounds and unshared, as the caller guarantees.
+        unsafe { *self.ptr.add(i) += x };
+    }
+
+    /// Sets entry `i` to `x`.
+    ///
+    /// # Safety
+    /// As [`Scatter::add`].
+    #[inline(always)]
+    pub unsafe fn set(&self, i: usize, x: T) {
+        debug_assert!(i < self.n);
+        // SAFETY: in bounds and unshared, as the caller guarantees.
+        unsafe { *self.ptr.add(i) = x };
+    }
+}
+
+/// Whether this processor runs the AVX2 copies of the lane-wise passes.
+pub fn uses_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Pushes the candidates `t .. min(t + SCAN, end)` that lie inside the support (r² <
+/// `r2max`, r² > 0) onto the batch, in order; returns the lanes at r² = 0 as bits.
+#[inline(always)]
+fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: &mut Batch) -> u32 {
+    let mut zero = 0;
+    for l in 0..SCAN.min(end - t) {
+        let slot = t + l;
+        let rij = x - spos[slot];
+        let r2 = rij.length_squared();
+        if r2 >= r2max {
+            continue;
+        }
+        if r2 > 0.0 {
+            nb.push(slot, rij, r2);
+        } else {
+            zero |= 1 << l;
+        }
+    }
+    zero
+}
+
+/// [`scan_group_avx2`] where `SIMD`, [`scan_group`] otherwise (the same batch either way),
+/// on the padded sorted positions
+/// ([`crate::physics::SourceSet::sorted_positions_padded`]).
+///
+/// # Safety
+/// With `SIMD`, the processor must have AVX2 (the caller is its AVX2 copy); in any case
+/// `nb.n ≤ BATCH − SCAN`.
+#[inline(always)]
+pub unsafe fn scan_group_any<const SIMD: bool>(
+    x: Vector,
+    spos_padded: &[Vector],
+    t: usize,
+    end: usize,
+    r2max: f64,
+    nb: &mut Batch,
+) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    if SIMD {
+        // SAFETY: as the caller guarantees; `spos_padded` holds SCAN entries after the
+        // sources.
+        return unsafe { scan_group_avx2(x, spos_padded, t, end, r2max, nb) };
+    }
+    scan_group(x, spos_padded, t, end, r2max, nb)
+}
+
+/// For the lane mask `m` (bit l: lane l is kept), the 32-bit lane indices that move the
+/// kept lanes of a vector of four f64 (`F64`) or of four u32 (`U32`) to its front, in order.
+const fn compress_tables() -> ([[i32; 8]; 16], [[i32; 8]; 16]) {
+    let mut f64t = [[0i32; 8]; 16];
+    let mut u32t = [[0i32; 8]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut out = 0;
+        let mut l: i32 = 0;
+        while l < 4 {
+            if m & (1 << l) != 0 {
+                f64t[m][2 * out] = 2 * l;
+                f64t[m][2 * out + 1] = 2 * l + 1;
+                u32t[m][out] = l;
+                out += 1;
+            }
+            l += 1;
+        }
+        m += 1;
+    }
+    (f64t, u32t)
+}
+
+static COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16]) = compress_tables();
+
+/// [`scan_group`] in AVX2: the four distances at once, the kept lanes moved to the front
+/// of each vector by a table lookup and stored whole (the batch has room: the caller
+/// flushes before fewer than [`SCAN`] entries are left). The same IEEE operations as
+/// [`scan_group`] (x·x + y·y, no fused multiply–add), so the same batch.
+///
+/// # Safety
+/// The processor must have AVX2, `spos` must hold SCAN entries after `end`, and
+/// `nb.n ≤ BATCH − SCAN`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn scan_group_avx2(
+    x: Vector,
+    spos: &[Vector],
+    t: usize,
+    end: usize,
+    r2max: f64,
+    nb: &mut Batch,
+) -> u32 {
+    use std::arch::x86_64::*;
+    debug_assert!(t + SCAN <= spos.len() && nb.n <= BATCH - SCAN);
+    // SAFETY: as the caller guarantees.
+    unsafe {
+        let p = spos.as_ptr().add(t) as *const f64;
+        let p0 = _mm256_loadu_pd(p);
+        let p1 = _mm256_loadu_pd(p.add(4));
+        // (x0 x2 x1 x3) → (x0 x1 x2 x3).
+        let xs = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_unpacklo_pd(p0, p1));
+        let ys = _mm256_permute4x64_pd::<0b11_01_10_00>(_mm256_unpackhi_pd(p0, p1));
+        let rx = _mm256_sub_pd(_mm256_set1_pd(x.x), xs);
+        let ry = _mm256_sub_pd(_mm256_set1_pd(x.y), ys);
+        let r2 = _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
+        let valid = (1u32 << (end - t).min(SCAN)) - 1;
+        let lt = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_set1_pd(r2max))) as u32;
+        let pos = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd())) as u32;
+        let hit = lt & pos & valid;
+        if hit != 0 {
+            let n = nb.n;
+            let perm = _mm256_loadu_si256(COMPRESS.0[hit as usize].as_ptr() as *const __m256i);
+            let pack =
+                |v: __m256d| _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm));
+            _mm256_storeu_pd(nb.rx.as_mut_ptr().add(n), pack(rx));
+            _mm256_storeu_pd(nb.ry.as_mut_ptr().add(n), pack(ry));
+            _mm256_storeu_pd(nb.r2.as_mut_ptr().add(n), pack(r2));
+            let perm32 = _mm256_loadu_si256(COMPRESS.1[hit as usize].as_ptr() as *const __m256i);
+            let slots = _mm256_add_epi32(
+                _mm256_set1_epi32(t as i32),
+                _mm256_setr_epi32(0, 1, 2, 3, 0, 0, 0, 0),
+            );
+            let packed = _mm256_permutevar8x32_epi32(slots, perm32);
+            _mm_storeu_si128(
+                nb.slot.as_mut_ptr().add(n) as *mut __m128i,
+                _mm256_castsi256_si128(packed),
+            );
+            nb.n = n + hit.count_ones() as usize;
+        }
+        lt & !pos & valid
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lane_exp_is_accurate() {
+        let mut worst = 0.0f64;
+        for i in 0..=20_000 {
+            let x = -12.0 * i as f64 / 20_000.0;
+            let e = F64s::splat(x).exp().0[0];
+            worst = worst.max((e / x.exp() - 1.0).abs());
+        }
+        eprintln!("lane exp: worst relative error {worst:.3e}");
+        assert!(
+            worst < EXP_LANES_REL_ERROR,
+            "worst relative error {worst:e}"
+        );
+        assert_eq!(F64s::splat(0.0).exp().0[0], 1.0);
+    }
+
+    #[test]
+    fn lane_arithmetic_is_the_scalar_arithmetic_lane_by_lane() {
+        let a = F64s([1.5, -2.25, 3.0e-7, 9.0]);
+        let b = F64s([0.3, 7.0, -1.0e5, 2.0]);
+        for l in 0..LANES {
+            let (x, y) = (a.0[l], b.0[l]);
+            assert_eq!((a + b).0[l], x + y);
+            assert_eq!((a - b).0[l], x - y);
+            assert_eq!((a * b).0[l], x * y);
+            assert_eq!((a / b).0[l], x / y);
+            assert_eq!((-a).0[l], -x);
+            assert_eq!(a.max(b).0[l], x.max(y));
+            assert_eq!(F64s::select(a.lt(b), a, b).0[l], if x < y { x } else { y });
+        }
+        assert_eq!(a.sum(), ((1.5 + -2.25) + 3.0e-7) + 9.0);
+    }
+}

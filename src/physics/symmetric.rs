@@ -1,0 +1,532 @@
+//! The fused pass of [`super::reference::fused`] (method.md §2: continuity, XSPH, δ-SPH diffusion,
+//! pressure and artificial viscosity) with each pair evaluated once.
+//!
+//! The velocity gradient is left out unless asked for (`grad_u`): without physical
+//! viscosity no term of the step reads it, so it is computed only when an output asks for
+//! it ([`super::velocity_gradient::from_sources`], on the same neighbour set), and
+//! `fluid.vel_grad` is not written. With physical viscosity (and no switch) this pass,
+//! with ∇u, is the first of the two passes ([`super::viscous_pass`] adds the viscous term):
+//! ∇u's pair term −V_j u_ij ⊗ ∇W is symmetric in the pair with V_j swapped for V_i.
+//!
+//! Every method.md §2 pair term is symmetric or antisymmetric in the pair
+//! ([`super::pair`]): particle j's share follows from particle i's by swapping the weights
+//! and, for XSPH, δ-SPH and the pressure and artificial-viscosity force, flipping the sign.
+//! So each pair is computed once, by the
+//! particle that comes first in the cell order, over a half stencil (the rest of its own
+//! cell row, and the whole rows above it), and added to both particles. That halves the
+//! candidate scan and the pair arithmetic of the gather pass ([`super::gather`]), at the
+//! price of a scattered write to the second particle.
+//!
+//! **Determinism.** The additions a particle receives come from other particles' pairs,
+//! so their order must not depend on the threads. The cell rows are cut into strips as
+//! thick as the stencil's reach (a strip's pairs only write to that strip and the next),
+//! and the strips are processed in two fixed colours, even then odd: strips of one colour
+//! never write to the same particle, each strip runs in cell order on one thread, and the
+//! colours run one after the other. Every sum is then taken in one order for any number of
+//! threads (test `repeat_runs_and_thread_counts_give_identical_results`). The terms are
+//! those of [`super::pair::PairTerm`], on lanes ([`super::lanes`]): the same IEEE operations in
+//! the AVX2 and baseline copies, so the two copies give bit-identical results here too.
+
+use super::artificial_viscosity::PiCoefficients;
+use super::continuity::Continuity;
+use super::density_diffusion::DensityDiffusion;
+use super::lane_fields::NeighbourLanes;
+use super::lanes::{BATCH, Batch, F64s, LANES, SCAN, Scatter, scan_group_any, uses_avx2};
+use super::momentum::Momentum;
+use super::pair::PairTerm;
+use super::params::{MomentumParams, PairConstants};
+use super::sources::{Hot, SourceSet};
+use super::velocity_gradient::VelocityGradient;
+use super::xsph::Xsph;
+use crate::boundary::RepulsiveWall;
+use crate::dim::{Tensor, Vector};
+use crate::kernel::Kernel;
+use crate::particles::Fluid;
+use crate::real::{Mat2, Real, Vec2};
+use rayon::prelude::*;
+
+/// Marks a sorted slot that is not a fluid particle (an image or a dummy).
+pub(super) const NOT_FLUID: u32 = u32::MAX;
+
+/// The particle whose pairs are evaluated (the first of each pair).
+#[derive(Clone, Copy)]
+struct Own {
+    x: Vector,
+    u: Vector,
+    rho: f64,
+    p_rho2: f64,
+    c: f64,
+    m: f64,
+    vol: f64,
+    floor: f64,
+}
+
+/// Lane sums of the first particle of the pairs (δ-SPH diffusion is folded into `drho`
+/// pair by pair).
+#[derive(Clone, Copy)]
+struct Sums {
+    drho: F64s,
+    xs: Vec2<F64s>,
+    a: Vec2<F64s>,
+    grad_u: Mat2<F64s>,
+}
+
+impl Default for Sums {
+    fn default() -> Self {
+        Self {
+            drho: F64s::default(),
+            xs: Vec2::zero(),
+            a: Vec2::zero(),
+            grad_u: Mat2::zero(),
+        }
+    }
+}
+
+/// The second particle's terms of a batch, one array per field: the first five always,
+/// the four of ∇u with `GRAD_U`.
+const J_FIELDS: usize = 9;
+const J_DRHO: usize = 0;
+const J_XS_X: usize = 1;
+const J_XS_Y: usize = 2;
+const J_A_X: usize = 3;
+const J_A_Y: usize = 4;
+const J_G00: usize = 5;
+const J_G10: usize = 6;
+const J_G01: usize = 7;
+const J_G11: usize = 8;
+
+/// The fields of [`Shares`] in use.
+const fn j_fields(grad_u: bool) -> usize {
+    if grad_u { J_FIELDS } else { J_G00 }
+}
+
+/// The second particles' terms of one batch of forward neighbours ([`Batch`]), one array
+/// per field, filled by [`lanes`] and added to the fluid by [`flush`].
+struct Shares([[f64; BATCH]; J_FIELDS]);
+
+impl Default for Shares {
+    fn default() -> Self {
+        Self([[0.0; BATCH]; J_FIELDS])
+    }
+}
+
+/// The fluid's output arrays of the fused pass.
+#[derive(Clone, Copy)]
+struct Out {
+    drho: Scatter<f64>,
+    xs: Scatter<Vector>,
+    acc: Scatter<Vector>,
+    /// ∇u (empty without `GRAD_U`).
+    grad: Scatter<Tensor>,
+}
+
+impl Out {
+    /// Adds one particle's terms.
+    ///
+    /// # Safety
+    /// As [`Scatter::add`].
+    #[inline(always)]
+    unsafe fn add(&self, i: usize, drho: f64, xs: Vector, a: Vector) {
+        // SAFETY: as the caller guarantees.
+        unsafe {
+            self.drho.add(i, drho);
+            self.xs.add(i, xs);
+            self.acc.add(i, a);
+        }
+    }
+
+    /// Adds one particle's ∇u term (components 00, 10, 01, 11).
+    ///
+    /// # Safety
+    /// As [`Scatter::add`] (so ∇u must be held).
+    #[inline(always)]
+    unsafe fn add_grad(&self, i: usize, g: [f64; 4]) {
+        let g = Tensor::from_cols(Vector::new(g[0], g[1]), Vector::new(g[2], g[3]));
+        // SAFETY: as the caller guarantees.
+        unsafe { self.grad.add(i, g) };
+    }
+}
+
+/// The method.md §2 pair terms of one set of lanes, for both particles: the first's into the
+/// lane sums, the second's into `shares`.
+#[inline(always)]
+fn lanes<K: Kernel, const DIFFUSE: bool, const AV: bool, const GRAD_U: bool>(
+    k: &K,
+    c: &PairConstants,
+    me: &Own,
+    hot: &[Hot],
+    (nb, shares): (&Batch, &mut Shares),
+    j: usize,
+    sums: &mut Sums,
+) {
+    let s = F64s::splat;
+    let (r, r2) = nb.offsets(j);
+    let nj = NeighbourLanes::gather(hot, nb, j, c.wall_floor);
+    let (w, f) = k.w_and_f_inside(r2);
+    let g = r * f;
+    let u_ij = Vec2::splat(me.u) - nj.u;
+    let (m_i, vol_i) = (s(me.m), s(me.vol));
+    let continuity = Continuity::pair(u_ij, g);
+    let (mut di, mut dj) = (continuity.share(nj.m), continuity.partner_share(m_i));
+    let inv_rho_mean = s(1.0) / (s(0.5) * (s(me.rho) + nj.rho));
+    let xsph = Xsph::pair(u_ij, w, inv_rho_mean);
+    sums.xs += xsph.share(nj.m);
+    let xs_j = xsph.partner_share(m_i);
+    let inv_r2e = s(1.0) / (r2 + s(c.eta2));
+    if DIFFUSE {
+        let hydro = Vec2::splat(c.hydro);
+        let d = DensityDiffusion::pair(s(c.delta_hc), s(me.rho) - nj.rho, hydro, r, g, inv_r2e);
+        di += d.share(nj.vol);
+        dj += d.partner_share(vol_i);
+    }
+    sums.drho += di;
+    let mut o = [[0.0; LANES]; J_FIELDS];
+    if GRAD_U {
+        let grad_u = VelocityGradient::pair(u_ij, g);
+        sums.grad_u += grad_u.share(nj.vol);
+        let gj = grad_u.partner_share(vol_i).m;
+        (o[J_G00], o[J_G10], o[J_G01], o[J_G11]) = (gj[0][0].0, gj[1][0].0, gj[0][1].0, gj[1][1].0);
+    }
+    // Artificial viscosity (k_i = k_j = 1).
+    let pi = if AV {
+        let c_mean = s(0.5) * (s(me.c) + nj.c);
+        PiCoefficients::of(&c.av).pi(s(c.h), u_ij.dot(r), inv_r2e, c_mean, inv_rho_mean)
+    } else {
+        s(0.0)
+    };
+    // Pressure: the pair's floor is the larger of the two (−∞ for fluid particles).
+    let momentum = Momentum::pair(s(me.p_rho2), nj.p_rho2, nj.floor.max(s(me.floor)), pi, g);
+    sums.a += momentum.share(nj.m);
+    let a_j = momentum.partner_share(m_i);
+    (o[J_DRHO], o[J_XS_X], o[J_XS_Y], o[J_A_X], o[J_A_Y]) =
+        (dj.0, xs_j.x.0, xs_j.y.0, a_j.x.0, a_j.y.0);
+    for (field, v) in o.iter().enumerate().take(j_fields(GRAD_U)) {
+        shares.0[field][j..j + LANES].copy_from_slice(v);
+    }
+}
+
+/// Evaluates the first `nb.n` pairs (padding the last lanes) and adds the second
+/// particles' terms to them.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn flush<K: Kernel, const DIFFUSE: bool, const AV: bool, const GRAD_U: bool>(
+    k: &K,
+    c: &PairConstants,
+    me: &Own,
+    hot: &[Hot],
+    pad_r2: f64,
+    (nb, shares): (&mut Batch, &mut Shares),
+    sums: &mut Sums,
+    out: &Out,
+    fluid_of_slot: &FluidOfSlot,
+) {
+    let n = nb.n;
+    let end = nb.pad_to_lanes(hot.len() as u32 - 1, pad_r2);
+    let mut j = 0;
+    while j < end {
+        lanes::<K, DIFFUSE, AV, GRAD_U>(k, c, me, hot, (nb, shares), j, sums);
+        j += LANES;
+    }
+    for q in 0..n {
+        let fj = fluid_of_slot.get(nb.slot[q] as usize);
+        if fj != NOT_FLUID {
+            let t = &shares.0;
+            // SAFETY: fj is a fluid index of a particle in this strip or the next, which
+            // no strip of the same colour touches.
+            unsafe {
+                out.add(
+                    fj as usize,
+                    t[J_DRHO][q],
+                    Vector::new(t[J_XS_X][q], t[J_XS_Y][q]),
+                    Vector::new(t[J_A_X][q], t[J_A_Y][q]),
+                );
+                if GRAD_U {
+                    let g = [t[J_G00][q], t[J_G10][q], t[J_G01][q], t[J_G11][q]];
+                    out.add_grad(fj as usize, g);
+                }
+            };
+        }
+    }
+    nb.n = 0;
+}
+
+/// All pairs whose first particle lies in strip `strip` (cell rows
+/// `strip·reach .. (strip + 1)·reach`).
+#[inline(always)]
+fn strip<
+    K: Kernel,
+    const DIFFUSE: bool,
+    const AV: bool,
+    const SIMD_SCAN: bool,
+    const GRAD_U: bool,
+>(
+    k: &K,
+    c: &PairConstants,
+    src: &SourceSet,
+    n_fluid: usize,
+    strip: usize,
+    out: &Out,
+    (nb, shares): &mut (Batch, Shares),
+) {
+    let grid = &src.grid;
+    let spos = src.sorted_positions();
+    let spos_padded = src.sorted_positions_padded();
+    let hot = src.hot_padded();
+    let order = grid.order();
+    let radius = k.radius();
+    let r2max = radius * radius;
+    let pad_r2 = 0.25 * r2max;
+    let w0 = k.w(0.0);
+    let fluid_of_slot = FluidOfSlot { order, n_fluid };
+    for (s, stencil) in grid.strip_slots(strip) {
+        let fi = fluid_of_slot.get(s);
+        let hs = &hot[s];
+        let me = Own {
+            x: spos[s],
+            u: hs.vel,
+            rho: hs.rho,
+            p_rho2: hs.p_rho2,
+            c: hs.c(),
+            m: hs.m,
+            vol: hs.vol(),
+            floor: hs.p_sum_floor(c.wall_floor),
+        };
+        let mut sums = Sums::default();
+        let mut xs_zero = Vec2::zero();
+        nb.n = 0;
+        for dz in 0..stencil.rows() {
+            let run = stencil.run(grid, s, dz);
+            // Groups of SCAN candidates; the batch is flushed at the same points
+            // by both scans, so the lanes (and the sums) are the same.
+            let mut t = run.start;
+            while t < run.end {
+                if nb.n > BATCH - SCAN {
+                    let batch = (&mut *nb, &mut *shares);
+                    flush::<K, DIFFUSE, AV, GRAD_U>(
+                        k,
+                        c,
+                        &me,
+                        hot,
+                        pad_r2,
+                        batch,
+                        &mut sums,
+                        out,
+                        &fluid_of_slot,
+                    );
+                }
+                // SAFETY: SIMD_SCAN is only set in the AVX2 copy; the batch has
+                // room for SCAN more (flushed above).
+                let zero = unsafe {
+                    scan_group_any::<SIMD_SCAN>(me.x, spos_padded, t, run.end, r2max, nb)
+                };
+                if zero != 0 {
+                    for l in 0..SCAN {
+                        if zero & (1 << l) == 0 {
+                            continue;
+                        }
+                        // An image on top of a particle lying exactly on a mirror
+                        // wall: XSPH is the only term that does not vanish (∇W = 0,
+                        // r_ij = 0).
+                        let slot = t + l;
+                        let ht = &hot[slot];
+                        let inv_rho_mean = 1.0 / (0.5 * (me.rho + ht.rho));
+                        let xsph = Xsph::pair(Vec2::from(me.u - ht.vel), w0, inv_rho_mean);
+                        xs_zero += xsph.share(ht.m);
+                        let fj = fluid_of_slot.get(slot);
+                        if fj != NOT_FLUID {
+                            let xs_j = xsph.partner_share(me.m).into();
+                            // SAFETY: as in `flush`.
+                            unsafe { out.add(fj as usize, 0.0, xs_j, Vector::ZERO) };
+                        }
+                    }
+                }
+                t += SCAN;
+            }
+        }
+        if nb.n > 0 {
+            let batch = (&mut *nb, &mut *shares);
+            flush::<K, DIFFUSE, AV, GRAD_U>(
+                k,
+                c,
+                &me,
+                hot,
+                pad_r2,
+                batch,
+                &mut sums,
+                out,
+                &fluid_of_slot,
+            );
+        }
+        if fi != NOT_FLUID {
+            let xs = Vector::new(sums.xs.x.sum(), sums.xs.y.sum()) + Vector::from(xs_zero);
+            let a = Vector::new(sums.a.x.sum(), sums.a.y.sum());
+            // SAFETY: fi is a fluid particle of this strip.
+            unsafe { out.add(fi as usize, sums.drho.sum(), xs, a) };
+            if GRAD_U {
+                let g = sums.grad_u.m;
+                let g = [g[0][0].sum(), g[1][0].sum(), g[0][1].sum(), g[1][1].sum()];
+                // SAFETY: as above; `grad` is set with GRAD_U.
+                unsafe { out.add_grad(fi as usize, g) };
+            }
+        }
+    }
+}
+
+/// [`strip`] with the diffusion and artificial-viscosity terms chosen at compile time.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn strip_any<K: Kernel, const SIMD_SCAN: bool, const GRAD_U: bool>(
+    k: &K,
+    c: &PairConstants,
+    src: &SourceSet,
+    n_fluid: usize,
+    s: usize,
+    out: &Out,
+    nb: &mut (Batch, Shares),
+) {
+    let (src, n) = (src, n_fluid);
+    match (c.diffuse, c.use_av) {
+        (true, true) => strip::<K, true, true, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb),
+        (true, false) => strip::<K, true, false, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb),
+        (false, true) => strip::<K, false, true, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb),
+        (false, false) => strip::<K, false, false, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb),
+    }
+}
+
+/// [`strip_any`] compiled for AVX2, with the AVX2 candidate scan.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+fn strip_avx2<K: Kernel, const GRAD_U: bool>(
+    k: &K,
+    c: &PairConstants,
+    src: &SourceSet,
+    n_fluid: usize,
+    s: usize,
+    out: &Out,
+    nb: &mut (Batch, Shares),
+) {
+    strip_any::<K, true, GRAD_U>(k, c, src, n_fluid, s, out, nb)
+}
+
+/// Checks that `src` was built for a fluid of `nf` particles: the fluid indices it maps
+/// slots to are written to without bounds checks by the passes of each pair once.
+pub(super) fn assert_built_for(src: &SourceSet, nf: usize) {
+    assert_eq!(
+        src.len() - src.n_images() - src.n_dummies(),
+        nf,
+        "the neighbour set was built for another fluid"
+    );
+}
+
+/// Fluid index of a sorted slot, [`NOT_FLUID`] for images and dummies.
+#[derive(Clone, Copy)]
+pub(super) struct FluidOfSlot<'a> {
+    pub(super) order: &'a [u32],
+    pub(super) n_fluid: usize,
+}
+
+impl FluidOfSlot<'_> {
+    #[inline(always)]
+    pub(super) fn get(&self, slot: usize) -> u32 {
+        let idx = self.order[slot];
+        if (idx as usize) < self.n_fluid {
+            idx
+        } else {
+            NOT_FLUID
+        }
+    }
+}
+
+/// The fused pass with each pair evaluated once (same preconditions and outputs as
+/// [`super::reference::fused`], but for ∇u, written only with `grad_u`); `avx2` picks the
+/// AVX2 copy (only honoured where the processor has it).
+#[allow(clippy::too_many_arguments)]
+pub fn fused_symmetric<K: Kernel>(
+    k: &K,
+    src: &SourceSet,
+    c: &PairConstants,
+    mp: &MomentumParams,
+    walls: Option<&RepulsiveWall>,
+    fluid: &mut Fluid,
+    avx2: bool,
+    grad_u: bool,
+) {
+    if grad_u {
+        run::<K, true>(k, src, c, mp, walls, fluid, avx2)
+    } else {
+        run::<K, false>(k, src, c, mp, walls, fluid, avx2)
+    }
+}
+
+/// [`fused_symmetric`] with ∇u chosen at compile time.
+fn run<K: Kernel, const GRAD_U: bool>(
+    k: &K,
+    src: &SourceSet,
+    c: &PairConstants,
+    mp: &MomentumParams,
+    walls: Option<&RepulsiveWall>,
+    fluid: &mut Fluid,
+    avx2: bool,
+) {
+    assert!(
+        !(c.av.balsara && c.use_av) && mp.viscous.is_none(),
+        "the fused pass needs k_j = 1 and no physical viscosity"
+    );
+    let avx2 = avx2 && uses_avx2();
+    let nf = fluid.len();
+    assert!(
+        fluid.drho.len() == nf && fluid.drdt.len() == nf && fluid.acc.len() == nf,
+        "fluid arrays of unequal length"
+    );
+    assert_built_for(src, nf);
+    fluid.drho.par_iter_mut().for_each(|x| *x = 0.0);
+    fluid.drdt.par_iter_mut().for_each(|x| *x = Vector::ZERO);
+    fluid.acc.par_iter_mut().for_each(|x| *x = Vector::ZERO);
+    let grad = if GRAD_U {
+        assert_eq!(fluid.vel_grad.len(), nf, "∇u asked for but not held");
+        fluid
+            .vel_grad
+            .par_iter_mut()
+            .for_each(|x| *x = Tensor::ZERO);
+        Scatter::new(&mut fluid.vel_grad)
+    } else {
+        Scatter::new(&mut [])
+    };
+    // drdt holds the XSPH sum until the end.
+    let out = Out {
+        drho: Scatter::new(&mut fluid.drho),
+        xs: Scatter::new(&mut fluid.drdt),
+        acc: Scatter::new(&mut fluid.acc),
+        grad,
+    };
+    src.grid
+        .for_each_strip_coloured(|nb: &mut (Batch, Shares), s| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: `avx2` is only true where the processor has AVX2.
+                unsafe { strip_avx2::<K, GRAD_U>(k, c, src, nf, s, &out, nb) }
+            } else {
+                strip_any::<K, false, GRAD_U>(k, c, src, nf, s, &out, nb)
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            strip_any::<K, false, GRAD_U>(k, c, src, nf, s, &out, nb);
+        });
+    // The position from the set (the fluid's array may hold dr/dt: [`Fluid::lend_state`]).
+    let vel = &fluid.vel;
+    let (eps, gravity) = (c.xsph_eps, c.gravity);
+    fluid
+        .drdt
+        .par_iter_mut()
+        .zip(fluid.acc.par_iter_mut())
+        .enumerate()
+        .with_min_len(4096)
+        .for_each(|(i, (drdt, acc))| {
+            *drdt = vel[i] - *drdt * eps;
+            let mut a = *acc;
+            if let Some(w) = walls {
+                a += w.acceleration(src.fluid_state(i).0);
+            }
+            *acc = a + gravity;
+        });
+}

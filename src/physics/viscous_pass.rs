@@ -1,0 +1,359 @@
+//! The method.md §7 physical viscous term in lanes, each pair once: the second pass of a
+//! viscous evaluation when no term needs the switch.
+//!
+//! A viscous evaluation needs ∇u of every particle before any viscous force (μ and τ
+//! follow from it), so it runs as two passes. Without the method.md §2 switch the first pass
+//! is the lane-wise fused pass with ∇u ([`super::symmetric::fused_symmetric`]: continuity,
+//! XSPH, ∇u, δ-SPH, pressure and artificial viscosity), and this pass adds the viscous term
+//! ([`super::viscous::Viscous`], every stress form and pair mean) to its acceleration. The
+//! scalar passes ([`super::reference::rates`] and [`super::reference::momentum`]) compute the
+//! same sums with the pressure and viscous terms added pair by pair; here the viscous sum is
+//! a sum of its own, in lanes, so the two differ by the order of the additions (test
+//! `fast_pass_matches_the_scalar_pass`).
+//!
+//! The pairs within the support (r > 0: the term vanishes at r = 0, as the scalar pass
+//! skips it) are taken in batches ([`Batch`]) and evaluated [`LANES`] at a time from
+//! [`ViscHot`], one cache line a source with u_j, ρ_j, m_j, μ_j and τ_j/ρ_j² (images with
+//! their mirrored stress, dummies with none). Every form of the term is antisymmetric in the
+//! pair with the masses swapped, so each pair is evaluated once, by the particle that comes
+//! first in the cell order, over its half stencil, and the second particle's share is added
+//! to it directly, in the strips of two colours of the symmetric fused pass.
+//!
+//! The baseline and AVX2 copies do the same IEEE operations, so they give identical
+//! results, and every sum is taken in one order whatever the number of threads.
+
+use super::lane_fields::ViscousLanes;
+use super::lanes::{BATCH, Batch, F64s, LANES, SCAN, Scatter, scan_group_any, uses_avx2};
+use super::pair::PairTerm;
+use super::sources::{SourceSet, ViscHot};
+use super::symmetric::{FluidOfSlot, NOT_FLUID, assert_built_for};
+use super::viscous::{Viscous, ViscousSide};
+use crate::dim::Vector;
+use crate::kernel::Kernel;
+use crate::particles::Fluid;
+use crate::real::{Real, Sym2, Vec2};
+use crate::rheology::{PairMean, StressForm};
+
+/// [`StressForm`] as a compile-time constant.
+const TAU: u8 = 0;
+const MORRIS: u8 = 1;
+const MORRIS_PRINTED: u8 = 2;
+
+/// The form and mean of the compile-time constants `FORM` and `HARMONIC`.
+const fn form_of(form: u8, harmonic: bool) -> (StressForm, PairMean) {
+    (
+        match form {
+            TAU => StressForm::Tau,
+            MORRIS => StressForm::Morris,
+            _ => StressForm::MorrisSpec,
+        },
+        if harmonic {
+            PairMean::Harmonic
+        } else {
+            PairMean::Arithmetic
+        },
+    )
+}
+
+/// The particle whose viscous sum is taken: its position, velocity, mass and viscous side.
+#[derive(Clone, Copy)]
+struct Own {
+    x: Vector,
+    u: Vector,
+    /// m_i (read by the symmetric pass only).
+    m: f64,
+    side: ViscousSide<f64>,
+}
+
+impl Own {
+    /// The source in sorted slot `s`, as the viscous line holds it.
+    #[inline(always)]
+    fn of_slot(spos: &[Vector], pts: &[ViscHot], s: usize) -> Self {
+        let v = &pts[s];
+        Self {
+            x: spos[s],
+            u: v.vel,
+            m: v.m,
+            side: ViscousSide {
+                tau_rho2: Sym2 {
+                    xx: v.txx,
+                    xy: v.txy,
+                    yy: v.tyy,
+                },
+                mu: v.mu,
+                rho: v.rho,
+            },
+        }
+    }
+}
+
+/// Lane sums of the viscous acceleration.
+type Sums = Vec2<F64s>;
+
+/// The method.md §7 viscous pair values of the pairs (i, j) of the lanes `j .. j + LANES`
+/// ([`Viscous::pair`]). Padding lanes hold the null source (no mass, ρ = 1), whose value is
+/// finite.
+#[inline(always)]
+fn pair_values<K: Kernel, const FORM: u8, const HARMONIC: bool>(
+    k: &K,
+    eta2: f64,
+    me: &Own,
+    sj: &ViscousLanes,
+    nb: &Batch,
+    j: usize,
+) -> Viscous<F64s> {
+    let s = F64s::splat;
+    let (r, r2) = nb.offsets(j);
+    let (_, f) = k.w_and_f_inside(r2);
+    let g = r * f;
+    let u_ij = Vec2::splat(me.u) - sj.u;
+    let t = me.side.tau_rho2;
+    let own = ViscousSide {
+        tau_rho2: Sym2 {
+            xx: s(t.xx),
+            xy: s(t.xy),
+            yy: s(t.yy),
+        },
+        mu: s(me.side.mu),
+        rho: s(me.side.rho),
+    };
+    let form = const { form_of(FORM, HARMONIC) };
+    Viscous::pair(form, &own, &sj.side, u_ij, r, r2 + s(eta2), g)
+}
+
+/// The second particles' terms of one batch of forward neighbours ([`Batch`]): x, then y.
+struct Shares([[f64; BATCH]; 2]);
+
+impl Default for Shares {
+    fn default() -> Self {
+        Self([[0.0; BATCH]; 2])
+    }
+}
+
+/// What every batch of [`add_viscous_symmetric`] reads besides the particle and its
+/// batch: the kernel, η², the neighbour set with its viscous line, the fluid's
+/// acceleration and the fluid index of each slot.
+struct SymPass<'a, K> {
+    k: &'a K,
+    eta2: f64,
+    src: &'a SourceSet,
+    pts: &'a [ViscHot],
+    /// The support radius squared, and the squared distance of the padding lanes.
+    r2max: f64,
+    pad_r2: f64,
+    acc: Scatter<Vector>,
+    fluid_of_slot: FluidOfSlot<'a>,
+}
+
+/// The viscous terms of the lanes `j .. j + LANES` of the batch for both particles of each
+/// pair: the first's into the lane sums, the second's into `shares` (padding lanes hold the
+/// null source, which adds exactly zero).
+#[inline(always)]
+fn lanes<K: Kernel, const FORM: u8, const HARMONIC: bool>(
+    k: &K,
+    eta2: f64,
+    me: &Own,
+    pts: &[ViscHot],
+    (nb, shares): (&Batch, &mut Shares),
+    j: usize,
+    sums: &mut Sums,
+) {
+    let sj = ViscousLanes::gather(pts, nb, j);
+    let v = pair_values::<K, FORM, HARMONIC>(k, eta2, me, &sj, nb, j);
+    *sums += v.share(sj.m);
+    let a_j = v.partner_share(F64s::splat(me.m));
+    shares.0[0][j..j + LANES].copy_from_slice(&a_j.x.0);
+    shares.0[1][j..j + LANES].copy_from_slice(&a_j.y.0);
+}
+
+/// Evaluates the first `nb.n` pairs (padding the last lanes), adds the second particles'
+/// terms to them and empties the batch.
+#[inline(always)]
+fn flush<K: Kernel, const FORM: u8, const HARMONIC: bool>(
+    p: &SymPass<K>,
+    me: &Own,
+    (nb, shares): (&mut Batch, &mut Shares),
+    sums: &mut Sums,
+) {
+    let n = nb.n;
+    let end = nb.pad_to_lanes(p.pts.len() as u32 - 1, p.pad_r2);
+    let mut j = 0;
+    while j < end {
+        lanes::<K, FORM, HARMONIC>(p.k, p.eta2, me, p.pts, (nb, shares), j, sums);
+        j += LANES;
+    }
+    for q in 0..n {
+        let fj = p.fluid_of_slot.get(nb.slot[q] as usize);
+        if fj != NOT_FLUID {
+            let a = Vector::new(shares.0[0][q], shares.0[1][q]);
+            // SAFETY: fj is a fluid index of a particle in this strip or the next, which no
+            // strip of the same colour touches.
+            unsafe { p.acc.add(fj as usize, a) };
+        }
+    }
+    nb.n = 0;
+}
+
+/// [`flush`] compiled for AVX2 as a function of its own: inlined into the strip loop,
+/// the lane arithmetic is not vectorised (docs/performance.md), compiled on its own it
+/// is; one call per batch of up to [`BATCH`] pairs.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+fn flush_avx2<K: Kernel, const FORM: u8, const HARMONIC: bool>(
+    p: &SymPass<K>,
+    me: &Own,
+    batch: (&mut Batch, &mut Shares),
+    sums: &mut Sums,
+) {
+    flush::<K, FORM, HARMONIC>(p, me, batch, sums)
+}
+
+/// [`flush_avx2`] where `SIMD`, [`flush`] otherwise.
+///
+/// # Safety
+/// With `SIMD`, the processor must have AVX2.
+#[inline(always)]
+unsafe fn flush_any<K: Kernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
+    p: &SymPass<K>,
+    me: &Own,
+    batch: (&mut Batch, &mut Shares),
+    sums: &mut Sums,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if SIMD {
+        // SAFETY: as the caller guarantees.
+        return unsafe { flush_avx2::<K, FORM, HARMONIC>(p, me, batch, sums) };
+    }
+    flush::<K, FORM, HARMONIC>(p, me, batch, sums)
+}
+
+/// All viscous pairs whose first particle (in cell order) lies in strip `strip`, over each
+/// cell's [`crate::neighbors::HalfStencil`], the candidates scanned [`SCAN`] at a time
+/// (r = 0 left out: the term vanishes there).
+#[inline(always)]
+fn strip<K: Kernel, const FORM: u8, const HARMONIC: bool, const SIMD: bool>(
+    p: &SymPass<K>,
+    strip: usize,
+    (nb, shares): &mut (Batch, Shares),
+) {
+    let grid = &p.src.grid;
+    let spos = p.src.sorted_positions();
+    let spos_padded = p.src.sorted_positions_padded();
+    for (s, stencil) in grid.strip_slots(strip) {
+        let me = Own::of_slot(spos, p.pts, s);
+        let mut acc = Sums::zero();
+        nb.n = 0;
+        for dz in 0..stencil.rows() {
+            let run = stencil.run(grid, s, dz);
+            let mut t = run.start;
+            while t < run.end {
+                if nb.n > BATCH - SCAN {
+                    // SAFETY: SIMD is only set in the AVX2 copy.
+                    let batch = (&mut *nb, &mut *shares);
+                    unsafe { flush_any::<K, FORM, HARMONIC, SIMD>(p, &me, batch, &mut acc) };
+                }
+                // SAFETY: SIMD is only set in the AVX2 copy; the batch has room
+                // for SCAN more.
+                unsafe { scan_group_any::<SIMD>(me.x, spos_padded, t, run.end, p.r2max, nb) };
+                t += SCAN;
+            }
+        }
+        if nb.n > 0 {
+            // SAFETY: as above.
+            let batch = (&mut *nb, &mut *shares);
+            unsafe { flush_any::<K, FORM, HARMONIC, SIMD>(p, &me, batch, &mut acc) };
+        }
+        let fi = p.fluid_of_slot.get(s);
+        if fi != NOT_FLUID {
+            // SAFETY: fi is a fluid particle of this strip.
+            unsafe {
+                p.acc
+                    .add(fi as usize, Vector::new(acc.x.sum(), acc.y.sum()))
+            };
+        }
+    }
+}
+
+/// [`strip`] with the form and the mean chosen at compile time.
+#[inline(always)]
+fn strip_any<K: Kernel, const SIMD: bool>(
+    p: &SymPass<K>,
+    visc: (StressForm, PairMean),
+    s: usize,
+    nb: &mut (Batch, Shares),
+) {
+    let h = visc.1 == PairMean::Harmonic;
+    match (visc.0, h) {
+        (StressForm::Tau, _) => strip::<K, TAU, false, SIMD>(p, s, nb),
+        (StressForm::Morris, true) => strip::<K, MORRIS, true, SIMD>(p, s, nb),
+        (StressForm::Morris, false) => strip::<K, MORRIS, false, SIMD>(p, s, nb),
+        (StressForm::MorrisSpec, true) => strip::<K, MORRIS_PRINTED, true, SIMD>(p, s, nb),
+        (StressForm::MorrisSpec, false) => strip::<K, MORRIS_PRINTED, false, SIMD>(p, s, nb),
+    }
+}
+
+/// [`strip_any`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn strip_avx2<K: Kernel>(
+    p: &SymPass<K>,
+    visc: (StressForm, PairMean),
+    s: usize,
+    nb: &mut (Batch, Shares),
+) {
+    strip_any::<K, true>(p, visc, s, nb)
+}
+
+/// Adds the method.md §7 viscous acceleration Σ_j (the [`Viscous`] share of the pair) to
+/// `fluid.acc`, on a neighbour set refreshed with μ and τ ([`SourceSet::refresh_viscous`]),
+/// `eta2` being η² of the Morris forms (m²), with each pair evaluated once: the pair's first
+/// particle in the cell order computes the term over its half stencil and adds the second
+/// particle's share (the term with the masses swapped and the sign flipped) to it directly, as the
+/// symmetric fused pass does ([`super::symmetric`]), with the same strips in two colours,
+/// so the sums are taken in one order for any number of threads. Reads only the sorted
+/// positions and the viscous line; `avx2` picks the AVX2 copy (only honoured where the
+/// processor has it).
+pub fn add_viscous_symmetric<K: Kernel>(
+    k: &K,
+    src: &SourceSet,
+    visc: (StressForm, PairMean),
+    eta2: f64,
+    fluid: &mut Fluid,
+    avx2: bool,
+) {
+    let nf = fluid.len();
+    assert!(
+        src.visc_hot().len() == src.len() + 1 && fluid.acc.len() == nf,
+        "the viscous pass needs this evaluation's viscous line"
+    );
+    assert_built_for(src, nf);
+    let avx2 = avx2 && uses_avx2();
+    let radius = k.radius();
+    let r2max = radius * radius;
+    let p = SymPass {
+        k,
+        eta2,
+        src,
+        pts: src.visc_hot(),
+        r2max,
+        pad_r2: 0.25 * r2max,
+        acc: Scatter::new(&mut fluid.acc),
+        fluid_of_slot: FluidOfSlot {
+            order: src.grid.order(),
+            n_fluid: nf,
+        },
+    };
+    src.grid
+        .for_each_strip_coloured(|nb: &mut (Batch, Shares), s| {
+            #[cfg(target_arch = "x86_64")]
+            if avx2 {
+                // SAFETY: `avx2` is only true where the processor has AVX2.
+                unsafe { strip_avx2(&p, visc, s, nb) }
+            } else {
+                strip_any::<K, false>(&p, visc, s, nb)
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            strip_any::<K, false>(&p, visc, s, nb);
+        });
+}

@@ -1,0 +1,284 @@
+//! The number types the SPH terms and kernels are written over, so that each formula exists
+//! once and serves both the scalar passes (`f64`) and the lane-wise passes (a vector of
+//! `f64` lanes, [`crate::physics::lanes::F64s`]).
+//!
+//! [`Real`] is what a formula may use: the four operations, `sqrt`, `exp`, `max` and a
+//! comparison with a select. [`Vec2`], [`Mat2`] and [`Sym2`] are the vector, the tensor and
+//! the symmetric tensor over a [`Real`], with the same IEEE operations in the same order as
+//! glam's `DVec2`/`DMat2` (so a formula on `Vec2<f64>` gives glam's bits).
+
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
+
+/// A real number type: `f64`, or several `f64` lanes operated on together.
+pub trait Real:
+    Copy
+    + Send
+    + Sync
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+    + AddAssign
+    + SubAssign
+{
+    /// The result of a comparison: `bool`, or one per lane.
+    type Mask: Copy;
+    /// The value `x` (in every lane).
+    fn splat(x: f64) -> Self;
+    /// Square root.
+    fn sqrt(self) -> Self;
+    /// e^self: the platform's `exp` for `f64`; for lanes a polynomial whose relative error
+    /// is below [`crate::physics::lanes::EXP_LANES_REL_ERROR`] (arguments in [−708, 0]).
+    fn exp(self) -> Self;
+    /// The larger of the two (as `f64::max`).
+    fn max(self, other: Self) -> Self;
+    /// `self < other`.
+    fn lt(self, other: Self) -> Self::Mask;
+    /// `self > other`.
+    fn gt(self, other: Self) -> Self::Mask;
+    /// `a` where `mask` holds, `b` elsewhere.
+    fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+}
+
+impl Real for f64 {
+    type Mask = bool;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn exp(self) -> Self {
+        f64::exp(self)
+    }
+    #[inline(always)]
+    fn max(self, other: Self) -> Self {
+        f64::max(self, other)
+    }
+    #[inline(always)]
+    fn lt(self, other: Self) -> bool {
+        self < other
+    }
+    #[inline(always)]
+    fn gt(self, other: Self) -> bool {
+        self > other
+    }
+    #[inline(always)]
+    fn select(mask: bool, a: Self, b: Self) -> Self {
+        if mask { a } else { b }
+    }
+}
+
+/// A 2-vector over a [`Real`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Vec2<T> {
+    /// x component.
+    pub x: T,
+    /// y component (the vertical in 2D cases).
+    pub y: T,
+}
+
+impl<T: Real> Vec2<T> {
+    /// The vector (x, y).
+    #[inline(always)]
+    pub fn new(x: T, y: T) -> Self {
+        Self { x, y }
+    }
+    /// The zero vector.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        Self::new(T::splat(0.0), T::splat(0.0))
+    }
+    /// The vector `v` in every lane.
+    #[inline(always)]
+    pub fn splat(v: glam::DVec2) -> Self {
+        Self::new(T::splat(v.x), T::splat(v.y))
+    }
+    /// a · b = a.x b.x + a.y b.y.
+    #[inline(always)]
+    pub fn dot(self, b: Self) -> T {
+        self.x * b.x + self.y * b.y
+    }
+}
+
+impl From<glam::DVec2> for Vec2<f64> {
+    #[inline(always)]
+    fn from(v: glam::DVec2) -> Self {
+        Self::new(v.x, v.y)
+    }
+}
+
+impl From<Vec2<f64>> for glam::DVec2 {
+    #[inline(always)]
+    fn from(v: Vec2<f64>) -> Self {
+        Self::new(v.x, v.y)
+    }
+}
+
+impl<T: Real> Add for Vec2<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        Self::new(self.x + b.x, self.y + b.y)
+    }
+}
+
+impl<T: Real> Sub for Vec2<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn sub(self, b: Self) -> Self {
+        Self::new(self.x - b.x, self.y - b.y)
+    }
+}
+
+impl<T: Real> Neg for Vec2<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self::new(-self.x, -self.y)
+    }
+}
+
+impl<T: Real> Mul<T> for Vec2<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn mul(self, s: T) -> Self {
+        Self::new(self.x * s, self.y * s)
+    }
+}
+
+impl<T: Real> AddAssign for Vec2<T> {
+    #[inline(always)]
+    fn add_assign(&mut self, b: Self) {
+        self.x += b.x;
+        self.y += b.y;
+    }
+}
+
+/// A 2×2 tensor over a [`Real`], element (r, c) in `m[r][c]`, e.g. the velocity gradient
+/// ∂u_r/∂x_c.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mat2<T> {
+    /// Rows.
+    pub m: [[T; 2]; 2],
+}
+
+impl<T: Real> Mat2<T> {
+    /// The zero tensor.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        let z = T::splat(0.0);
+        Self {
+            m: [[z, z], [z, z]],
+        }
+    }
+    /// a ⊗ b (element (r, c) = a_r b_c).
+    #[inline(always)]
+    pub fn outer(a: Vec2<T>, b: Vec2<T>) -> Self {
+        Self {
+            m: [[a.x * b.x, a.x * b.y], [a.y * b.x, a.y * b.y]],
+        }
+    }
+    /// Every element times `s`, as `s · m_rc`.
+    #[inline(always)]
+    pub fn scaled_by(self, s: T) -> Self {
+        let m = self.m;
+        Self {
+            m: [[s * m[0][0], s * m[0][1]], [s * m[1][0], s * m[1][1]]],
+        }
+    }
+}
+
+impl From<Mat2<f64>> for glam::DMat2 {
+    #[inline(always)]
+    fn from(t: Mat2<f64>) -> Self {
+        let m = t.m;
+        glam::DMat2::from_cols(
+            glam::DVec2::new(m[0][0], m[1][0]),
+            glam::DVec2::new(m[0][1], m[1][1]),
+        )
+    }
+}
+
+impl<T: Real> Neg for Mat2<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        let m = self.m;
+        Self {
+            m: [[-m[0][0], -m[0][1]], [-m[1][0], -m[1][1]]],
+        }
+    }
+}
+
+impl<T: Real> AddAssign for Mat2<T> {
+    #[inline(always)]
+    fn add_assign(&mut self, b: Self) {
+        for r in 0..2 {
+            for c in 0..2 {
+                self.m[r][c] += b.m[r][c];
+            }
+        }
+    }
+}
+
+/// A symmetric 2×2 tensor over a [`Real`] (the viscous stress τ/ρ²), its off-diagonal held
+/// once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sym2<T> {
+    /// xx component.
+    pub xx: T,
+    /// xy = yx component.
+    pub xy: T,
+    /// yy component.
+    pub yy: T,
+}
+
+impl<T: Real> Sym2<T> {
+    /// The zero tensor.
+    #[inline(always)]
+    pub fn zero() -> Self {
+        let z = T::splat(0.0);
+        Self {
+            xx: z,
+            xy: z,
+            yy: z,
+        }
+    }
+    /// The tensor applied to `v`: (xx v.x + xy v.y, xy v.x + yy v.y), as glam applies a
+    /// symmetric matrix.
+    #[inline(always)]
+    pub fn apply(self, v: Vec2<T>) -> Vec2<T> {
+        Vec2::new(self.xx * v.x + self.xy * v.y, self.xy * v.x + self.yy * v.y)
+    }
+}
+
+impl Sym2<f64> {
+    /// The symmetric part as held: (xx, yx, yy) of `t` (τ/ρ² is symmetric in floating point,
+    /// see [`crate::physics::sources::ViscHot`]).
+    #[inline(always)]
+    pub fn of(t: &glam::DMat2) -> Self {
+        debug_assert!(t.x_axis.y == t.y_axis.x, "not symmetric: {t:?}");
+        Self {
+            xx: t.x_axis.x,
+            xy: t.y_axis.x,
+            yy: t.y_axis.y,
+        }
+    }
+}
+
+impl<T: Real> Add for Sym2<T> {
+    type Output = Self;
+    #[inline(always)]
+    fn add(self, b: Self) -> Self {
+        Self {
+            xx: self.xx + b.xx,
+            xy: self.xy + b.xy,
+            yy: self.yy + b.yy,
+        }
+    }
+}
