@@ -4,7 +4,8 @@
 //! `summary.json`.
 
 use super::plot::{Plot, Series, Style};
-use super::{csv_text, write_atomic};
+use super::probe::Probe;
+use super::{Summary, csv_text, write_atomic};
 use crate::analysis::reference::{Table, interpolate};
 use crate::analysis::signal::{centred_moving_average, noise_rms};
 use crate::analysis::wedge::{WedgeEntry, speed_under_force};
@@ -140,6 +141,26 @@ pub struct BodyProbe {
     cp_max: Vec<(f64, f64, f64)>,
 }
 
+impl Probe for BodyProbe {
+    fn next_time(&self) -> Option<f64> {
+        self.next_cp_or_field_time()
+    }
+    /// `body.csv` rows exactly `time.output_every` apart.
+    fn lands_on_output_times(&self) -> bool {
+        true
+    }
+    fn sample(&mut self, sim: &Simulation, dir: &Path, slack: f64) -> Result<()> {
+        self.sample_due(sim, dir, slack)
+    }
+    fn row(&mut self, sim: &Simulation) {
+        self.body_row(sim)
+    }
+    fn finish(&mut self, sim: &Simulation, dir: &Path, summary: &mut Summary) -> Result<()> {
+        summary.body = Some(self.summarise(sim, dir)?);
+        Ok(())
+    }
+}
+
 /// A time as it appears in file names: `0.0223` → `t0.0223`.
 pub fn time_tag(t: f64) -> String {
     let s = format!("{t:.6}");
@@ -169,7 +190,7 @@ impl BodyProbe {
     }
 
     /// The next time the loop must land on exactly (a Cp or field time).
-    pub fn next_time(&self) -> Option<f64> {
+    fn next_cp_or_field_time(&self) -> Option<f64> {
         let cp = self.cp_times.get(self.next_cp).copied();
         match (cp, self.field_time) {
             (Some(a), Some(b)) => Some(a.min(b)),
@@ -178,7 +199,7 @@ impl BodyProbe {
     }
 
     /// A `body.csv` row of the current state.
-    pub fn row(&mut self, sim: &Simulation) {
+    fn body_row(&mut self, sim: &Simulation) {
         let Some(b) = &sim.body else {
             return;
         };
@@ -204,7 +225,7 @@ impl BodyProbe {
     }
 
     /// Writes the Cp file or the field picture due at the current time.
-    pub fn sample(&mut self, sim: &Simulation, dir: &Path, slack: f64) -> Result<()> {
+    fn sample_due(&mut self, sim: &Simulation, dir: &Path, slack: f64) -> Result<()> {
         while let Some(&t) = self.cp_times.get(self.next_cp) {
             if sim.t < t - slack {
                 break;
@@ -259,7 +280,7 @@ impl BodyProbe {
     }
 
     /// Writes `body.csv` and the plots, and returns the summary figures.
-    pub fn finish(&mut self, sim: &Simulation, dir: &Path) -> Result<BodySummary> {
+    fn summarise(&mut self, sim: &Simulation, dir: &Path) -> Result<BodySummary> {
         let case = &sim.case;
         let spec = case.body.as_ref().expect("a body case");
         let t: Vec<f64> = self.rows.iter().map(|r| r.t).collect();

@@ -3,7 +3,10 @@
 //! half-written file.
 
 pub mod body;
+pub mod channel;
+pub mod front;
 pub mod plot;
+pub mod probe;
 pub mod vtk;
 
 use anyhow::{Context, Result};

@@ -1,0 +1,31 @@
+//! What the time loop asks of a probe: the times it must land on, a sample after every
+//! step, a row at every output time, and at the end its files and its part of the summary.
+//! The dam-break front ([`super::front`]), the channel profiles ([`super::channel`]) and the
+//! body's force and pressure ([`super::body`]) are probes.
+
+use super::Summary;
+use crate::sim::Simulation;
+use anyhow::Result;
+use std::path::Path;
+
+/// A probe of a running simulation.
+pub trait Probe {
+    /// The next time the loop must land on exactly, if any.
+    fn next_time(&self) -> Option<f64> {
+        None
+    }
+    /// Whether the loop must also land on every output time (`time.output_every`).
+    fn lands_on_output_times(&self) -> bool {
+        false
+    }
+    /// After every step: takes what is due at the current time (`slack`: the loop's time
+    /// tolerance, s), writing into `dir` what is written as it comes.
+    fn sample(&mut self, _sim: &Simulation, _dir: &Path, _slack: f64) -> Result<()> {
+        Ok(())
+    }
+    /// At every output time.
+    fn row(&mut self, _sim: &Simulation) {}
+    /// At the end of a run that finished or went unstable: the probe's files in `dir` and
+    /// its fields of `summary`.
+    fn finish(&mut self, sim: &Simulation, dir: &Path, summary: &mut Summary) -> Result<()>;
+}
