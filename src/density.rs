@@ -8,7 +8,7 @@
 //! about 10–20, and it diverges for a particle with few or collinear neighbours (a splash).
 
 use crate::kernel::Kernel;
-use crate::physics::SourceSet;
+use crate::neighbors::SourceSet;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

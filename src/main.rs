@@ -198,7 +198,7 @@ fn main() -> ExitCode {
         Some(Command::Run(a)) => run(a),
         Some(Command::Resume(a)) => resume(a),
         Some(Command::Reproduce(a)) => reproduce_cmd(a),
-        Some(Command::Plot { dir }) => rheosph::report::write(&dir).map(|p| {
+        Some(Command::Plot { dir }) => rheosph::reproduce::report::write(&dir).map(|p| {
             eprintln!("report: {}", p.display());
             ExitCode::SUCCESS
         }),

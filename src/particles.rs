@@ -8,7 +8,7 @@ use crate::rheology::deformation;
 /// derivatives of the last force evaluation. Every array has one entry per particle, but
 /// method.md §8 needs three sets only during the second evaluation, and there the state's
 /// position and density are held by the neighbour set
-/// ([`crate::physics::sources::SourceSet::fluid_state`]), so the arrays are moved between
+/// ([`crate::neighbors::SourceSet::fluid_state`]), so the arrays are moved between
 /// the roles instead (a set fewer, and no copy of the state; docs/performance.md): between steps the state and the derivatives are held, the start-of-step arrays
 /// are empty; the predictor ([`crate::integrate::predict`]) writes the state at n + ½ over
 /// the derivatives and keeps the state at n as the start-of-step state; before the second

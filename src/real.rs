@@ -259,7 +259,7 @@ impl<T: Real> Sym2<T> {
 
 impl Sym2<f64> {
     /// The symmetric part as held: (xx, yx, yy) of `t` (τ/ρ² is symmetric in floating point,
-    /// see [`crate::physics::sources::ViscHot`]).
+    /// see [`crate::neighbors::ViscHot`]).
     #[inline(always)]
     pub fn of(t: &glam::DMat2) -> Self {
         debug_assert!(t.x_axis.y == t.y_axis.x, "not symmetric: {t:?}");

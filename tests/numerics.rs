@@ -8,9 +8,9 @@ use rheosph::dim::Vector;
 use rheosph::eos::Tait;
 use rheosph::kernel::{Gaussian, Kernel};
 use rheosph::neighbors::CellGrid;
+use rheosph::neighbors::Dummies;
+use rheosph::neighbors::SourceSet;
 use rheosph::particles::Fluid;
-use rheosph::physics::SourceSet;
-use rheosph::physics::sources::Dummies;
 use rheosph::sim::Simulation;
 
 fn water() -> Tait {

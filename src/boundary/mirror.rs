@@ -84,7 +84,7 @@ pub struct MirrorWalls {
 /// An image's velocity field is u_img(x) = V u(R x) with R and V diagonal sign matrices:
 /// `sign_pos` holds the diagonal of R (−1 on the axes mirrored), `sign_vel` that of V
 /// (−1 on the velocity components reversed). Periodic copies have both +1. The image's
-/// velocity gradient is then V (∇u) R, which [`crate::physics::SourceSet`] uses to give
+/// velocity gradient is then V (∇u) R, which [`crate::neighbors::SourceSet`] uses to give
 /// images their viscous stress.
 #[derive(Debug, Default, Clone)]
 pub struct Images {

@@ -1,10 +1,11 @@
-//! Geometry builders: fluid blocks on a lattice, the tank's walls.
+//! Geometry builders: fluid blocks on a lattice, the tank's walls, a body's outline.
 
-use super::schema::{Case, WallModel};
+use super::schema::{BodyShape, BodySpec, Case, WallModel};
 use crate::boundary::{MirrorWalls, RepulsiveParams, RepulsiveWall};
 use crate::dim::{Vector, vector_from_slice};
 use crate::eos::Tait;
 use crate::particles::Fluid;
+use crate::polygon::signed_area;
 
 /// Fills the fluid blocks on a square lattice of spacing dx, the first row and column dx/2
 /// inside each block's edges. With `fluid.hydrostatic` the density follows method.md §5 with
@@ -103,4 +104,32 @@ pub fn repulsive_walls(case: &Case) -> Option<RepulsiveWall> {
         b.spacing_over_dx * dx,
         params,
     ))
+}
+
+/// The closed outline of a body relative to its reference point, counter-clockwise (m).
+/// A wedge's reference point is its keel.
+pub fn body_outline(spec: &BodySpec) -> Vec<Vector> {
+    let mut v: Vec<Vector> = match spec.shape {
+        BodyShape::Wedge => {
+            let b = 0.5 * spec.breadth;
+            let zk = b * spec.deadrise_deg.to_radians().tan();
+            let zt = zk + spec.side_height;
+            vec![
+                Vector::new(0.0, 0.0),
+                Vector::new(b, zk),
+                Vector::new(b, zt),
+                Vector::new(-b, zt),
+                Vector::new(-b, zk),
+            ]
+        }
+        BodyShape::Polygon => spec
+            .vertices
+            .iter()
+            .map(|p| vector_from_slice(p).expect("vertices are pairs"))
+            .collect(),
+    };
+    if signed_area(&v) < 0.0 {
+        v.reverse();
+    }
+    v
 }

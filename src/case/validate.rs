@@ -595,8 +595,8 @@ fn check_body(c: &mut Checker, case: &Case) {
                 c.err("body.vertices", "non-finite", "must be finite numbers (m)");
                 shape_ok = false;
             } else {
-                let v = crate::body::outline(b);
-                if crate::body::signed_area(&v).abs() < 1e-12 {
+                let v = super::geometry::body_outline(b);
+                if crate::polygon::signed_area(&v).abs() < 1e-12 {
                     c.err("body.vertices", "zero area", "must enclose an area");
                     shape_ok = false;
                 }
@@ -671,7 +671,7 @@ fn check_body(c: &mut Checker, case: &Case) {
     let zs = b.free_surface.unwrap_or_else(|| case.fluid_height());
     let x0 = b.x.unwrap_or(0.5 * case.tank.length);
     let (len, hgt) = (case.tank.length, case.tank.height);
-    let outline = crate::body::outline(b);
+    let outline = super::geometry::body_outline(b);
     // The smallest feature must span a few particle spacings.
     let shortest = outline
         .iter()

@@ -3,8 +3,8 @@
 //! [`ViscousLanes`] from the viscous line (the viscous passes).
 
 use super::lanes::{Batch, F64s, LANES};
-use super::sources::{Hot, ViscHot};
 use super::viscous::ViscousSide;
+use crate::neighbors::{Hot, ViscHot};
 use crate::real::{Sym2, Vec2};
 
 /// The [`Hot`] fields of the neighbours `nb.slot[j .. j + LANES]`.

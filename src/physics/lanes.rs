@@ -1,7 +1,7 @@
 //! The lane machinery of the lane-wise passes: the lane type [`F64s`] (a [`Real`], so the
 //! terms and kernels written once serve it), the batch of neighbours a particle evaluates
-//! [`LANES`] at a time, the candidate scan that fills it (baseline and AVX2), the scattered
-//! write of the symmetric passes and the run-time choice of the AVX2 copies.
+//! [`LANES`] at a time, the candidate scan that fills it (baseline and AVX2) and the run-time
+//! choice of the AVX2 copies.
 //!
 //! The lane arithmetic is straight-line code on `[f64; LANES]` that the compiler turns into
 //! vector instructions. The baseline (SSE2) and AVX2 copies of a pass perform the same IEEE
@@ -14,8 +14,10 @@ use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 /// Pair lanes evaluated together.
 pub const LANES: usize = 4;
 
-/// Candidates tested together by the neighbour scan ([`scan_group_any`]).
+/// Candidates tested together by the neighbour scan ([`scan_group_any`]); the neighbour
+/// set pads its sorted positions for it.
 pub const SCAN: usize = 4;
+const _: () = assert!(SCAN <= crate::neighbors::POSITION_PADDING);
 
 /// Bound on the relative error of the lane `exp` ([`Real::exp`] of [`F64s`]), and so of the
 /// Gaussian's W and F in the lane-wise passes.
@@ -232,52 +234,6 @@ impl Batch {
     }
 }
 
-/// One of the fluid's arrays, written through a raw pointer by the strips of one colour at
-/// a time (the symmetric passes: no two threads touch the same particle); the pass that
-/// makes it holds the array borrowed mutably while the strips run.
-#[derive(Clone, Copy)]
-pub struct Scatter<T> {
-    ptr: *mut T,
-    n: usize,
-}
-
-// SAFETY: the pointer is only dereferenced by strips of one colour, which write to
-// disjoint particles, while the pass that made it holds the array borrowed mutably.
-unsafe impl<T: Send> Send for Scatter<T> {}
-unsafe impl<T: Send> Sync for Scatter<T> {}
-
-impl<T: Copy + std::ops::AddAssign> Scatter<T> {
-    /// The array `v`, which the caller must not touch while the strips run.
-    pub fn new(v: &mut [T]) -> Self {
-        Self {
-            ptr: v.as_mut_ptr(),
-            n: v.len(),
-        }
-    }
-
-    /// Adds `x` to entry `i`.
-    ///
-    /// # Safety
-    /// `i` is below the array's length, and no other thread touches entry `i` meanwhile.
-    #[inline(always)]
-    pub unsafe fn add(&self, i: usize, x: T) {
-        debug_assert!(i < self.n);
-        // SAFETY: in bounds and unshared, as the caller guarantees.
-        unsafe { *self.ptr.add(i) += x };
-    }
-
-    /// Sets entry `i` to `x`.
-    ///
-    /// # Safety
-    /// As [`Scatter::add`].
-    #[inline(always)]
-    pub unsafe fn set(&self, i: usize, x: T) {
-        debug_assert!(i < self.n);
-        // SAFETY: in bounds and unshared, as the caller guarantees.
-        unsafe { *self.ptr.add(i) = x };
-    }
-}
-
 /// Whether this processor runs the AVX2 copies of the lane-wise passes.
 pub fn uses_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -313,7 +269,7 @@ fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: 
 
 /// [`scan_group_avx2`] where `SIMD`, [`scan_group`] otherwise (the same batch either way),
 /// on the padded sorted positions
-/// ([`crate::physics::SourceSet::sorted_positions_padded`]).
+/// ([`crate::neighbors::SourceSet::sorted_positions_padded`]).
 ///
 /// # Safety
 /// With `SIMD`, the processor must have AVX2 (the caller is its AVX2 copy); in any case

@@ -20,7 +20,6 @@ pub mod momentum;
 pub mod pair;
 pub mod params;
 pub mod reference;
-pub mod sources;
 pub mod symmetric;
 pub mod velocity_gradient;
 pub mod viscous;
@@ -28,4 +27,3 @@ pub mod viscous_pass;
 pub mod xsph;
 
 pub use params::{MomentumParams, PairConstants, RatesParams};
-pub use sources::{ImageParams, Source, SourceSet};

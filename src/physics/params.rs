@@ -62,7 +62,7 @@ pub struct PairConstants {
     /// Gravity (m/s²).
     pub gravity: Vector,
     /// The images' and dummies' pressure-sum floor
-    /// ([`super::SourceSet::wall_floor`]).
+    /// ([`crate::neighbors::SourceSet::wall_floor`]).
     pub wall_floor: f64,
 }
 

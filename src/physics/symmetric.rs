@@ -31,18 +31,19 @@ use super::artificial_viscosity::PiCoefficients;
 use super::continuity::Continuity;
 use super::density_diffusion::DensityDiffusion;
 use super::lane_fields::NeighbourLanes;
-use super::lanes::{BATCH, Batch, F64s, LANES, SCAN, Scatter, scan_group_any, uses_avx2};
+use super::lanes::{BATCH, Batch, F64s, LANES, SCAN, scan_group_any, uses_avx2};
 use super::momentum::Momentum;
 use super::pair::PairTerm;
 use super::params::{MomentumParams, PairConstants};
-use super::sources::{Hot, SourceSet};
 use super::velocity_gradient::VelocityGradient;
 use super::xsph::Xsph;
 use crate::boundary::RepulsiveWall;
 use crate::dim::{Tensor, Vector};
 use crate::kernel::Kernel;
+use crate::neighbors::{Hot, SourceSet};
 use crate::particles::Fluid;
 use crate::real::{Mat2, Real, Vec2};
+use crate::scatter::Scatter;
 use rayon::prelude::*;
 
 /// Marks a sorted slot that is not a fluid particle (an image or a dummy).
@@ -250,6 +251,70 @@ fn flush<K: Kernel, const DIFFUSE: bool, const AV: bool, const GRAD_U: bool>(
     nb.n = 0;
 }
 
+/// [`flush`] compiled for AVX2 as a function of its own, one call per batch of up to
+/// [`BATCH`] pairs: inlined into the strip loop, the lane arithmetic with ∇u runs about
+/// 20 % slower (docs/performance.md, stop 30), as the viscous pass's did.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn flush_avx2<K: Kernel, const DIFFUSE: bool, const AV: bool, const GRAD_U: bool>(
+    k: &K,
+    c: &PairConstants,
+    me: &Own,
+    hot: &[Hot],
+    pad_r2: f64,
+    batch: (&mut Batch, &mut Shares),
+    sums: &mut Sums,
+    out: &Out,
+    fluid_of_slot: &FluidOfSlot,
+) {
+    flush::<K, DIFFUSE, AV, GRAD_U>(k, c, me, hot, pad_r2, batch, sums, out, fluid_of_slot)
+}
+
+/// [`flush_avx2`] where `SIMD`, [`flush`] otherwise.
+///
+/// # Safety
+/// With `SIMD`, the processor must have AVX2.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn flush_any<
+    K: Kernel,
+    const DIFFUSE: bool,
+    const AV: bool,
+    const GRAD_U: bool,
+    const SIMD: bool,
+>(
+    k: &K,
+    c: &PairConstants,
+    me: &Own,
+    hot: &[Hot],
+    pad_r2: f64,
+    batch: (&mut Batch, &mut Shares),
+    sums: &mut Sums,
+    out: &Out,
+    fluid_of_slot: &FluidOfSlot,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if SIMD {
+        // SAFETY: as the caller guarantees.
+        return unsafe {
+            flush_avx2::<K, DIFFUSE, AV, GRAD_U>(
+                k,
+                c,
+                me,
+                hot,
+                pad_r2,
+                batch,
+                sums,
+                out,
+                fluid_of_slot,
+            )
+        };
+    }
+    flush::<K, DIFFUSE, AV, GRAD_U>(k, c, me, hot, pad_r2, batch, sums, out, fluid_of_slot)
+}
+
 /// All pairs whose first particle lies in strip `strip` (cell rows
 /// `strip·reach .. (strip + 1)·reach`).
 #[inline(always)]
@@ -302,17 +367,20 @@ fn strip<
             while t < run.end {
                 if nb.n > BATCH - SCAN {
                     let batch = (&mut *nb, &mut *shares);
-                    flush::<K, DIFFUSE, AV, GRAD_U>(
-                        k,
-                        c,
-                        &me,
-                        hot,
-                        pad_r2,
-                        batch,
-                        &mut sums,
-                        out,
-                        &fluid_of_slot,
-                    );
+                    // SAFETY: SIMD_SCAN is only set in the AVX2 copy.
+                    unsafe {
+                        flush_any::<K, DIFFUSE, AV, GRAD_U, SIMD_SCAN>(
+                            k,
+                            c,
+                            &me,
+                            hot,
+                            pad_r2,
+                            batch,
+                            &mut sums,
+                            out,
+                            &fluid_of_slot,
+                        )
+                    };
                 }
                 // SAFETY: SIMD_SCAN is only set in the AVX2 copy; the batch has
                 // room for SCAN more (flushed above).
@@ -345,17 +413,20 @@ fn strip<
         }
         if nb.n > 0 {
             let batch = (&mut *nb, &mut *shares);
-            flush::<K, DIFFUSE, AV, GRAD_U>(
-                k,
-                c,
-                &me,
-                hot,
-                pad_r2,
-                batch,
-                &mut sums,
-                out,
-                &fluid_of_slot,
-            );
+            // SAFETY: SIMD_SCAN is only set in the AVX2 copy.
+            unsafe {
+                flush_any::<K, DIFFUSE, AV, GRAD_U, SIMD_SCAN>(
+                    k,
+                    c,
+                    &me,
+                    hot,
+                    pad_r2,
+                    batch,
+                    &mut sums,
+                    out,
+                    &fluid_of_slot,
+                )
+            };
         }
         if fi != NOT_FLUID {
             let xs = Vector::new(sums.xs.x.sum(), sums.xs.y.sum()) + Vector::from(xs_zero);

@@ -2,9 +2,9 @@
 //! used for the Balsara-type switch (method.md §2) and the deformation tensor (method.md §7).
 
 use super::pair::{PairTerm, Partner};
-use super::sources::SourceSet;
 use crate::dim::{Tensor, Vector};
 use crate::kernel::Kernel;
+use crate::neighbors::SourceSet;
 use crate::real::{Mat2, Real, Vec2};
 use rayon::prelude::*;
 

@@ -2,7 +2,7 @@
 //! forms (7.5)–(7.7) of (1/ρ) ∇·τ.
 
 use super::pair::{PairTerm, Partner};
-use super::sources::SourceSet;
+use crate::neighbors::SourceSet;
 use crate::particles::Fluid;
 use crate::real::{Real, Sym2, Vec2};
 use crate::rheology::{Law, PairMean, Rheology, StressForm, deformation, magnitude};

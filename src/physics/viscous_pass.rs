@@ -23,16 +23,17 @@
 //! results, and every sum is taken in one order whatever the number of threads.
 
 use super::lane_fields::ViscousLanes;
-use super::lanes::{BATCH, Batch, F64s, LANES, SCAN, Scatter, scan_group_any, uses_avx2};
+use super::lanes::{BATCH, Batch, F64s, LANES, SCAN, scan_group_any, uses_avx2};
 use super::pair::PairTerm;
-use super::sources::{SourceSet, ViscHot};
 use super::symmetric::{FluidOfSlot, NOT_FLUID, assert_built_for};
 use super::viscous::{Viscous, ViscousSide};
 use crate::dim::Vector;
 use crate::kernel::Kernel;
+use crate::neighbors::{SourceSet, ViscHot};
 use crate::particles::Fluid;
 use crate::real::{Real, Sym2, Vec2};
 use crate::rheology::{PairMean, StressForm};
+use crate::scatter::Scatter;
 
 /// [`StressForm`] as a compile-time constant.
 const TAU: u8 = 0;

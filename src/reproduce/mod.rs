@@ -1,5 +1,7 @@
 //! `rheosph reproduce`: every case of method.md §10 into one folder, resumable, then the report
-//! ([`crate::report`]).
+//! ([`report`]).
+
+pub mod report;
 
 use crate::case::{self, Case};
 use crate::run::{Progress, RunOptions, interrupt_requested, run_case};
@@ -160,7 +162,7 @@ pub fn reproduce(opts: &ReproduceOptions) -> Result<Vec<(String, CaseOutcome)>> 
         started.elapsed().as_secs_f64()
     );
     if complete || !outcomes.iter().any(|o| o.1 == CaseOutcome::Interrupted) {
-        let report = crate::report::write(&opts.dir)?;
+        let report = report::write(&opts.dir)?;
         eprintln!("report: {}", report.display());
     }
     Ok(outcomes)

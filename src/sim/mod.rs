@@ -1,23 +1,26 @@
 //! A running simulation: the state, the boundaries, and one method.md §8 step at a time.
 
+mod evaluation;
+mod guard;
+
+pub use evaluation::FusedImpl;
+use evaluation::{EvaluationParams, Plan};
+use guard::Guard;
+
 use crate::analysis::front::surge_front;
 use crate::body::Body;
 use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
-use crate::case::{Case, ImagePressure, WallModel, geometry};
+use crate::case::{Case, ImagePressure, geometry};
 use crate::density::{DensityReinit, reinit_density};
-use crate::dim::{Tensor, Vector};
+use crate::dim::Vector;
 use crate::eos::Tait;
 use crate::integrate::{advance, extremes, predict, time_step};
+use crate::neighbors::{Dummies, ImageParams, SourceSet};
 use crate::particles::{Fluid, PermuteScratch};
-use crate::physics::reference::{count_pairs, dummy_reaction, fused, momentum, rates};
-use crate::physics::sources::Dummies;
-use crate::physics::symmetric::fused_symmetric;
-use crate::physics::viscous::{ViscousExtremes, viscous_state};
-use crate::physics::viscous_pass::add_viscous_symmetric;
-use crate::physics::{ImageParams, MomentumParams, PairConstants, RatesParams, SourceSet};
-use crate::rheology::{Law, PairMean, StressForm};
+use crate::physics::reference::count_pairs;
+use crate::physics::viscous::ViscousExtremes;
+use crate::rheology::Law;
 use crate::with_kernel;
-use rayon::prelude::*;
 use std::time::Instant;
 
 /// Why a run stopped early.
@@ -81,83 +84,6 @@ impl StageTimes {
             ("integrate", self.integrate),
         ]
     }
-}
-
-/// Which code computes the fused pass (continuity, XSPH, ∇u, diffusion, pressure and
-/// artificial viscosity in one sweep) and, in viscous cases, the method.md §7 viscous term. All
-/// give the same physics; they differ in the order of the additions (and the Gaussian's
-/// exp), bounded by the tests.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum FusedImpl {
-    /// The lane-wise passes with each pair evaluated once ([`crate::physics::symmetric`],
-    /// [`crate::physics::viscous_pass::add_viscous_symmetric`]), in their AVX2 copies where
-    /// the processor has AVX2.
-    #[default]
-    Auto,
-    /// The same, x86-64 baseline instructions only.
-    Baseline,
-    /// The scalar reference passes ([`crate::physics::reference`]).
-    Scalar,
-}
-
-/// The passes of one force evaluation (method.md §2, §7), chosen once from the case and the
-/// [`FusedImpl`] ([`Plan::of`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Plan {
-    /// The symmetric lane pass alone: no switch, no physical viscosity.
-    Lanes { avx2: bool },
-    /// The symmetric lane pass with ∇u, the viscous state, then the viscous term in lanes.
-    LanesViscous {
-        avx2: bool,
-        form: (StressForm, PairMean),
-    },
-    /// The scalar reference pass in one sweep (no switch, no physical viscosity).
-    ScalarFused,
-    /// Scalar pass 1, the neighbours' switch and/or the viscous state, scalar pass 2.
-    ScalarTwoPass { switch: bool, viscous: bool },
-}
-
-impl Plan {
-    /// The plan for a case with the switch in use (`switch`) and the physical viscosity
-    /// `viscous`, on the passes `imp`.
-    fn of(imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Self {
-        let avx2 = imp == FusedImpl::Auto;
-        match (imp, switch, viscous) {
-            (FusedImpl::Scalar, false, None) => Plan::ScalarFused,
-            (FusedImpl::Scalar, _, _) | (_, true, _) => Plan::ScalarTwoPass {
-                switch,
-                viscous: viscous.is_some(),
-            },
-            (_, false, None) => Plan::Lanes { avx2 },
-            (_, false, Some(form)) => Plan::LanesViscous { avx2, form },
-        }
-    }
-
-    /// Whether the passes read the packed sources (the scalar passes do).
-    fn reads_packed_sources(self) -> bool {
-        matches!(self, Plan::ScalarFused | Plan::ScalarTwoPass { .. })
-    }
-
-    /// Which of ∇u, the switch and μ the passes write, so the fluid holds them: the
-    /// symmetric pass writes the switch never and ∇u only with physical viscosity (40 bytes
-    /// per particle); μ is held only with physical viscosity (8 bytes; τ follows from ∇u
-    /// and μ).
-    fn holds(self) -> (bool, bool, bool) {
-        match self {
-            Plan::Lanes { .. } => (false, false, false),
-            Plan::LanesViscous { .. } => (true, false, true),
-            Plan::ScalarFused => (true, true, false),
-            Plan::ScalarTwoPass { viscous, .. } => (true, true, viscous),
-        }
-    }
-}
-
-/// The parameters of every evaluation, derived once from the case.
-#[derive(Debug, Clone, Copy)]
-struct EvaluationParams {
-    rates: RatesParams,
-    momentum: MomentumParams,
-    constants: PairConstants,
 }
 
 /// Runs `f`, adding its wall time to `slot` (s).
@@ -399,72 +325,6 @@ impl Simulation {
         self.sources.refresh_dummies(&b.dummies, &self.eos, img);
     }
 
-    /// Whether a force evaluation reads the packed sources (the scalar passes); the lane
-    /// passes, the viscous one included, read the hot and viscous lines.
-    fn needs_packed_sources(&self) -> bool {
-        self.plan.reads_packed_sources()
-    }
-
-    /// Whether the momentum pass uses the neighbours' method.md §2 switch k_j.
-    fn switch_in_use(case: &Case) -> bool {
-        case.viscosity.balsara && case.uses_artificial_viscosity()
-    }
-
-    /// The method.md §7 stress form and pair mean, if the case has a physical viscosity.
-    fn physical_viscosity(case: &Case) -> Option<(StressForm, PairMean)> {
-        let r = &case.rheology;
-        r.is_viscous().then_some((r.stress_form, r.pair_mean))
-    }
-
-    /// The parameters of every force evaluation of `case`.
-    fn evaluation_params(case: &Case, eos: &Tait) -> EvaluationParams {
-        let (n, h) = (&case.numerics, case.h());
-        let gravity = Vector::new(case.fluid.gravity[0], case.fluid.gravity[1]);
-        let rates = RatesParams {
-            xsph_eps: n.xsph_eps,
-            av: case.viscosity,
-            delta: n.delta_sph,
-            c0: eos.c0,
-            rho0: eos.rho0,
-            gravity,
-        };
-        let momentum = MomentumParams {
-            av: case.viscosity,
-            use_av: case.uses_artificial_viscosity(),
-            gravity,
-            viscous: Self::physical_viscosity(case),
-            eta2: (case.rheology.eta_over_h * h).powi(2),
-        };
-        let wall_floor = if case.tank.wall_tension {
-            f64::NEG_INFINITY
-        } else {
-            0.0
-        };
-        EvaluationParams {
-            rates,
-            momentum,
-            constants: PairConstants::new(h, &rates, &momentum, wall_floor),
-        }
-    }
-
-    /// Which code computes the passes.
-    pub fn passes(&self) -> FusedImpl {
-        self.fused_impl
-    }
-
-    /// Chooses the code that computes the passes (for comparisons and benchmarks; the
-    /// default is [`FusedImpl::Auto`]).
-    pub fn set_passes(&mut self, imp: FusedImpl) {
-        self.fused_impl = imp;
-        self.plan = Plan::of(
-            imp,
-            Self::switch_in_use(&self.case),
-            Self::physical_viscosity(&self.case),
-        );
-        // The packed sources are built, or not, for the passes of the plan.
-        self.sources.invalidate();
-    }
-
     /// method.md §3 re-initialisation of the density (and pressure) on the current neighbour set.
     fn reinit_density(&mut self) -> usize {
         let n = &self.case.numerics;
@@ -485,110 +345,6 @@ impl Simulation {
             .refresh_density(&self.fluid, &self.eos, self.image_params());
         self.extrapolate_dummies();
         stats.shepard_fallbacks
-    }
-
-    /// One force evaluation on the prepared neighbour set (method.md §2, §7 and the body
-    /// coupling of §6): pass 1, the viscous state, pass 2, the body; fills acc, drho and drdt.
-    fn derivatives(&mut self) {
-        let (hold_grad, hold_switch, hold_mu) = self.plan.holds();
-        self.fluid.hold_optional(hold_grad, hold_switch, hold_mu);
-        let EvaluationParams {
-            rates: rp,
-            momentum: mp,
-            constants: c,
-        } = self.params;
-        let (src, eos, walls) = (&self.sources, &self.eos, self.repulsive.as_ref());
-        let times = &mut self.times;
-        let fluid = &mut self.fluid;
-        with_kernel!(self.case.numerics.kernel, self.case.h(), k => match self.plan {
-            Plan::Lanes { avx2 } => timed(&mut times.forces, || {
-                fused_symmetric(&k, src, &c, &mp, walls, fluid, avx2, false)
-            }),
-            Plan::LanesViscous { avx2, form } => {
-                // Pass 1 in lanes with ∇u (the fused pass without the viscous term).
-                let mp1 = MomentumParams { viscous: None, ..mp };
-                timed(&mut times.rates, || {
-                    fused_symmetric(&k, src, &c, &mp1, walls, fluid, avx2, true)
-                });
-                self.viscous = timed(&mut times.viscous, || {
-                    let v = viscous_state(&self.case.rheology, &self.law, &self.sources, fluid);
-                    self.sources.refresh_viscous(fluid, &self.images);
-                    v
-                });
-                timed(&mut times.forces, || {
-                    add_viscous_symmetric(&k, &self.sources, form, mp.eta2, fluid, avx2)
-                });
-            }
-            Plan::ScalarFused => timed(&mut times.forces, || {
-                fused(&k, src, eos, &c, &mp, walls, fluid)
-            }),
-            Plan::ScalarTwoPass { switch, viscous } => {
-                timed(&mut times.rates, || {
-                    rates(&k, &self.sources, eos, &c, rp.av.balsara, fluid);
-                    if switch {
-                        self.sources.refresh_switch(fluid);
-                    }
-                });
-                if viscous {
-                    self.viscous = timed(&mut times.viscous, || {
-                        let v = viscous_state(&self.case.rheology, &self.law, &self.sources, fluid);
-                        self.sources.refresh_viscous(fluid, &self.images);
-                        v
-                    });
-                }
-                timed(&mut times.forces, || {
-                    momentum(&k, &self.sources, eos, &c, &mp, walls, fluid)
-                });
-            }
-        });
-        if self.body.is_some() {
-            self.timed(|t| &mut t.bodies, |s| s.body_coupling(&c, &mp));
-        }
-    }
-
-    /// method.md §4/§6 body coupling on this evaluation's neighbour set: the repulsion on the
-    /// fluid, the dummies' reaction (6.4) and the pressure sensing (6.1)–(6.3).
-    fn body_coupling(&mut self, c: &PairConstants, mp: &MomentumParams) {
-        let Some(b) = &mut self.body else {
-            return;
-        };
-        if b.boundary.repels() {
-            b.repel(&self.sources, &mut self.fluid);
-        } else {
-            b.force_interaction = Vector::ZERO;
-        }
-        if !b.dummies.is_empty() {
-            let (src, eos, fluid) = (&self.sources, &self.eos, &self.fluid);
-            b.force_interaction += with_kernel!(self.case.numerics.kernel, self.case.h(), k => {
-                dummy_reaction(&k, src, eos, c, mp, fluid, &b.dummies, c.wall_floor)
-            });
-        }
-        b.sense(&self.sources, &self.eos);
-    }
-
-    /// ∇u of every fluid particle (1/s) as the last force evaluation saw it: the passes'
-    /// own result, or, where the pass left it out (the symmetric fused pass), the same
-    /// method.md §7 sum computed now on that evaluation's neighbour set.
-    pub fn velocity_gradients(&self) -> Vec<Tensor> {
-        // The array is held exactly when the passes write it (see `derivatives`).
-        if self.fluid.vel_grad.len() == self.fluid.len() {
-            return self.fluid.vel_grad.clone();
-        }
-        if self.sources.is_empty() {
-            // No evaluation yet in this process (a start or a restart): no neighbour set to
-            // compute it on.
-            return vec![Tensor::ZERO; self.fluid.len()];
-        }
-        with_kernel!(self.case.numerics.kernel, self.h(), k => {
-            crate::physics::velocity_gradient::from_sources(&k, &self.sources, self.fluid.len())
-        })
-    }
-
-    /// One force evaluation at the current positions (images, neighbour set, passes), as a
-    /// step's predictor does it, without advancing: for benchmarks of the passes.
-    pub fn evaluate(&mut self) {
-        self.prepare();
-        self.derivatives();
     }
 
     /// The method.md §2 time step for the current derivatives.
@@ -721,65 +477,6 @@ impl Simulation {
         (n, bad)
     }
 
-    /// Indices of the particles with the largest acceleration (diagnosis).
-    fn fastest(&self) -> Vec<usize> {
-        let mut idx: Vec<usize> = (0..self.fluid.len()).collect();
-        idx.sort_by(|&a, &b| {
-            self.fluid.acc[b]
-                .length()
-                .total_cmp(&self.fluid.acc[a].length())
-        });
-        idx.truncate(5);
-        idx
-    }
-
-    /// Runtime guards: finite state, density band, particles inside the domain.
-    pub fn check(&self) -> Result<(), Instability> {
-        let guard = Guard::of(self);
-        let f = &self.fluid;
-        let bad = |i: usize| guard.fault(f.pos[i], f.vel[i], f.rho[i]);
-        let offenders: Vec<usize> = (0..self.fluid.len())
-            .into_par_iter()
-            .filter(|&i| bad(i).is_some())
-            .collect();
-        if offenders.is_empty() {
-            return self.check_body();
-        }
-        let reason = bad(offenders[0]).unwrap_or("unknown");
-        Err(Instability {
-            reason: format!(
-                "{reason} (particle {}, {} particles in all) at step {}, t = {:.6e} s",
-                offenders[0],
-                offenders.len(),
-                self.step,
-                self.t
-            ),
-            particles: offenders.into_iter().take(10).collect(),
-        })
-    }
-
-    /// The body must stay inside the tank.
-    fn check_body(&self) -> Result<(), Instability> {
-        let Some(b) = &self.body else {
-            return Ok(());
-        };
-        let (len, hgt) = (self.case.tank.length, self.case.tank.height);
-        let out = b
-            .world_outline()
-            .into_iter()
-            .find(|v| !v.is_finite() || v.x < 0.0 || v.x > len || v.y < 0.0 || v.y > hgt);
-        match out {
-            None => Ok(()),
-            Some(v) => Err(Instability {
-                reason: format!(
-                    "the body left the tank (vertex at ({:.4}, {:.4}) m; body at ({:.4}, {:.4}) m moving at ({:.3}, {:.3}) m/s) at step {}, t = {:.6e} s",
-                    v.x, v.y, b.pos.x, b.pos.y, b.vel.x, b.vel.y, self.step, self.t
-                ),
-                particles: Vec::new(),
-            }),
-        }
-    }
-
     /// Heap bytes held by the simulation's per-particle data: the fluid arrays, the images,
     /// the neighbour set, the sort grid and the scratch buffers (the body's and the walls'
     /// few arrays are left out).
@@ -824,52 +521,5 @@ impl Simulation {
     /// Neighbour-set figures for diagnosis: the sources near `x` within the support.
     pub fn neighbours_of(&self, x: Vector) -> usize {
         self.sources.count_within(x, self.radius(), true) as usize
-    }
-}
-
-/// The fluid's runtime guards (`[guards]` and the tank), per particle.
-#[derive(Clone, Copy)]
-struct Guard {
-    lo_r: f64,
-    hi_r: f64,
-    len: f64,
-    hgt: f64,
-    wall: f64,
-    periodic: bool,
-}
-
-impl Guard {
-    fn of(sim: &Simulation) -> Self {
-        let g = &sim.case.guards;
-        // Repulsive tank walls stand dx/2 outside the inner faces (case::geometry).
-        let wall = match sim.case.tank.walls {
-            WallModel::Mirror => 0.0,
-            WallModel::Repulsive => 0.5 * sim.case.numerics.dx,
-        };
-        Self {
-            lo_r: g.rho_ratio_min * sim.eos.rho0,
-            hi_r: g.rho_ratio_max * sim.eos.rho0,
-            len: sim.case.tank.length,
-            hgt: sim.case.tank.height,
-            wall,
-            periodic: sim.case.tank.periodic_x,
-        }
-    }
-
-    /// What is wrong with a particle at `x` moving at `u` with density `r`, if anything.
-    #[inline(always)]
-    fn fault(&self, x: Vector, u: Vector, r: f64) -> Option<&'static str> {
-        let wall = self.wall;
-        if !(x.is_finite() && u.is_finite() && r.is_finite()) {
-            Some("non-finite position, velocity or density")
-        } else if r < self.lo_r || r > self.hi_r {
-            Some("density left the band [guards.rho_ratio_min, guards.rho_ratio_max] × rho0")
-        } else if (!self.periodic && (x.x < -wall || x.x > self.len + wall)) || x.y < -wall {
-            Some("a particle crossed a tank wall")
-        } else if x.y > self.hgt {
-            Some("a particle left the domain through the top of the tank")
-        } else {
-            None
-        }
     }
 }

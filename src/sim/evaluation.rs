@@ -1,0 +1,267 @@
+//! The force evaluation of a step (method.md §2, §7 and the body coupling of §6): which
+//! passes run, chosen once from the case ([`Plan`]), and the evaluation itself.
+
+use super::{Simulation, timed};
+use crate::case::Case;
+use crate::dim::{Tensor, Vector};
+use crate::eos::Tait;
+use crate::physics::reference::{dummy_reaction, fused, momentum, rates};
+use crate::physics::symmetric::fused_symmetric;
+use crate::physics::viscous::viscous_state;
+use crate::physics::viscous_pass::add_viscous_symmetric;
+use crate::physics::{MomentumParams, PairConstants, RatesParams};
+use crate::rheology::{PairMean, StressForm};
+use crate::with_kernel;
+
+/// Which code computes the fused pass (continuity, XSPH, ∇u, diffusion, pressure and
+/// artificial viscosity in one sweep) and, in viscous cases, the method.md §7 viscous term. All
+/// give the same physics; they differ in the order of the additions (and the Gaussian's
+/// exp), bounded by the tests.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FusedImpl {
+    /// The lane-wise passes with each pair evaluated once ([`crate::physics::symmetric`],
+    /// [`crate::physics::viscous_pass::add_viscous_symmetric`]), in their AVX2 copies where
+    /// the processor has AVX2.
+    #[default]
+    Auto,
+    /// The same, x86-64 baseline instructions only.
+    Baseline,
+    /// The scalar reference passes ([`crate::physics::reference`]).
+    Scalar,
+}
+
+/// The passes of one force evaluation (method.md §2, §7), chosen once from the case and the
+/// [`FusedImpl`] ([`Plan::of`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Plan {
+    /// The symmetric lane pass alone: no switch, no physical viscosity.
+    Lanes { avx2: bool },
+    /// The symmetric lane pass with ∇u, the viscous state, then the viscous term in lanes.
+    LanesViscous {
+        avx2: bool,
+        form: (StressForm, PairMean),
+    },
+    /// The scalar reference pass in one sweep (no switch, no physical viscosity).
+    ScalarFused,
+    /// Scalar pass 1, the neighbours' switch and/or the viscous state, scalar pass 2.
+    ScalarTwoPass { switch: bool, viscous: bool },
+}
+
+impl Plan {
+    /// The plan for a case with the switch in use (`switch`) and the physical viscosity
+    /// `viscous`, on the passes `imp`.
+    pub(super) fn of(
+        imp: FusedImpl,
+        switch: bool,
+        viscous: Option<(StressForm, PairMean)>,
+    ) -> Self {
+        let avx2 = imp == FusedImpl::Auto;
+        match (imp, switch, viscous) {
+            (FusedImpl::Scalar, false, None) => Plan::ScalarFused,
+            (FusedImpl::Scalar, _, _) | (_, true, _) => Plan::ScalarTwoPass {
+                switch,
+                viscous: viscous.is_some(),
+            },
+            (_, false, None) => Plan::Lanes { avx2 },
+            (_, false, Some(form)) => Plan::LanesViscous { avx2, form },
+        }
+    }
+
+    /// Whether the passes read the packed sources (the scalar passes do).
+    fn reads_packed_sources(self) -> bool {
+        matches!(self, Plan::ScalarFused | Plan::ScalarTwoPass { .. })
+    }
+
+    /// Which of ∇u, the switch and μ the passes write, so the fluid holds them: the
+    /// symmetric pass writes the switch never and ∇u only with physical viscosity (40 bytes
+    /// per particle); μ is held only with physical viscosity (8 bytes; τ follows from ∇u
+    /// and μ).
+    fn holds(self) -> (bool, bool, bool) {
+        match self {
+            Plan::Lanes { .. } => (false, false, false),
+            Plan::LanesViscous { .. } => (true, false, true),
+            Plan::ScalarFused => (true, true, false),
+            Plan::ScalarTwoPass { viscous, .. } => (true, true, viscous),
+        }
+    }
+}
+
+/// The parameters of every evaluation, derived once from the case.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct EvaluationParams {
+    rates: RatesParams,
+    momentum: MomentumParams,
+    constants: PairConstants,
+}
+
+impl Simulation {
+    /// Whether a force evaluation reads the packed sources (the scalar passes); the lane
+    /// passes, the viscous one included, read the hot and viscous lines.
+    pub(super) fn needs_packed_sources(&self) -> bool {
+        self.plan.reads_packed_sources()
+    }
+
+    /// Whether the momentum pass uses the neighbours' method.md §2 switch k_j.
+    pub(super) fn switch_in_use(case: &Case) -> bool {
+        case.viscosity.balsara && case.uses_artificial_viscosity()
+    }
+
+    /// The method.md §7 stress form and pair mean, if the case has a physical viscosity.
+    pub(super) fn physical_viscosity(case: &Case) -> Option<(StressForm, PairMean)> {
+        let r = &case.rheology;
+        r.is_viscous().then_some((r.stress_form, r.pair_mean))
+    }
+
+    /// The parameters of every force evaluation of `case`.
+    pub(super) fn evaluation_params(case: &Case, eos: &Tait) -> EvaluationParams {
+        let (n, h) = (&case.numerics, case.h());
+        let gravity = Vector::new(case.fluid.gravity[0], case.fluid.gravity[1]);
+        let rates = RatesParams {
+            xsph_eps: n.xsph_eps,
+            av: case.viscosity,
+            delta: n.delta_sph,
+            c0: eos.c0,
+            rho0: eos.rho0,
+            gravity,
+        };
+        let momentum = MomentumParams {
+            av: case.viscosity,
+            use_av: case.uses_artificial_viscosity(),
+            gravity,
+            viscous: Self::physical_viscosity(case),
+            eta2: (case.rheology.eta_over_h * h).powi(2),
+        };
+        let wall_floor = if case.tank.wall_tension {
+            f64::NEG_INFINITY
+        } else {
+            0.0
+        };
+        EvaluationParams {
+            rates,
+            momentum,
+            constants: PairConstants::new(h, &rates, &momentum, wall_floor),
+        }
+    }
+
+    /// Which code computes the passes.
+    pub fn passes(&self) -> FusedImpl {
+        self.fused_impl
+    }
+
+    /// Chooses the code that computes the passes (for comparisons and benchmarks; the
+    /// default is [`FusedImpl::Auto`]).
+    pub fn set_passes(&mut self, imp: FusedImpl) {
+        self.fused_impl = imp;
+        self.plan = Plan::of(
+            imp,
+            Self::switch_in_use(&self.case),
+            Self::physical_viscosity(&self.case),
+        );
+        // The packed sources are built, or not, for the passes of the plan.
+        self.sources.invalidate();
+    }
+
+    /// One force evaluation on the prepared neighbour set (method.md §2, §7 and the body
+    /// coupling of §6): pass 1, the viscous state, pass 2, the body; fills acc, drho and drdt.
+    pub(super) fn derivatives(&mut self) {
+        let (hold_grad, hold_switch, hold_mu) = self.plan.holds();
+        self.fluid.hold_optional(hold_grad, hold_switch, hold_mu);
+        let EvaluationParams {
+            rates: rp,
+            momentum: mp,
+            constants: c,
+        } = self.params;
+        let (src, eos, walls) = (&self.sources, &self.eos, self.repulsive.as_ref());
+        let times = &mut self.times;
+        let fluid = &mut self.fluid;
+        with_kernel!(self.case.numerics.kernel, self.case.h(), k => match self.plan {
+            Plan::Lanes { avx2 } => timed(&mut times.forces, || {
+                fused_symmetric(&k, src, &c, &mp, walls, fluid, avx2, false)
+            }),
+            Plan::LanesViscous { avx2, form } => {
+                // Pass 1 in lanes with ∇u (the fused pass without the viscous term).
+                let mp1 = MomentumParams { viscous: None, ..mp };
+                timed(&mut times.rates, || {
+                    fused_symmetric(&k, src, &c, &mp1, walls, fluid, avx2, true)
+                });
+                self.viscous = timed(&mut times.viscous, || {
+                    let v = viscous_state(&self.case.rheology, &self.law, &self.sources, fluid);
+                    self.sources.refresh_viscous(fluid, &self.images);
+                    v
+                });
+                timed(&mut times.forces, || {
+                    add_viscous_symmetric(&k, &self.sources, form, mp.eta2, fluid, avx2)
+                });
+            }
+            Plan::ScalarFused => timed(&mut times.forces, || {
+                fused(&k, src, eos, &c, &mp, walls, fluid)
+            }),
+            Plan::ScalarTwoPass { switch, viscous } => {
+                timed(&mut times.rates, || {
+                    rates(&k, &self.sources, eos, &c, rp.av.balsara, fluid);
+                    if switch {
+                        self.sources.refresh_switch(fluid);
+                    }
+                });
+                if viscous {
+                    self.viscous = timed(&mut times.viscous, || {
+                        let v = viscous_state(&self.case.rheology, &self.law, &self.sources, fluid);
+                        self.sources.refresh_viscous(fluid, &self.images);
+                        v
+                    });
+                }
+                timed(&mut times.forces, || {
+                    momentum(&k, &self.sources, eos, &c, &mp, walls, fluid)
+                });
+            }
+        });
+        if self.body.is_some() {
+            self.timed(|t| &mut t.bodies, |s| s.body_coupling(&c, &mp));
+        }
+    }
+
+    /// method.md §4/§6 body coupling on this evaluation's neighbour set: the repulsion on the
+    /// fluid, the dummies' reaction (6.4) and the pressure sensing (6.1)–(6.3).
+    fn body_coupling(&mut self, c: &PairConstants, mp: &MomentumParams) {
+        let Some(b) = &mut self.body else {
+            return;
+        };
+        if b.boundary.repels() {
+            b.repel(&self.sources, &mut self.fluid);
+        } else {
+            b.force_interaction = Vector::ZERO;
+        }
+        if !b.dummies.is_empty() {
+            let (src, eos, fluid) = (&self.sources, &self.eos, &self.fluid);
+            b.force_interaction += with_kernel!(self.case.numerics.kernel, self.case.h(), k => {
+                dummy_reaction(&k, src, eos, c, mp, fluid, &b.dummies, c.wall_floor)
+            });
+        }
+        b.sense(&self.sources, &self.eos);
+    }
+
+    /// ∇u of every fluid particle (1/s) as the last force evaluation saw it: the passes'
+    /// own result, or, where the pass left it out (the symmetric fused pass), the same
+    /// method.md §7 sum computed now on that evaluation's neighbour set.
+    pub fn velocity_gradients(&self) -> Vec<Tensor> {
+        // The array is held exactly when the passes write it (see `derivatives`).
+        if self.fluid.vel_grad.len() == self.fluid.len() {
+            return self.fluid.vel_grad.clone();
+        }
+        if self.sources.is_empty() {
+            // No evaluation yet in this process (a start or a restart): no neighbour set to
+            // compute it on.
+            return vec![Tensor::ZERO; self.fluid.len()];
+        }
+        with_kernel!(self.case.numerics.kernel, self.h(), k => {
+            crate::physics::velocity_gradient::from_sources(&k, &self.sources, self.fluid.len())
+        })
+    }
+
+    /// One force evaluation at the current positions (images, neighbour set, passes), as a
+    /// step's predictor does it, without advancing: for benchmarks of the passes.
+    pub fn evaluate(&mut self) {
+        self.prepare();
+        self.derivatives();
+    }
+}
