@@ -236,13 +236,12 @@ impl Kernel for CubicSpline {
         let s = |x: f64| T::splat(x);
         let q = r2.sqrt() * s(self.inv_h);
         let (norm, fn_) = (s(self.norm), s(self.norm * self.inv_h * self.inv_h));
-        let inner = q.lt(s(1.0));
         let t = s(2.0) - q;
         let w_in = norm * (s(1.0) - s(1.5) * q * q + s(0.75) * q * q * q);
         let w_out = norm * s(0.25) * t * t * t;
         let f_in = fn_ * (s(-3.0) + s(2.25) * q);
         // Selected only for q ≥ 1, where the division is safe.
         let f_out = fn_ * (s(-0.75) * t * t) / q.max(s(1.0));
-        (T::select(inner, w_in, w_out), T::select(inner, f_in, f_out))
+        (q.if_lt(s(1.0), w_in, w_out), q.if_lt(s(1.0), f_in, f_out))
     }
 }

@@ -3,7 +3,7 @@
 //! `f64` lanes, [`crate::physics::lanes::F64s`]).
 //!
 //! [`Real`] is what a formula may use: the four operations, `sqrt`, `exp`, `max` and a
-//! comparison with a select. [`Vec2`], [`Mat2`] and [`Sym2`] are the vector, the tensor and
+//! comparison that selects one of two values. [`Vec2`], [`Mat2`] and [`Sym2`] are the vector, the tensor and
 //! the symmetric tensor over a [`Real`], with the same IEEE operations in the same order as
 //! glam's `DVec2`/`DMat2` (so a formula on `Vec2<f64>` gives glam's bits).
 
@@ -22,8 +22,6 @@ pub trait Real:
     + AddAssign
     + SubAssign
 {
-    /// The result of a comparison: `bool`, or one per lane.
-    type Mask: Copy;
     /// The value `x` (in every lane).
     fn splat(x: f64) -> Self;
     /// Square root.
@@ -33,16 +31,14 @@ pub trait Real:
     fn exp(self) -> Self;
     /// The larger of the two (as `f64::max`).
     fn max(self, other: Self) -> Self;
-    /// `self < other`.
-    fn lt(self, other: Self) -> Self::Mask;
-    /// `self > other`.
-    fn gt(self, other: Self) -> Self::Mask;
-    /// `a` where `mask` holds, `b` elsewhere.
-    fn select(mask: Self::Mask, a: Self, b: Self) -> Self;
+    /// `then` where `self < other`, `otherwise` elsewhere (lane by lane: a compare and a
+    /// blend).
+    fn if_lt(self, other: Self, then: Self, otherwise: Self) -> Self;
+    /// `then` where `self > other`, `otherwise` elsewhere.
+    fn if_gt(self, other: Self, then: Self, otherwise: Self) -> Self;
 }
 
 impl Real for f64 {
-    type Mask = bool;
     #[inline(always)]
     fn splat(x: f64) -> Self {
         x
@@ -60,16 +56,12 @@ impl Real for f64 {
         f64::max(self, other)
     }
     #[inline(always)]
-    fn lt(self, other: Self) -> bool {
-        self < other
+    fn if_lt(self, other: Self, then: Self, otherwise: Self) -> Self {
+        if self < other { then } else { otherwise }
     }
     #[inline(always)]
-    fn gt(self, other: Self) -> bool {
-        self > other
-    }
-    #[inline(always)]
-    fn select(mask: bool, a: Self, b: Self) -> Self {
-        if mask { a } else { b }
+    fn if_gt(self, other: Self, then: Self, otherwise: Self) -> Self {
+        if self > other { then } else { otherwise }
     }
 }
 

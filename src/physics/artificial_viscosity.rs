@@ -65,7 +65,7 @@ impl<T: Real> PiCoefficients<T> {
     #[inline(always)]
     pub fn pi(&self, h_k: T, ur: T, inv_r2_eta2: T, c_mean: T, inv_rho_mean: T) -> T {
         let zero = T::splat(0.0);
-        let mu = T::select(ur.lt(zero), h_k * ur * inv_r2_eta2, zero);
+        let mu = ur.if_lt(zero, h_k * ur * inv_r2_eta2, zero);
         (-self.alpha * c_mean * mu + self.beta * mu * mu) * inv_rho_mean
     }
 }

@@ -91,7 +91,6 @@ impl Neg for F64s {
 }
 
 impl Real for F64s {
-    type Mask = [bool; LANES];
     #[inline(always)]
     fn splat(x: f64) -> Self {
         Self([x; LANES])
@@ -109,24 +108,24 @@ impl Real for F64s {
         Self::from_fn(|l| self.0[l].max(b.0[l]))
     }
     #[inline(always)]
-    fn lt(self, b: Self) -> [bool; LANES] {
-        let mut m = [false; LANES];
-        for (l, x) in m.iter_mut().enumerate() {
-            *x = self.0[l] < b.0[l];
-        }
-        m
+    fn if_lt(self, b: Self, then: Self, otherwise: Self) -> Self {
+        Self::from_fn(|l| {
+            if self.0[l] < b.0[l] {
+                then.0[l]
+            } else {
+                otherwise.0[l]
+            }
+        })
     }
     #[inline(always)]
-    fn gt(self, b: Self) -> [bool; LANES] {
-        let mut m = [false; LANES];
-        for (l, x) in m.iter_mut().enumerate() {
-            *x = self.0[l] > b.0[l];
-        }
-        m
-    }
-    #[inline(always)]
-    fn select(m: [bool; LANES], a: Self, b: Self) -> Self {
-        Self::from_fn(|l| if m[l] { a.0[l] } else { b.0[l] })
+    fn if_gt(self, b: Self, then: Self, otherwise: Self) -> Self {
+        Self::from_fn(|l| {
+            if self.0[l] > b.0[l] {
+                then.0[l]
+            } else {
+                otherwise.0[l]
+            }
+        })
     }
 }
 
@@ -408,7 +407,8 @@ mod tests {
             assert_eq!((a / b).0[l], x / y);
             assert_eq!((-a).0[l], -x);
             assert_eq!(a.max(b).0[l], x.max(y));
-            assert_eq!(F64s::select(a.lt(b), a, b).0[l], if x < y { x } else { y });
+            assert_eq!(a.if_lt(b, a, b).0[l], if x < y { x } else { y });
+            assert_eq!(a.if_gt(b, a, b).0[l], if x > y { x } else { y });
         }
         assert_eq!(a.sum(), ((1.5 + -2.25) + 3.0e-7) + 9.0);
     }

@@ -251,8 +251,8 @@ fn flush<K: Kernel, const DIFFUSE: bool, const AV: bool, const GRAD_U: bool>(
     nb.n = 0;
 }
 
-/// [`flush`] compiled for AVX2 as a function of its own, one call per batch of up to
-/// [`BATCH`] pairs: inlined into the strip loop, the lane arithmetic with ∇u runs about
+/// [`flush`] with ∇u compiled for AVX2 as a function of its own, one call per batch of up
+/// to [`BATCH`] pairs: inlined into the strip loop, the lane arithmetic with ∇u runs about
 /// 20 % slower (docs/performance.md, stop 30), as the viscous pass's did.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
@@ -272,7 +272,7 @@ fn flush_avx2<K: Kernel, const DIFFUSE: bool, const AV: bool, const GRAD_U: bool
     flush::<K, DIFFUSE, AV, GRAD_U>(k, c, me, hot, pad_r2, batch, sums, out, fluid_of_slot)
 }
 
-/// [`flush_avx2`] where `SIMD`, [`flush`] otherwise.
+/// [`flush_avx2`] where `SIMD` and `GRAD_U`, [`flush`] (inlined) otherwise.
 ///
 /// # Safety
 /// With `SIMD`, the processor must have AVX2.
@@ -295,8 +295,10 @@ unsafe fn flush_any<
     out: &Out,
     fluid_of_slot: &FluidOfSlot,
 ) {
+    // Without ∇u the batch evaluation stays inlined in the AVX2 strip (a call of its own
+    // is slower there: docs/performance.md, stop 30).
     #[cfg(target_arch = "x86_64")]
-    if SIMD {
+    if SIMD && GRAD_U {
         // SAFETY: as the caller guarantees.
         return unsafe {
             flush_avx2::<K, DIFFUSE, AV, GRAD_U>(

@@ -96,7 +96,7 @@ impl<T: Real> Viscous<T> {
                 // The quotient taken unconditionally and selected (no branch in lanes).
                 let zero = T::splat(0.0);
                 let s = i.mu + j.mu;
-                T::select(s.gt(zero), T::splat(4.0) * i.mu * j.mu / s, zero)
+                s.if_gt(zero, T::splat(4.0) * i.mu * j.mu / s, zero)
             }
         };
         let fac = mu_sum / (i.rho * j.rho * r2_eta2);
