@@ -3,6 +3,7 @@
 //! half-written file.
 
 pub mod body;
+mod body_plots;
 pub mod channel;
 pub mod front;
 pub mod plot;
