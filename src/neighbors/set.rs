@@ -8,7 +8,7 @@
 
 use super::fields::{Dummies, Hot, ImageParams, NO_FLUID, Source, ViscHot};
 use super::grid::CellGrid;
-use crate::boundary::Images;
+use super::images::Images;
 use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::particles::{Fluid, resize_tight};
