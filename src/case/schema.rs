@@ -60,7 +60,8 @@ pub struct Case {
 /// Pressure sensors (`[sensors]`): the kernel-normalised pressure at fixed points
 /// (method.md (9.5)), e.g. on the wall a dam break hits, sampled after the first step at or
 /// past every multiple of `sample_every`; written to `pressure.csv` and compared with a
-/// measured record in `pressure.png`.
+/// measured record in `pressure_<name>.png` (and, with `impact_window` and `plateau_window`,
+/// zoomed on them in `pressure_<name>_impact.png`).
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Sensors {

@@ -84,9 +84,8 @@ const COLORS: [RGBColor; 10] = [
 ];
 
 impl Plot {
-    /// Renders the plot to a PNG of 900×600 pixels.
+    /// Renders the plot to a PNG of 900×600 pixels, the axes spanning all the data.
     pub fn write_png(&self, path: &Path) -> Result<()> {
-        register_font();
         let pts = self
             .series
             .iter()
@@ -115,8 +114,20 @@ impl Plot {
             };
             (a - d, b + d)
         };
-        let (x0, x1) = pad(x0, x1);
-        let (y0, y1) = pad(y0, y1);
+        self.write_png_within(path, pad(x0, x1), pad(y0, y1))
+    }
+
+    /// Renders the plot to a PNG of 900×600 pixels over the axis ranges `(x0, x1)` and
+    /// `(y0, y1)`: points outside the x range are left out, and y values outside the y range
+    /// are drawn at its edge (a spike shows as a flat top), so that a zoomed view of a
+    /// series with a tall spike stays readable.
+    pub fn write_png_within(
+        &self,
+        path: &Path,
+        (x0, x1): (f64, f64),
+        (y0, y1): (f64, f64),
+    ) -> Result<()> {
+        register_font();
         // The bitmap encoder picks the format from the extension, so the temporary name ends in .png.
         let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("plot");
         let tmp = path.with_file_name(format!("{stem}.tmp.png"));
@@ -146,7 +157,8 @@ impl Plot {
                     .points
                     .iter()
                     .copied()
-                    .filter(|p| p.0.is_finite() && p.1.is_finite());
+                    .filter(|p| p.0.is_finite() && p.1.is_finite() && (x0..=x1).contains(&p.0))
+                    .map(|(x, y)| (x, y.clamp(y0, y1)));
                 let ann = match s.style {
                     Style::Line => chart
                         .draw_series(LineSeries::new(data, color.stroke_width(2)))

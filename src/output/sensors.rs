@@ -1,6 +1,7 @@
 //! The pressure-sensor probe (method.md (9.5)): the pressure at fixed points, sampled as the
 //! run goes; at the end `pressure.csv`, one `pressure_<name>.png` per sensor against the
-//! measured record and its scatter band, and the summary's `sensors`.
+//! measured record and its scatter band (and `pressure_<name>_impact.png`, the impact and
+//! plateau windows zoomed), and the summary's `sensors`.
 
 use super::plot::{Plot, Series, Style};
 use super::probe::Probe;
@@ -117,7 +118,6 @@ impl Probe for SensorProbe {
             let high = band
                 .as_ref()
                 .and_then(|b| columns(b, &format!("p{name}_p97p5_over_rho_g_H"), t_end));
-            plot(dir, name, s, &series, &measured, &low, &high)?;
             let max = |v: &Option<Vec<(f64, f64)>>| v.as_deref().and_then(peak);
             let (t_peak, p_peak) = peak(&series).unwrap_or((0.0, f64::NEG_INFINITY));
             let span = s
@@ -125,7 +125,7 @@ impl Probe for SensorProbe {
                 .unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
             let averaged = |v: &[(f64, f64)]| averaged_peak(v, s.peak_window, span);
             let plateau = |v: &[(f64, f64)]| s.plateau_window.and_then(|w| mean_over(v, w));
-            out.push(SensorSummary {
+            let summary = SensorSummary {
                 name: name.clone(),
                 peak: p_peak,
                 t_star_of_peak: t_peak,
@@ -135,7 +135,14 @@ impl Probe for SensorProbe {
                 reference_peak_averaged: measured.as_deref().and_then(averaged),
                 plateau: plateau(&series),
                 reference_plateau: measured.as_deref().and_then(plateau),
-            });
+            };
+            let mut figure = plot(name, s, &series, &measured, &low, &high);
+            figure.write_png(&dir.join(format!("pressure_{name}.png")))?;
+            if let Some((x, y)) = impact_view(s, &summary) {
+                figure.title = format!("pressure at sensor {name}: impact and plateau windows");
+                figure.write_png_within(&dir.join(format!("pressure_{name}_impact.png")), x, y)?;
+            }
+            out.push(summary);
         }
         summary.sensors = Some(out);
         Ok(())
@@ -199,16 +206,33 @@ fn mean_over(points: &[(f64, f64)], [a, b]: [f64; 2]) -> Option<f64> {
     (!inside.is_empty()).then(|| inside.iter().sum::<f64>() / inside.len() as f64)
 }
 
-/// `pressure_<name>.png`: the computed pressure against the record and the band.
+/// The axis ranges of `pressure_<name>_impact.png`, with both `impact_window` and
+/// `plateau_window` set: t √(g/H) from the start of the one to the end of the other, and
+/// p/(ρ0 g H) up to 1.5 × the largest averaged peak (computed or measured) or the band's
+/// 97.5 % peak, whichever is larger, and down to −0.2 × that. The raw water-hammer sample
+/// (tens of ρ0 g H) then leaves the impact's shape and the plateau readable.
+fn impact_view(s: &Sensors, summary: &SensorSummary) -> Option<((f64, f64), (f64, f64))> {
+    let (impact, plateau) = (s.impact_window?, s.plateau_window?);
+    let top = [
+        summary.peak_averaged.map(|p| p.0),
+        summary.reference_peak_averaged.map(|p| p.0),
+        summary.band_peak.map(|b| b.1),
+    ]
+    .into_iter()
+    .flatten()
+    .fold(f64::NEG_INFINITY, f64::max);
+    (top.is_finite() && top > 0.0).then(|| ((impact[0], plateau[1]), (-0.2 * top, 1.5 * top)))
+}
+
+/// The plot of `pressure_<name>.png`: the computed pressure against the record and the band.
 fn plot(
-    dir: &Path,
     name: &str,
     s: &Sensors,
     computed: &[(f64, f64)],
     measured: &Option<Vec<(f64, f64)>>,
     low: &Option<Vec<(f64, f64)>>,
     high: &Option<Vec<(f64, f64)>>,
-) -> Result<()> {
+) -> Plot {
     let mut series = vec![Series::new("rheosph", computed.to_vec(), Style::Line).color(0)];
     if let Some(m) = measured {
         let label = s.reference.as_deref().unwrap_or("measured");
@@ -227,7 +251,6 @@ fn plot(
         y_label: "p / (rho0 g H)".into(),
         series,
     }
-    .write_png(&dir.join(format!("pressure_{name}.png")))
 }
 
 #[cfg(test)]
@@ -258,5 +281,41 @@ mod tests {
         assert_eq!(averaged_peak(&p, 0.0, [0.0, 9.0]), None);
         assert_eq!(mean_over(&p, [6.0, 9.0]), Some(1.0));
         assert_eq!(mean_over(&p, [20.0, 30.0]), None);
+    }
+
+    #[test]
+    fn the_impact_view_spans_both_windows_and_the_largest_averaged_peak() {
+        let sensors = |windows: &str| -> Sensors {
+            toml::from_str(&format!(
+                "points = [[1.0, 0.0]]\nnames = [\"1\"]\nscale_height = 0.3\n{windows}"
+            ))
+            .unwrap()
+        };
+        let mut summary = SensorSummary {
+            name: "1".into(),
+            peak: 35.0,
+            t_star_of_peak: 2.4,
+            reference_peak: None,
+            band_peak: Some((1.7, 2.0)),
+            peak_averaged: Some((1.8, 2.4)),
+            reference_peak_averaged: Some((1.9, 2.6)),
+            plateau: None,
+            reference_plateau: None,
+        };
+        let s = sensors("impact_window = [2.0, 3.5]\nplateau_window = [3.5, 5.5]");
+        // The band's 2.0 is the largest: p/(ρ0 g H) from −0.4 to 3, not up to the raw 35.
+        let ((x0, x1), (y0, y1)) = impact_view(&s, &summary).unwrap();
+        assert_eq!((x0, x1), (2.0, 5.5));
+        assert!(
+            (y0 + 0.4).abs() < 1e-12 && (y1 - 3.0).abs() < 1e-12,
+            "{y0} {y1}"
+        );
+        summary.peak_averaged = Some((6.0, 2.4));
+        assert!((impact_view(&s, &summary).unwrap().1.1 - 9.0).abs() < 1e-12);
+        // Without both windows there is no zoomed view.
+        assert_eq!(
+            impact_view(&sensors("impact_window = [2.0, 3.5]"), &summary),
+            None
+        );
     }
 }
