@@ -23,6 +23,7 @@ pub mod particles;
 pub mod physics;
 pub mod polygon;
 pub mod real;
+pub mod real3;
 pub mod reference;
 pub mod reproduce;
 pub mod rheology;

@@ -6,10 +6,12 @@
 //! symmetric tensor follow from it), `DIM`, the cell index of the neighbour grid
 //! ([`Space::Cell`]) and the kernel normalisations ([`Space::gaussian_norm`] and the
 //! others). Code written
-//! over `S: Space` serves every dimension; [`D2`] is the only space so far, and
-//! docs/dimensions.md lists the code that is still written for it alone.
+//! over `S: Space` serves every dimension. [`D2`] is the space every case runs in so far;
+//! [`D3`] (issue 27) has its types and kernel normalisations, and docs/dimensions.md lists
+//! the code that is still written for the plane alone.
 
 use crate::real::{Real, RealVector, Vec2};
+use crate::real3::Vec3;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::f64::consts::PI;
@@ -183,6 +185,102 @@ impl CoordsTensor for glam::DMat2 {
     }
 }
 
+/// Space: x and y horizontal, z the vertical (glam's `z`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct D3;
+
+impl Space for D3 {
+    const DIM: usize = 3;
+    type Vector = glam::DVec3;
+    type Tensor = glam::DMat3;
+    type Vec<T: Real> = Vec3<T>;
+    type Cell = [usize; 3];
+
+    #[inline(always)]
+    fn real(v: glam::DVec3) -> Vec3<f64> {
+        Vec3::new(v.x, v.y, v.z)
+    }
+    #[inline(always)]
+    fn coords(v: Vec3<f64>) -> glam::DVec3 {
+        glam::DVec3::new(v.x, v.y, v.z)
+    }
+    fn vector_from_slice(v: &[f64]) -> Option<glam::DVec3> {
+        (v.len() == 3).then(|| glam::DVec3::new(v[0], v[1], v[2]))
+    }
+    /// α = 1/(π^(3/2) h³); over the ball q < 3, ∫ (exp(−q²) − C_a) α d³r
+    /// = erf(3) − 6 e⁻⁹/√π − 36 C_a/√π = erf(3) − 42 C_a/√π (C_a = e⁻⁹), the 3D
+    /// counterpart of 1 − C_b = 1 − 10 C_a in the plane.
+    fn gaussian_norm(h: f64, ca: f64) -> f64 {
+        let sqrt_pi = PI.sqrt();
+        let integral = erf(3.0) - 42.0 * ca / sqrt_pi;
+        1.0 / (PI * sqrt_pi * h * h * h) / integral
+    }
+    /// 21/(16π h³).
+    fn wendland_c2_norm(h: f64) -> f64 {
+        21.0 / (16.0 * PI * h * h * h)
+    }
+    /// 1/(π h³).
+    fn cubic_spline_norm(h: f64) -> f64 {
+        1.0 / (PI * h * h * h)
+    }
+}
+
+/// erf(x) = 2/√π Σ_n (−1)ⁿ x^(2n+1)/(n! (2n+1)), summed until the terms stop changing the
+/// sum (for the Gaussian's truncation at x = 3 the largest term is about 10³, so the sum
+/// keeps about 13 digits, far below what the normalisation needs).
+fn erf(x: f64) -> f64 {
+    let (mut term, mut sum, x2) = (x, x, x * x);
+    for n in 1..200 {
+        term *= -x2 / n as f64;
+        let add = term / (2 * n + 1) as f64;
+        if sum + add == sum {
+            break;
+        }
+        sum += add;
+    }
+    2.0 / PI.sqrt() * sum
+}
+
+impl Coords for glam::DVec3 {
+    const ZERO: Self = glam::DVec3::ZERO;
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        glam::DVec3::splat(x)
+    }
+    #[inline(always)]
+    fn dot(self, b: Self) -> f64 {
+        glam::DVec3::dot(self, b)
+    }
+    #[inline(always)]
+    fn length_squared(self) -> f64 {
+        glam::DVec3::length_squared(self)
+    }
+    #[inline(always)]
+    fn min(self, b: Self) -> Self {
+        glam::DVec3::min(self, b)
+    }
+    #[inline(always)]
+    fn max(self, b: Self) -> Self {
+        glam::DVec3::max(self, b)
+    }
+}
+
+impl CoordsTensor for glam::DMat3 {
+    const ZERO: Self = glam::DMat3::ZERO;
+    #[inline(always)]
+    fn transpose(&self) -> Self {
+        glam::DMat3::transpose(self)
+    }
+    #[inline(always)]
+    fn trace(&self) -> f64 {
+        self.x_axis.x + self.y_axis.y + self.z_axis.z
+    }
+    #[inline(always)]
+    fn double_dot_self(&self) -> f64 {
+        self.x_axis.length_squared() + self.y_axis.length_squared() + self.z_axis.length_squared()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -200,5 +298,31 @@ mod tests {
         let a = glam::DMat2::from_cols(glam::DVec2::new(1.0, 2.0), glam::DVec2::new(3.0, 4.0));
         assert_eq!(a.trace(), 5.0);
         assert_eq!(a.double_dot_self(), 30.0);
+        let b = glam::DMat3::from_cols(
+            glam::DVec3::new(1.0, 2.0, 3.0),
+            glam::DVec3::new(4.0, 5.0, 6.0),
+            glam::DVec3::new(7.0, 8.0, 9.0),
+        );
+        assert_eq!(b.trace(), 15.0);
+        assert_eq!(b.double_dot_self(), 285.0);
+        assert_eq!(b.transpose().x_axis, glam::DVec3::new(1.0, 4.0, 7.0));
+    }
+
+    #[test]
+    fn conversions_keep_the_bits_in_3d() {
+        let v = glam::DVec3::new(0.1, -3.7e-9, 2.5);
+        assert_eq!(D3::coords(D3::real(v)), v);
+        assert_eq!(D3::vector_from_slice(&[0.1, -3.7e-9, 2.5]), Some(v));
+        assert_eq!(D3::vector_from_slice(&[1.0, 2.0]), None);
+    }
+
+    #[test]
+    fn the_series_gives_erf() {
+        // erf(0) = 0; erf is odd; erf(1) and erf(3) to 13 digits (Abramowitz & Stegun,
+        // Table 7.1: erf(1) = 0.8427007929497149, erfc(3) = 2.209049699858544e-5).
+        assert_eq!(erf(0.0), 0.0);
+        assert_eq!(erf(-0.5), -erf(0.5));
+        assert!((erf(1.0) - 0.842_700_792_949_714_9).abs() < 1e-13);
+        assert!((1.0 - erf(3.0) - 2.209_049_699_858_544e-5).abs() < 1e-13);
     }
 }

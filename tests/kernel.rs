@@ -1,9 +1,9 @@
-//! method.md §2 kernels: normalisation, symmetry of the gradient, gradient against finite
-//! differences.
+//! method.md §2 kernels: normalisation (in 2D and 3D), symmetry of the gradient, gradient
+//! against finite differences.
 
 use rheosph::dim::Vector;
 use rheosph::kernel::{CubicSpline, Gaussian, Kernel, WendlandC2};
-use rheosph::space::D2;
+use rheosph::space::{D2, D3};
 
 /// ∫ W dA on a fine lattice (midpoint rule, spacing h/200): must be 1.
 fn integral<K: Kernel>(h: f64) -> f64 {
@@ -33,6 +33,52 @@ fn kernels_integrate_to_one() {
     check_integral::<Gaussian>();
     check_integral::<WendlandC2>();
     check_integral::<CubicSpline>();
+}
+
+/// ∫ W dV in 3D (issue 27) on a lattice of spacing h/40 (midpoint rule), and the first
+/// moment −∫ x ∂W/∂x dV, which is 1 for any normalised radial kernel (integration by parts):
+/// the gradient's scale as the pair terms use it.
+fn integral_3d<K: Kernel>(h: f64) -> (f64, f64) {
+    let k = K::new::<D3>(h);
+    let d = h / 40.0;
+    let n = (K::SUPPORT * h / d).ceil() as i64 + 1;
+    let (mut w, mut moment) = (0.0, 0.0);
+    for i in -n..=n {
+        let x = (i as f64 + 0.5) * d;
+        for j in -n..=n {
+            let y = (j as f64 + 0.5) * d;
+            for l in -n..=n {
+                let z = (l as f64 + 0.5) * d;
+                let r2 = x * x + y * y + z * z;
+                let (wk, f) = k.w_and_f(r2);
+                w += wk * d * d * d;
+                moment -= x * (f * x) * d * d * d;
+            }
+        }
+    }
+    (w, moment)
+}
+
+#[test]
+fn kernels_integrate_to_one_in_3d() {
+    fn check<K: Kernel>() {
+        for h in [1e-3, 0.37] {
+            let (w, moment) = integral_3d::<K>(h);
+            assert!(
+                (w - 1.0).abs() < 1e-5,
+                "{}: ∫W dV = {w} for h = {h}",
+                K::NAME
+            );
+            assert!(
+                (moment - 1.0).abs() < 1e-5,
+                "{}: −∫x ∂W/∂x dV = {moment} for h = {h}",
+                K::NAME
+            );
+        }
+    }
+    check::<Gaussian>();
+    check::<WendlandC2>();
+    check::<CubicSpline>();
 }
 
 fn check_gradient<K: Kernel>() {
