@@ -334,12 +334,13 @@ fn similarity_case_noise_and_pooled_peak_at_a_coarse_spacing() {
 }
 
 /// Issue 26's tolerance at the coarse spacing (10 mm): at every Cp time the largest wall Cp
-/// within 10 % of the exact 6.93 (Zhao & Faltinsen 1993). FAILS: +47 %, +23 %, −28 %,
-/// −1 % at 10, 15, 20, 25 ms after contact (artificial dissipation: +101 / +17 / +17 /
-/// +38 %): at this spacing single wall particles near the spray root read spikes
-/// (docs/bodies.md). About 1 min: `cargo test --release --test body similarity -- --ignored`.
+/// within 10 % of the exact 6.93 (Zhao & Faltinsen 1993). FAILS: from −28 % to +36 % over
+/// the 13 instants 15–27 ms after contact: until Vt ≈ 10 dx the free-surface row running
+/// into the spray root is squeezed to Cp 8–10 and the wall reads it, then it rolls over into
+/// a spray and the peak drops (docs/bodies.md, "The start-up at the spray root"). About
+/// 1 min: `cargo test --release --test body similarity -- --ignored`.
 #[test]
-#[ignore = "fails: Cp_max +47 % at 10 ms after contact at 10 mm; see docs/bodies.md"]
+#[ignore = "fails: Cp_max +36 % and −28 % at 10 mm; see docs/bodies.md"]
 fn similarity_peak_within_ten_percent_at_a_coarse_spacing() {
     let b = similarity_run(10e-3, "sim10i");
     for [t, _, _, e_cp, _] in &b.cp_similarity {
@@ -353,12 +354,12 @@ fn similarity_peak_within_ten_percent_at_a_coarse_spacing() {
 
 /// Issue 26's criterion at the finest spacing run here (3 mm, 320 000 particles): at every
 /// Cp time the largest wall Cp within 5 % of 6.93 and its height within 0.05 of
-/// z/(Vt) = 0.42. FAILS: −8.4 %, −7.7 %, −6.4 %, +3.1 % at 10, 15, 20, 25 ms after contact
-/// (within 10 % at every instant), at z/(Vt) = 0.33, 0.31, 0.27, 0.37 (docs/bodies.md; the
-/// case's former Cp times, now every 1 ms from 15 to 27 ms).
+/// z/(Vt) = 0.42. FAILS: over the 13 instants 15–27 ms after contact Cp_max is off by −7.7
+/// to +11.3 % (within 5 % at 7 of them), at z/(Vt) = 0.27–0.40; pooled, −1.1 % at 0.325
+/// (docs/bodies.md, "The kernel width").
 /// About 16 min: `cargo test --release --test body similarity_peak_within_five -- --ignored`.
 #[test]
-#[ignore = "fails: Cp_max −8.4 % and z/(Vt) −0.15 at 3 mm; 16 min; see docs/bodies.md"]
+#[ignore = "fails: Cp_max −7.7 to +11.3 % and z/(Vt) 0.27–0.40 at 3 mm; 16 min; see docs/bodies.md"]
 fn similarity_peak_within_five_percent_at_the_finest_spacing() {
     let b = similarity_run(3e-3, "sim3");
     for [t, _, _, e_cp, e_z] in &b.cp_similarity {
@@ -376,13 +377,13 @@ fn similarity_peak_within_five_percent_at_the_finest_spacing() {
 
 /// Issue 26's criterion at the default spacing (6 mm): at every Cp time of the self-similar
 /// stage the largest wall Cp within 10 % of 6.93 and its height within 0.05 of
-/// z/(Vt) = 0.42. FAILS: at 6 mm Cp_max is +53 %, +5 %, −11 %, −11 % at 10, 15, 20, 25 ms
-/// after contact and stands at z/(Vt) = 0.25–0.59 (4 mm: −3 / −15 / −4 / +3 %, z/(Vt)
-/// 0.22–0.34; every 1 ms from 15 to 27 ms: −24 to +14 %): the narrow peak at the spray
-/// root is not resolved (docs/bodies.md). About
+/// z/(Vt) = 0.42. FAILS: at 6 mm, over the 13 instants 15–27 ms after contact, Cp_max is off
+/// by −24 to +14 % (−8 to −14 % from 20 ms on) at z/(Vt) = −0.07 to 0.40; at 4 mm by −11 to
+/// +4 % (within 9 % from 16 ms on) at 0.26–0.37: the start-up at the spray root, then a
+/// peak smeared over the kernel (docs/bodies.md). About
 /// 3 min: `cargo test --release --test body similarity -- --ignored`.
 #[test]
-#[ignore = "fails: Cp_max +53 % at 10 ms, −11 % at 20 ms at the default spacing; see docs/bodies.md"]
+#[ignore = "fails: Cp_max −24 % and +14 % at the default spacing; see docs/bodies.md"]
 fn similarity_peak_within_ten_percent_at_the_default_spacing() {
     let b = similarity_run(6e-3, "sim6");
     for [t, _, _, e_cp, e_z] in &b.cp_similarity {
