@@ -12,7 +12,7 @@ use rheosph::neighbors::Dummies;
 use rheosph::neighbors::SourceSet;
 use rheosph::particles::Fluid;
 use rheosph::sim::Simulation;
-use rheosph::space::D2;
+use rheosph::space::{D2, D3};
 
 fn water() -> Tait {
     Tait {
@@ -174,6 +174,49 @@ proptest! {
             });
             found.sort();
             prop_assert_eq!(found, brute_force(&points, q, radius));
+        }
+        // The query written for any space visits the plane's rows, in the same order.
+        for &x in points.iter().step_by(11) {
+            let mut rows = Vec::new();
+            grid.for_each_candidate_run(x, |r| rows.push(r));
+            prop_assert_eq!(rows, grid.candidate_rows(x).collect::<Vec<_>>());
+        }
+    }
+
+    /// Issue 27: the 3D neighbour search (the grid's query for any space over `D3`) finds
+    /// exactly the points within the radius, for binned and outside query points.
+    #[test]
+    fn neighbour_search_matches_brute_force_in_3d(
+        pts in prop::collection::vec((-1.0f64..1.0, -0.3f64..0.4, -0.5f64..2.0), 1..400),
+        radius in 0.01f64..0.6,
+        per_radius in 1usize..4,
+    ) {
+        use glam::DVec3;
+        let points: Vec<DVec3> = pts.iter().map(|&(x, y, z)| DVec3::new(x, y, z)).collect();
+        let brute = |x: DVec3| -> Vec<u32> {
+            (0..points.len() as u32)
+                .filter(|&j| (x - points[j as usize]).length_squared() < radius * radius)
+                .collect()
+        };
+        let mut grid = CellGrid::<D3>::default();
+        grid.build(&points, radius, per_radius);
+        let queries = points
+            .iter()
+            .copied()
+            .step_by(7)
+            .chain([DVec3::ZERO, DVec3::new(1.3, 0.5, 2.4), DVec3::new(-2.0, -1.0, -1.0)]);
+        for x in queries {
+            let mut found = Vec::new();
+            grid.for_each_candidate_run(x, |run| {
+                for slot in run {
+                    let j = grid.order()[slot];
+                    if (x - points[j as usize]).length_squared() < radius * radius {
+                        found.push(j);
+                    }
+                }
+            });
+            found.sort();
+            prop_assert_eq!(found, brute(x), "query {}", x);
         }
     }
 }

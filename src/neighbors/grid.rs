@@ -234,6 +234,48 @@ impl<S: Space> CellGrid<S> {
     pub fn slots_of_cells(&self, c0: usize, c1: usize) -> std::ops::Range<usize> {
         self.cell_start[c0] as usize..self.cell_start[c1] as usize
     }
+
+    /// Calls `f(range)` for each run of cells along x within the query radius of `x`'s
+    /// cell, in any space: the (2s+1)^(DIM−1) rows of the cells within `reach` along the
+    /// other axes, each a contiguous range of sorted slots (x runs fastest in the key).
+    /// Candidates only: the caller tests the distance. The plane's passes use the
+    /// equivalent [`CellGrid::candidate_rows`], an iterator over the same runs.
+    pub fn for_each_candidate_run(&self, x: S::Vector, mut f: impl FnMut(std::ops::Range<usize>)) {
+        let rel = (x - self.origin) * self.inv_cell;
+        let dims = self.dims.as_ref();
+        let r = self.reach;
+        // The first and last cell along each axis (at most three axes).
+        debug_assert!(S::DIM <= 3);
+        let mut lo = [0usize; 3];
+        let mut hi = [0usize; 3];
+        for d in 0..S::DIM {
+            let (n, i) = (dims[d] as isize, cell_index(rel[d], dims[d] as isize));
+            lo[d] = (i - r).max(0) as usize;
+            hi[d] = (i + r).min(n - 1) as usize;
+        }
+        // An odometer over the axes after x: `at[d]` is the row's cell along axis d.
+        let mut at = lo;
+        loop {
+            let (mut row, mut stride) = (0, dims[0]);
+            for d in 1..S::DIM {
+                row += at[d] * stride;
+                stride *= dims[d];
+            }
+            f(self.slots_of_cells(row + lo[0], row + hi[0] + 1));
+            let mut d = 1;
+            loop {
+                if d == S::DIM {
+                    return;
+                }
+                if at[d] < hi[d] {
+                    at[d] += 1;
+                    break;
+                }
+                at[d] = lo[d];
+                d += 1;
+            }
+        }
+    }
 }
 
 impl CellGrid<D2> {
