@@ -207,19 +207,19 @@ impl Space for D3 {
     fn vector_from_slice(v: &[f64]) -> Option<glam::DVec3> {
         (v.len() == 3).then(|| glam::DVec3::new(v[0], v[1], v[2]))
     }
-    /// α = 1/(π^(3/2) h³); over the ball q < 3, ∫ (exp(−q²) − C_a) α d³r
-    /// = erf(3) − 6 e⁻⁹/√π − 36 C_a/√π = erf(3) − 42 C_a/√π (C_a = e⁻⁹), the 3D
-    /// counterpart of 1 − C_b = 1 − 10 C_a in the plane.
+    /// method.md (2.1) in 3D: α = 1/(π^(3/2) h³); over the ball q < 3,
+    /// ∫ (exp(−q²) − C_a) α d³r = erf(3) − 6 e⁻⁹/√π − 36 C_a/√π = erf(3) − 42 C_a/√π
+    /// (C_a = e⁻⁹), the 3D counterpart of 1 − C_b = 1 − 10 C_a in the plane.
     fn gaussian_norm(h: f64, ca: f64) -> f64 {
         let sqrt_pi = PI.sqrt();
         let integral = erf(3.0) - 42.0 * ca / sqrt_pi;
         1.0 / (PI * sqrt_pi * h * h * h) / integral
     }
-    /// 21/(16π h³).
+    /// method.md (2.2) in 3D: 21/(16π h³).
     fn wendland_c2_norm(h: f64) -> f64 {
         21.0 / (16.0 * PI * h * h * h)
     }
-    /// 1/(π h³).
+    /// method.md (2.3) in 3D: 1/(π h³).
     fn cubic_spline_norm(h: f64) -> f64 {
         1.0 / (PI * h * h * h)
     }
