@@ -322,44 +322,54 @@ impl<T: Real> Add for Sym2<T> {
     }
 }
 
-impl<T: Real> RealVector for Vec2<T> {
-    type Real = T;
-    type Tensor = Mat2<T>;
-    type Sym = Sym2<T>;
-    #[inline(always)]
-    fn zero() -> Self {
-        Vec2::zero()
-    }
-    #[inline(always)]
-    fn dot(self, b: Self) -> T {
-        Vec2::dot(self, b)
-    }
-}
+/// The [`RealVector`], [`RealTensor`] and [`RealSym`] impls of a dimension's vector, tensor
+/// and symmetric tensor, each method delegating to the type's own (one definition for the
+/// plane's and the space's types).
+macro_rules! real_traits {
+    ($vec:ident, $mat:ident, $sym:ident) => {
+        impl<T: Real> RealVector for $vec<T> {
+            type Real = T;
+            type Tensor = $mat<T>;
+            type Sym = $sym<T>;
+            #[inline(always)]
+            fn zero() -> Self {
+                $vec::zero()
+            }
+            #[inline(always)]
+            fn dot(self, b: Self) -> T {
+                $vec::dot(self, b)
+            }
+        }
 
-impl<T: Real> RealTensor for Mat2<T> {
-    type Vector = Vec2<T>;
-    #[inline(always)]
-    fn zero() -> Self {
-        Mat2::zero()
-    }
-    #[inline(always)]
-    fn outer(a: Vec2<T>, b: Vec2<T>) -> Self {
-        Mat2::outer(a, b)
-    }
-    #[inline(always)]
-    fn scaled_by(self, s: T) -> Self {
-        Mat2::scaled_by(self, s)
-    }
-}
+        impl<T: Real> RealTensor for $mat<T> {
+            type Vector = $vec<T>;
+            #[inline(always)]
+            fn zero() -> Self {
+                $mat::zero()
+            }
+            #[inline(always)]
+            fn outer(a: $vec<T>, b: $vec<T>) -> Self {
+                $mat::outer(a, b)
+            }
+            #[inline(always)]
+            fn scaled_by(self, s: T) -> Self {
+                $mat::scaled_by(self, s)
+            }
+        }
 
-impl<T: Real> RealSym for Sym2<T> {
-    type Vector = Vec2<T>;
-    #[inline(always)]
-    fn zero() -> Self {
-        Sym2::zero()
-    }
-    #[inline(always)]
-    fn apply(self, v: Vec2<T>) -> Vec2<T> {
-        Sym2::apply(self, v)
-    }
+        impl<T: Real> RealSym for $sym<T> {
+            type Vector = $vec<T>;
+            #[inline(always)]
+            fn zero() -> Self {
+                $sym::zero()
+            }
+            #[inline(always)]
+            fn apply(self, v: $vec<T>) -> $vec<T> {
+                $sym::apply(self, v)
+            }
+        }
+    };
 }
+pub(crate) use real_traits;
+
+real_traits!(Vec2, Mat2, Sym2);

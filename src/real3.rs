@@ -225,47 +225,7 @@ impl<T: Real> Add for Sym3<T> {
     }
 }
 
-impl<T: Real> RealVector for Vec3<T> {
-    type Real = T;
-    type Tensor = Mat3<T>;
-    type Sym = Sym3<T>;
-    #[inline(always)]
-    fn zero() -> Self {
-        Vec3::zero()
-    }
-    #[inline(always)]
-    fn dot(self, b: Self) -> T {
-        Vec3::dot(self, b)
-    }
-}
-
-impl<T: Real> RealTensor for Mat3<T> {
-    type Vector = Vec3<T>;
-    #[inline(always)]
-    fn zero() -> Self {
-        Mat3::zero()
-    }
-    #[inline(always)]
-    fn outer(a: Vec3<T>, b: Vec3<T>) -> Self {
-        Mat3::outer(a, b)
-    }
-    #[inline(always)]
-    fn scaled_by(self, s: T) -> Self {
-        Mat3::scaled_by(self, s)
-    }
-}
-
-impl<T: Real> RealSym for Sym3<T> {
-    type Vector = Vec3<T>;
-    #[inline(always)]
-    fn zero() -> Self {
-        Sym3::zero()
-    }
-    #[inline(always)]
-    fn apply(self, v: Vec3<T>) -> Vec3<T> {
-        Sym3::apply(self, v)
-    }
-}
+crate::real::real_traits!(Vec3, Mat3, Sym3);
 
 #[cfg(test)]
 mod tests {
