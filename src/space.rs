@@ -145,29 +145,37 @@ impl Space for D2 {
     }
 }
 
-impl Coords for glam::DVec2 {
-    const ZERO: Self = glam::DVec2::ZERO;
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        glam::DVec2::splat(x)
-    }
-    #[inline(always)]
-    fn dot(self, b: Self) -> f64 {
-        glam::DVec2::dot(self, b)
-    }
-    #[inline(always)]
-    fn length_squared(self) -> f64 {
-        glam::DVec2::length_squared(self)
-    }
-    #[inline(always)]
-    fn min(self, b: Self) -> Self {
-        glam::DVec2::min(self, b)
-    }
-    #[inline(always)]
-    fn max(self, b: Self) -> Self {
-        glam::DVec2::max(self, b)
-    }
+/// [`Coords`] for a glam vector: every method is glam's own.
+macro_rules! glam_coords {
+    ($v:ty) => {
+        impl Coords for $v {
+            const ZERO: Self = <$v>::ZERO;
+            #[inline(always)]
+            fn splat(x: f64) -> Self {
+                <$v>::splat(x)
+            }
+            #[inline(always)]
+            fn dot(self, b: Self) -> f64 {
+                <$v>::dot(self, b)
+            }
+            #[inline(always)]
+            fn length_squared(self) -> f64 {
+                <$v>::length_squared(self)
+            }
+            #[inline(always)]
+            fn min(self, b: Self) -> Self {
+                <$v>::min(self, b)
+            }
+            #[inline(always)]
+            fn max(self, b: Self) -> Self {
+                <$v>::max(self, b)
+            }
+        }
+    };
 }
+
+glam_coords!(glam::DVec2);
+glam_coords!(glam::DVec3);
 
 impl CoordsTensor for glam::DMat2 {
     const ZERO: Self = glam::DMat2::ZERO;
@@ -227,7 +235,7 @@ impl Space for D3 {
 
 /// erf(x) = 2/√π Σ_n (−1)ⁿ x^(2n+1)/(n! (2n+1)), summed until the terms stop changing the
 /// sum (for the Gaussian's truncation at x = 3 the largest term is about 10³, so the sum
-/// keeps about 13 digits, far below what the normalisation needs).
+/// keeps about 13 digits, more than the normalisation needs).
 fn erf(x: f64) -> f64 {
     let (mut term, mut sum, x2) = (x, x, x * x);
     for n in 1..200 {
@@ -239,30 +247,6 @@ fn erf(x: f64) -> f64 {
         sum += add;
     }
     2.0 / PI.sqrt() * sum
-}
-
-impl Coords for glam::DVec3 {
-    const ZERO: Self = glam::DVec3::ZERO;
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        glam::DVec3::splat(x)
-    }
-    #[inline(always)]
-    fn dot(self, b: Self) -> f64 {
-        glam::DVec3::dot(self, b)
-    }
-    #[inline(always)]
-    fn length_squared(self) -> f64 {
-        glam::DVec3::length_squared(self)
-    }
-    #[inline(always)]
-    fn min(self, b: Self) -> Self {
-        glam::DVec3::min(self, b)
-    }
-    #[inline(always)]
-    fn max(self, b: Self) -> Self {
-        glam::DVec3::max(self, b)
-    }
 }
 
 impl CoordsTensor for glam::DMat3 {
