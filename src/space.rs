@@ -18,7 +18,8 @@ use std::f64::consts::PI;
 use std::fmt::Debug;
 use std::ops::{Add, AddAssign, Div, Index, IndexMut, Mul, Neg, Sub, SubAssign};
 
-/// An `f64` vector of a space: a position, velocity or acceleration (m, m/s, m/s²).
+/// An `f64` vector of a space: a position, velocity or acceleration (m, m/s, m/s²); the
+/// product of two is componentwise.
 pub trait Coords:
     Copy
     + Debug
@@ -31,6 +32,7 @@ pub trait Coords:
     + Add<Output = Self>
     + Sub<Output = Self>
     + Mul<f64, Output = Self>
+    + Mul<Output = Self>
     + Div<f64, Output = Self>
     + Neg<Output = Self>
     + AddAssign

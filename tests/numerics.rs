@@ -281,7 +281,7 @@ fn mirror_images_follow_the_slip_condition() {
             Vector::new(-0.3, 0.4),
         ),
     ] {
-        let walls = MirrorWalls::rectangular_tank(lo, hi, false, slip);
+        let walls = MirrorWalls::<D2>::rectangular_tank(lo, hi, false, slip);
         let mut img = Images::default();
         walls.generate(&pos, &vel, 0.1, &mut img);
         assert_eq!(
@@ -300,7 +300,7 @@ fn mirror_images_follow_the_slip_condition() {
         );
     }
     // A closed lid adds the top wall.
-    let walls = MirrorWalls::rectangular_tank(lo, hi, true, Slip::NoSlip);
+    let walls = MirrorWalls::<D2>::rectangular_tank(lo, hi, true, Slip::NoSlip);
     let mut img = Images::default();
     walls.generate(&[Vector::new(0.5, 0.97)], &[Vector::ZERO], 0.1, &mut img);
     assert_eq!(img.pos, vec![Vector::new(0.5, 1.03)]);

@@ -4,9 +4,9 @@
 //! across it, with the same density, pressure and mass. No-slip reverses both velocity
 //! components; free-slip reverses only the normal one. A particle near two perpendicular
 //! walls also gets the corner image (mirrored across both), whose velocity is the two
-//! reflections applied in turn.
+//! reflections applied in turn; in a 3D box a particle near three walls on three axes
+//! also gets the image across all three.
 
-use crate::dim::{DIM, Vector};
 pub use crate::neighbors::Images;
 use crate::neighbors::images::IMAGE_BLOCK;
 use crate::space::{Coords, D2, Space};
@@ -69,9 +69,8 @@ impl Wall {
     }
 }
 
-/// The mirror walls of a case, in the space `S`. The walls and the tank are written for any
-/// space; the images ([`MirrorWalls::generate`]: the corners) and the crossings for the
-/// plane.
+/// The mirror walls of a case, in the space `S`: the walls of a box tank, their images
+/// (faces, and in 3D the edges and corners) and the crossings, written for any space.
 #[derive(Debug, Clone)]
 pub struct MirrorWalls<S: Space = D2> {
     /// The walls.
@@ -129,12 +128,12 @@ impl<S: Space> MirrorWalls<S> {
     }
 }
 
-impl MirrorWalls<D2> {
+impl<S: Space> MirrorWalls<S> {
     /// Generates the images of all fluid particles within `radius` of a wall (m), and, in a
     /// periodic domain, the periodic copies of the particles within `radius` of either end
     /// (with the wall images of those copies). Rebuilt at every force evaluation; the
     /// buffers are reused.
-    pub fn generate(&self, pos: &[Vector], vel: &[Vector], radius: f64, out: &mut Images) {
+    pub fn generate(&self, pos: &[S::Vector], vel: &[S::Vector], radius: f64, out: &mut Images<S>) {
         let mut parts = std::mem::take(&mut out.parts);
         parts.resize_with(pos.len().div_ceil(IMAGE_BLOCK), Images::default);
         let (inner_lo, inner_hi) = self.imageless_box(radius);
@@ -144,7 +143,7 @@ impl MirrorWalls<D2> {
             let hi = (lo + IMAGE_BLOCK).min(pos.len());
             for i in lo..hi {
                 let x = pos[i];
-                let inside = (0..DIM).all(|d| x[d] > inner_lo[d] && x[d] < inner_hi[d]);
+                let inside = (0..S::DIM).all(|d| x[d] > inner_lo[d] && x[d] < inner_hi[d]);
                 if !inside {
                     self.images_of(i, x, vel[i], radius, part);
                 }
@@ -161,10 +160,10 @@ impl MirrorWalls<D2> {
     /// every wall and from both periodic ends, with a margin of 1e-9 `radius` so that the
     /// exact tests of [`MirrorWalls::images_of`] (which particles outside it go through)
     /// would give none either, whatever the rounding.
-    fn imageless_box(&self, radius: f64) -> (Vector, Vector) {
+    fn imageless_box(&self, radius: f64) -> (S::Vector, S::Vector) {
         let reach = radius * (1.0 + 1e-9);
-        let mut lo = Vector::splat(f64::NEG_INFINITY);
-        let mut hi = Vector::splat(f64::INFINITY);
+        let mut lo = S::Vector::splat(f64::NEG_INFINITY);
+        let mut hi = S::Vector::splat(f64::INFINITY);
         for w in &self.walls {
             if w.inward > 0.0 {
                 lo[w.axis] = lo[w.axis].max(w.coord + reach);
@@ -173,21 +172,22 @@ impl MirrorWalls<D2> {
             }
         }
         if let Some(l) = self.period_x {
-            lo.x = lo.x.max(reach);
-            hi.x = hi.x.min(l - reach);
+            lo[0] = lo[0].max(reach);
+            hi[0] = hi[0].min(l - reach);
         }
         (lo, hi)
     }
 
     /// The images of fluid particle `i` (at `x`, moving at `u`), periodic copies included.
     #[inline]
-    fn images_of(&self, i: usize, x: Vector, u: Vector, radius: f64, out: &mut Images) {
-        let one = Vector::ONE;
+    fn images_of(&self, i: usize, x: S::Vector, u: S::Vector, radius: f64, out: &mut Images<S>) {
+        let one = S::Vector::splat(1.0);
         self.mirror_images(i, x, u, radius, out);
         if let Some(l) = self.period_x {
             for shift in [l, -l] {
-                let xc = Vector::new(x.x + shift, x.y);
-                if (shift > 0.0 && x.x < radius) || (shift < 0.0 && x.x > l - radius) {
+                let mut xc = x;
+                xc[0] = x[0] + shift;
+                if (shift > 0.0 && x[0] < radius) || (shift < 0.0 && x[0] > l - radius) {
                     out.push(i, xc, u, one, one);
                     self.mirror_images(i, xc, u, radius, out);
                 }
@@ -195,9 +195,21 @@ impl MirrorWalls<D2> {
         }
     }
 
-    /// The wall images (corner images included) of fluid particle `i` seen at `x`.
-    fn mirror_images(&self, i: usize, x: Vector, u: Vector, radius: f64, out: &mut Images) {
-        let mut near: [usize; 2 * DIM] = [0; 2 * DIM];
+    /// The wall images of fluid particle `i` seen at `x`: across each wall within `radius`,
+    /// then across each pair of such walls on different axes (the corner images of the
+    /// plane, the edge images of a box), then, in 3D, across each three on three axes (the
+    /// corner images of a box). An image across several walls has their reflections and
+    /// velocity maps applied in turn.
+    fn mirror_images(
+        &self,
+        i: usize,
+        x: S::Vector,
+        u: S::Vector,
+        radius: f64,
+        out: &mut Images<S>,
+    ) {
+        // At most two walls a particle is near on each axis.
+        let mut near = [0usize; 6];
         let mut n_near = 0;
         for (w, wall) in self.walls.iter().enumerate() {
             let d = wall.distance(x);
@@ -213,18 +225,37 @@ impl MirrorWalls<D2> {
                 );
             }
         }
-        // Corner images: across each pair of near walls on different axes.
-        for a in 0..n_near {
-            for b in a + 1..n_near {
-                let (wa, wb) = (&self.walls[near[a]], &self.walls[near[b]]);
+        let near = &near[..n_near];
+        let slip = self.slip;
+        // The image across walls `ws` (on distinct axes), in the order given.
+        let across = |ws: &[&Wall], out: &mut Images<S>| {
+            let (mut xi, mut sp, mut sv) = (x, S::Vector::splat(1.0), S::Vector::splat(1.0));
+            for (k, w) in ws.iter().enumerate() {
+                xi = w.mirror_pos(xi);
+                if k == 0 {
+                    (sp, sv) = (w.pos_signs(), w.vel_signs(slip));
+                } else {
+                    sp = sp * w.pos_signs::<S::Vector>();
+                    sv = sv * w.vel_signs::<S::Vector>(slip);
+                }
+            }
+            out.push(i, xi, u, sp, sv);
+        };
+        for (a, &na) in near.iter().enumerate() {
+            for &nb in &near[a + 1..] {
+                let (wa, wb) = (&self.walls[na], &self.walls[nb]);
                 if wa.axis != wb.axis {
-                    out.push(
-                        i,
-                        wb.mirror_pos(wa.mirror_pos(x)),
-                        u,
-                        wa.pos_signs::<Vector>() * wb.pos_signs::<Vector>(),
-                        wa.vel_signs::<Vector>(self.slip) * wb.vel_signs::<Vector>(self.slip),
-                    );
+                    across(&[wa, wb], out);
+                }
+            }
+        }
+        for (a, &na) in near.iter().enumerate() {
+            for (b, &nb) in near.iter().enumerate().skip(a + 1) {
+                for &nc in &near[b + 1..] {
+                    let (wa, wb, wc) = (&self.walls[na], &self.walls[nb], &self.walls[nc]);
+                    if wa.axis != wb.axis && wa.axis != wc.axis && wb.axis != wc.axis {
+                        across(&[wa, wb, wc], out);
+                    }
                 }
             }
         }
@@ -238,12 +269,12 @@ impl MirrorWalls<D2> {
     /// is pulled towards its own image), so without this a splash can leak. Returns the
     /// number of reflections; `series.csv` reports their sum as `wall_reflections`.
     #[inline(always)]
-    pub fn enforce(&self, x: &mut Vector, u: &mut Vector) -> usize {
+    pub fn enforce(&self, x: &mut S::Vector, u: &mut S::Vector) -> usize {
         if let Some(l) = self.period_x {
-            if x.x < 0.0 {
-                x.x += l;
-            } else if x.x >= l {
-                x.x -= l;
+            if x[0] < 0.0 {
+                x[0] += l;
+            } else if x[0] >= l {
+                x[0] -= l;
             }
         }
         let mut n = 0;

@@ -1,7 +1,7 @@
 //! The mirror images of one evaluation (method.md §4): what the mirror walls
 //! ([`crate::boundary::MirrorWalls`]) generate and the neighbour set takes in as sources.
 
-use crate::dim::Vector;
+use crate::space::{D2, Space};
 
 /// Image particles of one evaluation: `source[k]` is the fluid particle image `k` mirrors.
 ///
@@ -11,27 +11,27 @@ use crate::dim::Vector;
 /// velocity gradient is then V (∇u) R, which [`super::SourceSet`] uses to give
 /// images their viscous stress.
 #[derive(Debug, Default, Clone)]
-pub struct Images {
+pub struct Images<S: Space = D2> {
     /// Fluid index each image mirrors.
     pub source: Vec<u32>,
     /// Image position (m).
-    pub pos: Vec<Vector>,
+    pub pos: Vec<S::Vector>,
     /// Image velocity (m/s).
-    pub vel: Vec<Vector>,
+    pub vel: Vec<S::Vector>,
     /// Diagonal of R (±1 per axis).
-    pub sign_pos: Vec<Vector>,
+    pub sign_pos: Vec<S::Vector>,
     /// Diagonal of V (±1 per velocity component).
-    pub sign_vel: Vec<Vector>,
+    pub sign_vel: Vec<S::Vector>,
     /// The images of each block of [`IMAGE_BLOCK`] fluid particles, built in parallel and
     /// joined in order (kept between evaluations for their capacity).
-    pub(crate) parts: Vec<Images>,
+    pub(crate) parts: Vec<Images<S>>,
 }
 
 /// Fluid particles per block of the parallel image generation (a constant, so the images
 /// come out in the same order for any number of threads).
 pub(crate) const IMAGE_BLOCK: usize = 16_384;
 
-impl Images {
+impl<S: Space> Images<S> {
     /// Number of images.
     pub fn len(&self) -> usize {
         self.pos.len()
@@ -48,10 +48,14 @@ impl Images {
             + vec_bytes(&self.vel)
             + vec_bytes(&self.sign_pos)
             + vec_bytes(&self.sign_vel)
-            + self.parts.iter().map(Images::heap_bytes).sum::<usize>()
+            + self
+                .parts
+                .iter()
+                .map(Images::<S>::heap_bytes)
+                .sum::<usize>()
     }
     /// Appends the images of `other`.
-    pub(crate) fn extend(&mut self, other: &Images) {
+    pub(crate) fn extend(&mut self, other: &Images<S>) {
         self.source.extend_from_slice(&other.source);
         self.pos.extend_from_slice(&other.pos);
         self.vel.extend_from_slice(&other.vel);
@@ -69,10 +73,10 @@ impl Images {
     pub(crate) fn push(
         &mut self,
         source: usize,
-        pos: Vector,
-        u: Vector,
-        sign_pos: Vector,
-        sign_vel: Vector,
+        pos: S::Vector,
+        u: S::Vector,
+        sign_pos: S::Vector,
+        sign_vel: S::Vector,
     ) {
         self.source.push(source as u32);
         self.pos.push(pos);
