@@ -1,11 +1,12 @@
 //! method.md §3 density re-initialisation: first-order MLS, with Shepard as the fallback.
 //!
 //! The MLS moment matrix is built in coordinates scaled by h, so its entries are of order
-//! one and its condition number is a property of the neighbourhood, not of the units. A
-//! particle falls back to the zeroth-order (Shepard) form when det A ≤ 0 or when the 1-norm
-//! condition number ‖A‖₁‖A⁻¹‖₁ exceeds `max_condition` (case key
-//! `numerics.mls_max_condition`): in the bulk it is about 2–3, at a flat free surface
-//! about 10–20, and it diverges for a particle with few or collinear neighbours (a splash).
+//! one and its condition number is a property of the neighbourhood, not of the units (3×3
+//! in the plane, solved in closed form; 4×4 in 3D, by Cholesky). A particle falls back to
+//! the zeroth-order (Shepard) form when det A ≤ 0 or when the 1-norm condition number
+//! ‖A‖₁‖A⁻¹‖₁ exceeds `max_condition` (case key `numerics.mls_max_condition`): in the bulk
+//! it is about 2–3, at a flat free surface about 10–20, and it diverges for a particle with
+//! few or collinear neighbours (a splash).
 
 use crate::kernel::Kernel;
 use crate::neighbors::SourceSet;
@@ -54,18 +55,8 @@ pub fn reinit_density<K: Kernel>(
             let mut b = [0.0f64; 3];
             src.for_each_hot_neighbor(xi, radius, |s, rij, r2| {
                 let w = kernel.w(r2.sqrt());
-                let (x, z) = (rij.x * inv_h, rij.y * inv_h);
-                let vw = w * s.m / s.rho;
-                a[0] += vw;
-                a[1] += vw * x;
-                a[2] += vw * z;
-                a[3] += vw * x * x;
-                a[4] += vw * x * z;
-                a[5] += vw * z * z;
-                let mw = w * s.m;
-                b[0] += mw;
-                b[1] += mw * x;
-                b[2] += mw * z;
+                let p = [1.0, rij.x * inv_h, rij.y * inv_h];
+                add_mls_moments(&mut a, &mut b, p, w * s.m / s.rho, w * s.m);
             });
             let shepard = b[0] / a[0];
             if method == DensityReinit::Shepard {
@@ -86,6 +77,32 @@ pub fn reinit_density<K: Kernel>(
         .sum();
     ReinitStats {
         shepard_fallbacks: fallbacks,
+    }
+}
+
+/// Adds one neighbour to the method.md (3.2) moment sums of a particle: A += V W p pᵀ (its
+/// upper triangle `a`, row by row) and b += m W p, for the basis p = (1, x̂, ẑ) in the plane
+/// or (1, x̂, ŷ, ẑ) in 3D (the offset scaled by 1/h; `vw` = V W, `mw` = m W). `M` is
+/// N(N+1)/2.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub fn add_mls_moments<const N: usize, const M: usize>(
+    a: &mut [f64; M],
+    b: &mut [f64; N],
+    p: [f64; N],
+    vw: f64,
+    mw: f64,
+) {
+    debug_assert_eq!(M, N * (N + 1) / 2);
+    let mut k = 0;
+    for i in 0..N {
+        for j in i..N {
+            a[k] += vw * p[i] * p[j];
+            k += 1;
+        }
+    }
+    for i in 0..N {
+        b[i] += mw * p[i];
     }
 }
 
@@ -116,4 +133,73 @@ pub fn mls_first_row(a: &[f64; 6], max_condition: f64) -> Option<[f64; 3]> {
         return None;
     }
     Some([c00 * inv, c01 * inv, c02 * inv])
+}
+
+/// (β0, β1x, β1y, β1z) = A⁻¹ (1, 0, 0, 0)ᵀ for the symmetric 4×4 moment matrix of 3D MLS
+/// (`a`: its upper triangle row by row, as [`add_mls_moments`] sums it), or `None` where A
+/// is not positive definite or its 1-norm condition number exceeds `max_condition` (the
+/// same test as [`mls_first_row`]). A is a sum of V W p pᵀ with positive weights, so a
+/// Cholesky factorisation exists exactly when it is non-singular; A⁻¹ follows from it
+/// column by column, and its first column is β (A is symmetric).
+// Index loops read as the matrix algebra they are.
+#[allow(clippy::needless_range_loop)]
+pub fn mls_first_row_4(a: &[f64; 10], max_condition: f64) -> Option<[f64; 4]> {
+    const N: usize = 4;
+    let mut m = [[0.0f64; N]; N];
+    let mut k = 0;
+    for i in 0..N {
+        for j in i..N {
+            m[i][j] = a[k];
+            m[j][i] = a[k];
+            k += 1;
+        }
+    }
+    // A = L Lᵀ.
+    let mut l = [[0.0f64; N]; N];
+    for j in 0..N {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if d.is_nan() || d <= 0.0 || d.is_infinite() {
+            return None;
+        }
+        l[j][j] = d.sqrt();
+        for i in j + 1..N {
+            let mut s = m[i][j];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            l[i][j] = s / l[j][j];
+        }
+    }
+    // Column c of A⁻¹: L y = e_c, then Lᵀ x = y.
+    let mut inv = [[0.0f64; N]; N];
+    for (c, col) in inv.iter_mut().enumerate() {
+        let mut y = [0.0f64; N];
+        for i in 0..N {
+            let mut s = if i == c { 1.0 } else { 0.0 };
+            for k in 0..i {
+                s -= l[i][k] * y[k];
+            }
+            y[i] = s / l[i][i];
+        }
+        for i in (0..N).rev() {
+            let mut s = y[i];
+            for k in i + 1..N {
+                s -= l[k][i] * col[k];
+            }
+            col[i] = s / l[i][i];
+        }
+    }
+    let norm = |x: &[[f64; N]; N]| {
+        (0..N)
+            .map(|c| x[c].iter().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    };
+    let condition = norm(&m) * norm(&inv);
+    if condition.is_nan() || condition > max_condition {
+        return None;
+    }
+    Some(inv[0])
 }

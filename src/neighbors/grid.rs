@@ -9,7 +9,7 @@
 
 use crate::dim::Vector;
 use crate::particles::resize_tight;
-use crate::space::{Coords, D2, Space};
+use crate::space::{Coords, D2, D3, Space};
 use rayon::prelude::*;
 
 /// The candidate rows of one query point ([`CellGrid::candidate_rows`]).
@@ -108,6 +108,93 @@ impl HalfStencil {
         } else {
             let r = (self.cz + dz) * grid.dims[0];
             grid.slots_of_cells(r + self.x0, r + self.x1 + 1)
+        }
+    }
+}
+
+/// The forward half of the stencil of one cell of a 3D grid ([`CellGrid::half_stencil_3d`]):
+/// the rest of the cell's own row along x, the rows after it in its own plane, and the
+/// rows of the planes above it, `reach` cells to each side.
+#[derive(Clone, Copy, Default)]
+pub struct HalfStencil3 {
+    /// First and last cell column (x) of the stencil.
+    x0: usize,
+    x1: usize,
+    /// The cell's row (y) and plane (z).
+    cy: usize,
+    cz: usize,
+    /// Rows after the cell's own in its plane.
+    own_rows: usize,
+    /// First and last row (y) in the planes above, and the number of those planes.
+    y0: usize,
+    y1: usize,
+    planes: usize,
+    /// The slot after the last of the stencil's cells in the cell's own row.
+    own_end: usize,
+}
+
+impl HalfStencil3 {
+    /// Runs of cells scanned: the rest of the own row, the rows after it in the own plane,
+    /// then every row of each plane above.
+    #[inline(always)]
+    pub fn runs(&self) -> usize {
+        1 + self.own_rows + self.planes * (self.y1 - self.y0 + 1)
+    }
+
+    /// The slots that slot `s` of the cell pairs with in run `k` of the stencil
+    /// (`k < runs()`): for k = 0 the slots after it in its own row, then whole rows. Over
+    /// all runs and all slots every pair of slots within reach of each other is visited
+    /// once, by the one that comes first in the cell order.
+    #[inline(always)]
+    pub fn run(&self, grid: &CellGrid<D3>, s: usize, k: usize) -> std::ops::Range<usize> {
+        if k == 0 {
+            return s + 1..self.own_end;
+        }
+        let [nx, ny, _] = grid.dims;
+        let (y, z) = if k <= self.own_rows {
+            (self.cy + k, self.cz)
+        } else {
+            let k = k - 1 - self.own_rows;
+            let width = self.y1 - self.y0 + 1;
+            (self.y0 + k % width, self.cz + 1 + k / width)
+        };
+        let row = (z * ny + y) * nx;
+        grid.slots_of_cells(row + self.x0, row + self.x1 + 1)
+    }
+}
+
+/// The slots of one slab of a 3D grid in cell order, each with its cell's half stencil
+/// ([`CellGrid::slab_slots`]).
+pub struct SlabSlots<'a> {
+    grid: &'a CellGrid<D3>,
+    /// The next cell to enter (its linear index) and the cell after the slab's last.
+    c: usize,
+    c_end: usize,
+    /// The rest of the current cell's slots, and that cell's stencil.
+    cell: std::ops::Range<usize>,
+    stencil: HalfStencil3,
+}
+
+impl Iterator for SlabSlots<'_> {
+    type Item = (usize, HalfStencil3);
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Self::Item> {
+        loop {
+            if let Some(s) = self.cell.next() {
+                return Some((s, self.stencil));
+            }
+            if self.c >= self.c_end {
+                return None;
+            }
+            let c = self.c;
+            self.c += 1;
+            self.cell = self.grid.slots_of_cells(c, c + 1);
+            if !self.cell.is_empty() {
+                let [nx, ny, _] = self.grid.dims;
+                let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
+                self.stencil = self.grid.half_stencil_3d(cx, cy, cz);
+            }
         }
     }
 }
@@ -228,8 +315,9 @@ impl<S: Space> CellGrid<S> {
         self.reach as usize
     }
 
-    /// Sorted slots of the cells `c0..c1` (cell index x + dims\[0\]·z; the cells of a row,
-    /// and consecutive rows, are contiguous in the sorted order).
+    /// Sorted slots of the cells `c0..c1` (cell index x + n_x z in the plane, x + n_x (y +
+    /// n_y z) in 3D; the cells of a row, and consecutive rows, are contiguous in the sorted
+    /// order).
     #[inline(always)]
     pub fn slots_of_cells(&self, c0: usize, c1: usize) -> std::ops::Range<usize> {
         self.cell_start[c0] as usize..self.cell_start[c1] as usize
@@ -276,6 +364,25 @@ impl<S: Space> CellGrid<S> {
             }
         }
     }
+
+    /// Calls `f(strip)` for every strip of `reach` cell layers along the last axis (rows of
+    /// the plane, planes of a 3D grid), in two colours (the even strips, then the odd
+    /// ones), the strips of one colour in parallel with one `T` a thread. A pass over the
+    /// half stencils of a strip's cells ([`CellGrid::half_stencil`], in 3D
+    /// [`CellGrid::half_stencil_3d`]) writes only to that strip and the next, so strips of
+    /// one colour never write to the same slot, and each strip runs in cell order on one
+    /// thread: the sums come out in one order for any number of threads.
+    pub fn for_each_strip_coloured<T: Default + Send>(&self, f: impl Fn(&mut T, usize) + Sync) {
+        let reach = self.reach as usize;
+        let n_strips = self.dims.as_ref()[S::DIM - 1].div_ceil(reach);
+        for colour in 0..2 {
+            let count = (n_strips + 1 - colour) / 2;
+            (0..count)
+                .into_par_iter()
+                .with_max_len(1)
+                .for_each_init(T::default, |state, q| f(state, 2 * q + colour));
+        }
+    }
 }
 
 impl CellGrid<D2> {
@@ -293,24 +400,6 @@ impl CellGrid<D2> {
             cz,
             rows: (cz + reach).min(nz - 1) - cz + 1,
             own_end: self.slots_of_cells(row + x1 + 1, row + x1 + 1).start,
-        }
-    }
-
-    /// Calls `f(strip)` for every strip of `reach` cell rows, in two colours (the even
-    /// strips, then the odd ones), the strips of one colour in parallel with one `T` a
-    /// thread. A pass over the [`CellGrid::half_stencil`]s of a strip's cells writes only to
-    /// that strip and the next, so strips of one colour never write to the same slot, and
-    /// each strip runs in cell order on one thread: the sums come out in one order for any
-    /// number of threads.
-    pub fn for_each_strip_coloured<T: Default + Send>(&self, f: impl Fn(&mut T, usize) + Sync) {
-        let reach = self.reach as usize;
-        let n_strips = self.dims[1].div_ceil(reach);
-        for colour in 0..2 {
-            let count = (n_strips + 1 - colour) / 2;
-            (0..count)
-                .into_par_iter()
-                .with_max_len(1)
-                .for_each_init(T::default, |state, q| f(state, 2 * q + colour));
         }
     }
 
@@ -365,6 +454,46 @@ impl CellGrid<D2> {
     #[inline(always)]
     pub fn for_each_candidate(&self, x: Vector, mut f: impl FnMut(usize)) {
         self.for_each_candidate_row(x, |rows| rows.for_each(&mut f));
+    }
+}
+
+impl CellGrid<D3> {
+    /// The forward half of the stencil of cell (`cx`, `cy`, `cz`): the rest of its own row,
+    /// the rows after it in its plane, and the planes above it, `reach` cells to each side.
+    #[inline(always)]
+    pub fn half_stencil_3d(&self, cx: usize, cy: usize, cz: usize) -> HalfStencil3 {
+        let [nx, ny, nz] = self.dims;
+        let reach = self.reach as usize;
+        let x1 = (cx + reach).min(nx - 1);
+        let row = (cz * ny + cy) * nx;
+        HalfStencil3 {
+            x0: cx.saturating_sub(reach),
+            x1,
+            cy,
+            cz,
+            own_rows: (cy + reach).min(ny - 1) - cy,
+            y0: cy.saturating_sub(reach),
+            y1: (cy + reach).min(ny - 1),
+            planes: (cz + reach).min(nz - 1) - cz,
+            own_end: self.slots_of_cells(row + x1 + 1, row + x1 + 1).start,
+        }
+    }
+
+    /// The slots of slab `slab` ([`CellGrid::for_each_strip_coloured`]: its `reach` cell
+    /// planes) in cell order, each with its cell's [`CellGrid::half_stencil_3d`].
+    #[inline(always)]
+    pub fn slab_slots(&self, slab: usize) -> SlabSlots<'_> {
+        let [nx, ny, nz] = self.dims;
+        let reach = self.reach as usize;
+        let plane = nx * ny;
+        let z0 = (slab * reach).min(nz);
+        SlabSlots {
+            grid: self,
+            c: z0 * plane,
+            c_end: (z0 + reach).min(nz) * plane,
+            cell: 0..0,
+            stencil: HalfStencil3::default(),
+        }
     }
 }
 
