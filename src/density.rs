@@ -10,6 +10,7 @@
 
 use crate::kernel::Kernel;
 use crate::neighbors::SourceSet;
+use crate::space::{D2, D3, Space};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -33,13 +34,91 @@ pub struct ReinitStats {
     pub shepard_fallbacks: usize,
 }
 
+/// The MLS of a space (method.md (3.1)–(3.2)): its moment sums and their solve, 3×3 in the
+/// plane, 4×4 in 3D.
+pub trait MlsSpace: Space {
+    /// The sums A (upper triangle) and b of one particle.
+    type Moments: Copy + Send;
+    /// No neighbours yet.
+    fn no_moments() -> Self::Moments;
+    /// Adds a neighbour at offset `r_over_h` (r_ij/h) with V W = `vw` and m W = `mw`.
+    fn add(m: &mut Self::Moments, r_over_h: Self::Vector, vw: f64, mw: f64);
+    /// The Shepard density (3.3) Σ m W / Σ V W.
+    fn shepard(m: &Self::Moments) -> f64;
+    /// The MLS density (3.1), or `None` where A is singular or its condition number exceeds
+    /// `max_condition`.
+    fn mls(m: &Self::Moments, max_condition: f64) -> Option<f64>;
+}
+
+/// The moment sums of a basis of `N` functions (`M` = N(N+1)/2 entries of A).
+#[derive(Clone, Copy)]
+pub struct Moments<const N: usize, const M: usize> {
+    a: [f64; M],
+    b: [f64; N],
+}
+
+impl<const N: usize, const M: usize> Moments<N, M> {
+    const ZERO: Self = Self {
+        a: [0.0; M],
+        b: [0.0; N],
+    };
+
+    /// β·b, summed from the first term on.
+    #[inline(always)]
+    fn apply(&self, beta: [f64; N]) -> f64 {
+        let first = beta[0] * self.b[0];
+        beta.iter()
+            .zip(&self.b)
+            .skip(1)
+            .fold(first, |r, (x, y)| r + x * y)
+    }
+}
+
+impl MlsSpace for D2 {
+    type Moments = Moments<3, 6>;
+    fn no_moments() -> Self::Moments {
+        Moments::ZERO
+    }
+    #[inline(always)]
+    fn add(m: &mut Self::Moments, r: Self::Vector, vw: f64, mw: f64) {
+        add_mls_moments(&mut m.a, &mut m.b, [1.0, r.x, r.y], vw, mw);
+    }
+    #[inline(always)]
+    fn shepard(m: &Self::Moments) -> f64 {
+        m.b[0] / m.a[0]
+    }
+    #[inline(always)]
+    fn mls(m: &Self::Moments, max_condition: f64) -> Option<f64> {
+        mls_first_row(&m.a, max_condition).map(|beta| m.apply(beta))
+    }
+}
+
+impl MlsSpace for D3 {
+    type Moments = Moments<4, 10>;
+    fn no_moments() -> Self::Moments {
+        Moments::ZERO
+    }
+    #[inline(always)]
+    fn add(m: &mut Self::Moments, r: Self::Vector, vw: f64, mw: f64) {
+        add_mls_moments(&mut m.a, &mut m.b, [1.0, r.x, r.y, r.z], vw, mw);
+    }
+    #[inline(always)]
+    fn shepard(m: &Self::Moments) -> f64 {
+        m.b[0] / m.a[0]
+    }
+    #[inline(always)]
+    fn mls(m: &Self::Moments, max_condition: f64) -> Option<f64> {
+        mls_first_row_4(&m.a, max_condition).map(|beta| m.apply(beta))
+    }
+}
+
 /// Re-initialised densities, written to `out` (one per fluid particle of the fluid `src` was
 /// built from, at the positions the set holds).
-pub fn reinit_density<K: Kernel>(
+pub fn reinit_density<K: Kernel, S: MlsSpace>(
     kernel: &K,
     method: DensityReinit,
     max_condition: f64,
-    src: &SourceSet,
+    src: &SourceSet<S>,
     out: &mut [f64],
 ) -> ReinitStats {
     let radius = kernel.radius();
@@ -50,22 +129,20 @@ pub fn reinit_density<K: Kernel>(
         .with_min_len(256)
         .map(|(i, rho_out)| {
             let xi = src.fluid_state(i).0;
-            // A = Σ W V Ã (symmetric, six entries), b = Σ m W (1, x̂, ẑ).
-            let mut a = [0.0f64; 6]; // a00 a01 a02 a11 a12 a22
-            let mut b = [0.0f64; 3];
+            // A = Σ W V p pᵀ, b = Σ m W p, p = (1, r_ij/h).
+            let mut m = S::no_moments();
             src.for_each_hot_neighbor(xi, radius, |s, rij, r2| {
                 let w = kernel.w(r2.sqrt());
-                let p = [1.0, rij.x * inv_h, rij.y * inv_h];
-                add_mls_moments(&mut a, &mut b, p, w * s.m / s.rho, w * s.m);
+                S::add(&mut m, rij * inv_h, w * s.m / s.rho, w * s.m);
             });
-            let shepard = b[0] / a[0];
+            let shepard = S::shepard(&m);
             if method == DensityReinit::Shepard {
                 *rho_out = shepard;
                 return 0;
             }
-            match mls_first_row(&a, max_condition) {
-                Some(beta) => {
-                    *rho_out = beta[0] * b[0] + beta[1] * b[1] + beta[2] * b[2];
+            match S::mls(&m, max_condition) {
+                Some(rho) => {
+                    *rho_out = rho;
                     0
                 }
                 None => {

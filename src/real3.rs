@@ -210,6 +210,22 @@ impl<T: Real> Sym3<T> {
     }
 }
 
+impl Sym3<f64> {
+    /// The symmetric part as held: the diagonal and the upper triangle (column > row) of
+    /// `t`, as [`crate::real::Sym2::of`] in the plane.
+    #[inline(always)]
+    pub fn of(t: &glam::DMat3) -> Self {
+        Self {
+            xx: t.x_axis.x,
+            xy: t.y_axis.x,
+            xz: t.z_axis.x,
+            yy: t.y_axis.y,
+            yz: t.z_axis.y,
+            zz: t.z_axis.z,
+        }
+    }
+}
+
 impl<T: Real> Add for Sym3<T> {
     type Output = Self;
     #[inline(always)]

@@ -10,8 +10,8 @@
 //! [`D3`] (issue 27) has its types and kernel normalisations, and docs/dimensions.md lists
 //! the code that is still written for the plane alone.
 
-use crate::real::{Real, RealVector, Vec2};
-use crate::real3::Vec3;
+use crate::real::{Mat2, Real, RealVector, Sym2, Vec2};
+use crate::real3::{Mat3, Sym3, Vec3};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use std::f64::consts::PI;
@@ -39,6 +39,7 @@ pub trait Coords:
     + SubAssign
     + Index<usize, Output = f64>
     + IndexMut<usize>
+    + bytemuck::Pod
     + 'static
 {
     /// The zero vector.
@@ -97,6 +98,15 @@ pub trait Space: Copy + Debug + Default + Send + Sync + 'static {
     fn real(v: Self::Vector) -> Self::Vec<f64>;
     /// The pair terms' vector back as the stored one (the same bits).
     fn coords(v: Self::Vec<f64>) -> Self::Vector;
+    /// The pair terms' tensor (a sum such as ∇u) as the stored one (the same bits).
+    fn tensor(t: <Self::Vec<f64> as RealVector>::Tensor) -> Self::Tensor;
+    /// A stored symmetric tensor (τ/ρ²) as the pair terms' symmetric tensor, its
+    /// off-diagonal taken from the upper triangle (the same bits).
+    fn sym(t: &Self::Tensor) -> <Self::Vec<f64> as RealVector>::Sym;
+    /// V G R for the diagonal sign maps `v` (of the velocity) and `r` (of the position) of a
+    /// mirror image: (V G R)_ab = v_a G_ab r_b, the velocity gradient of the image of a
+    /// particle whose gradient is `g` (method.md §4).
+    fn reflect_gradient(g: &Self::Tensor, v: Self::Vector, r: Self::Vector) -> Self::Tensor;
     /// A case-file coordinate list as a vector, `None` unless it has `DIM` entries.
     fn vector_from_slice(v: &[f64]) -> Option<Self::Vector>;
     /// α/(1 − C_b) of the method.md §2 Gaussian at smoothing length `h` (1/m^DIM), truncated
@@ -128,6 +138,18 @@ impl Space for D2 {
     #[inline(always)]
     fn coords(v: Vec2<f64>) -> glam::DVec2 {
         glam::DVec2::new(v.x, v.y)
+    }
+    #[inline(always)]
+    fn tensor(t: Mat2<f64>) -> glam::DMat2 {
+        t.into()
+    }
+    #[inline(always)]
+    fn sym(t: &glam::DMat2) -> Sym2<f64> {
+        Sym2::of(t)
+    }
+    #[inline(always)]
+    fn reflect_gradient(g: &glam::DMat2, v: glam::DVec2, r: glam::DVec2) -> glam::DMat2 {
+        glam::DMat2::from_cols(v * g.x_axis * r.x, v * g.y_axis * r.y)
     }
     fn vector_from_slice(v: &[f64]) -> Option<glam::DVec2> {
         (v.len() == 2).then(|| glam::DVec2::new(v[0], v[1]))
@@ -213,6 +235,18 @@ impl Space for D3 {
     #[inline(always)]
     fn coords(v: Vec3<f64>) -> glam::DVec3 {
         glam::DVec3::new(v.x, v.y, v.z)
+    }
+    #[inline(always)]
+    fn tensor(t: Mat3<f64>) -> glam::DMat3 {
+        t.into()
+    }
+    #[inline(always)]
+    fn sym(t: &glam::DMat3) -> Sym3<f64> {
+        Sym3::of(t)
+    }
+    #[inline(always)]
+    fn reflect_gradient(g: &glam::DMat3, v: glam::DVec3, r: glam::DVec3) -> glam::DMat3 {
+        glam::DMat3::from_cols(v * g.x_axis * r.x, v * g.y_axis * r.y, v * g.z_axis * r.z)
     }
     fn vector_from_slice(v: &[f64]) -> Option<glam::DVec3> {
         (v.len() == 3).then(|| glam::DVec3::new(v[0], v[1], v[2]))

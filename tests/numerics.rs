@@ -150,7 +150,7 @@ proptest! {
         per_radius in 1usize..4,
     ) {
         let points: Vec<Vector> = pts.iter().map(|&(x, z)| Vector::new(x, z)).collect();
-        let mut grid = CellGrid::default();
+        let mut grid = CellGrid::<D2>::default();
         grid.build(&points, radius, per_radius);
         for (i, &x) in points.iter().enumerate().step_by(7) {
             let mut found = Vec::new();
@@ -174,12 +174,6 @@ proptest! {
             });
             found.sort();
             prop_assert_eq!(found, brute_force(&points, q, radius));
-        }
-        // The query written for any space visits the plane's rows, in the same order.
-        for &x in points.iter().step_by(11) {
-            let mut rows = Vec::new();
-            grid.for_each_candidate_run(x, |r| rows.push(r));
-            prop_assert_eq!(rows, grid.candidate_rows(x).collect::<Vec<_>>());
         }
     }
 

@@ -1,14 +1,17 @@
 //! Issue 27: the 3D building blocks against independent references: the mirror images of a
 //! box tank (faces, edges, corners) against the reflections enumerated axis by axis and
 //! against the kernel sum of an unbounded lattice, the 3D half stencil and its slab colouring
-//! against brute-force pairs, and the 4×4 MLS solve against a linear density field.
+//! against brute-force pairs, the 4×4 MLS solve and the re-initialisation against a linear
+//! density field, and the scalar passes over `D3` against a hydrostatic column and a linear
+//! velocity field.
 
 use glam::DVec3;
 use proptest::prelude::*;
 use rheosph::boundary::{Images, MirrorWalls, Slip};
-use rheosph::density::{add_mls_moments, mls_first_row_4};
+use rheosph::density::{DensityReinit, add_mls_moments, mls_first_row_4, reinit_density};
 use rheosph::kernel::{Kernel, WendlandC2};
-use rheosph::neighbors::CellGrid;
+use rheosph::neighbors::{CellGrid, Dummies, ImageParams, SourceSet};
+use rheosph::particles::Fluid;
 use rheosph::space::D3;
 
 /// The reflections of `x` in the unit box that its images must be: for every non-empty set
@@ -175,6 +178,62 @@ fn box_images_complete_the_kernel_support_at_a_corner() {
     );
 }
 
+/// Periodic along x and y over a mirror floor: the kernel sum of a particle at a corner of
+/// the periodic cell (next to the floor) equals the bulk's, the periodic copies (across x, y
+/// and both) and their floor images completing its support; a particle carried out across
+/// a periodic end comes back in at the other.
+#[test]
+fn periodic_copies_along_x_and_y_complete_the_support() {
+    let dx = 0.01;
+    let (nx, ny, nz) = (10, 9, 10);
+    let k = WendlandC2::new::<D3>(1.3 * dx);
+    let radius = k.radius();
+    let at = |i: usize| (i as f64 + 0.5) * dx;
+    let mut pos = Vec::new();
+    for iz in 0..nz {
+        for iy in 0..ny {
+            for ix in 0..nx {
+                pos.push(DVec3::new(at(ix), at(iy), at(iz)));
+            }
+        }
+    }
+    let (lx, ly) = (nx as f64 * dx, ny as f64 * dx);
+    let walls = MirrorWalls::<D3>::rectangular_tank(
+        DVec3::ZERO,
+        DVec3::new(lx, ly, 1.0),
+        false,
+        Slip::NoSlip,
+    )
+    .periodic_x(lx)
+    .periodic_y(ly);
+    let mut img = Images::<D3>::default();
+    walls.generate(&pos, &vec![DVec3::ZERO; pos.len()], radius, &mut img);
+    let all: Vec<DVec3> = pos.iter().chain(img.pos.iter()).copied().collect();
+    let sum = |x: DVec3| -> f64 {
+        all.iter()
+            .map(|&y| k.w((x - y).length()) * dx * dx * dx)
+            .sum()
+    };
+    // A particle in the middle layer, any column (the periodic cell has no bulk in x, y).
+    let mid = sum(pos[(nz / 2 * ny) * nx]);
+    let corner = sum(pos[0]);
+    let column_bottom = sum(pos[nx / 2 + nx * (ny / 2)]);
+    assert!(
+        (corner - column_bottom).abs() < 1e-12 && (mid - 1.0).abs() < 0.02,
+        "corner Σ V W = {corner}, mid-cell bottom {column_bottom}, middle layer {mid}"
+    );
+    let (mut x, mut u) = (
+        DVec3::new(-1e-4, ly + 2e-4, 0.05),
+        DVec3::new(-1.0, 1.0, 0.0),
+    );
+    walls.enforce(&mut x, &mut u);
+    assert!(
+        (x - DVec3::new(lx - 1e-4, 2e-4, 0.05)).length() < 1e-12,
+        "{x}"
+    );
+    assert_eq!(u, DVec3::new(-1.0, 1.0, 0.0));
+}
+
 /// 3D MLS (method.md (3.1)–(3.2) with the basis (1, x, y, z)) reproduces a linear density
 /// field exactly on an irregular cloud, and falls back on a degenerate (planar) neighbourhood.
 #[test]
@@ -225,4 +284,200 @@ fn mls_4x4_reproduces_a_linear_field_in_3d() {
     // All neighbours in one plane: A is singular in z, the solve declines.
     let flat: Vec<DVec3> = cloud.iter().map(|&p| DVec3::new(p.x, p.y, 0.0)).collect();
     assert_eq!(solve(&flat, DVec3::ZERO), None);
+}
+
+fn water() -> rheosph::eos::Tait {
+    rheosph::eos::Tait {
+        rho0: 1000.0,
+        c0: 20.0,
+        gamma: 7.0,
+        p0: 0.0,
+        d1: 0.0,
+        p_min: f64::NEG_INFINITY,
+    }
+}
+
+/// A cubic lattice of `n` = (nx, ny, nz) particles of spacing `dx`, offset dx/2 from the
+/// planes x = 0, y = 0, z = 0, each with density `rho(x)` and mass ρ dx³.
+fn lattice(n: [usize; 3], dx: f64, rho: impl Fn(DVec3) -> f64) -> Fluid<D3> {
+    let mut f = Fluid::<D3>::default();
+    for iz in 0..n[2] {
+        for iy in 0..n[1] {
+            for ix in 0..n[0] {
+                let at = |i: usize| (i as f64 + 0.5) * dx;
+                let x = DVec3::new(at(ix), at(iy), at(iz));
+                let r = rho(x);
+                f.push(x, r, r * dx * dx * dx);
+            }
+        }
+    }
+    f
+}
+
+/// The scalar passes over `D3` (method.md §2, the same term functions as the plane's) on a
+/// column of water at rest in a box with mirror walls on the floor and the four sides: the
+/// pressure gradient (2.5) with the images' hydrostatic pressure (4.3) balances gravity below
+/// the free surface, and the velocity gradient of a linear field is exact in the bulk to the
+/// lattice's quadrature error.
+#[test]
+fn scalar_passes_balance_a_hydrostatic_column_in_3d() {
+    use rheosph::physics::artificial_viscosity::ArtificialViscosity;
+    use rheosph::physics::params::{MomentumParams, PairConstants, RatesParams};
+    use rheosph::physics::reference::{momentum, rates};
+    let (dx, g) = (0.01, 9.81);
+    let n = [10, 10, 16];
+    let depth = n[2] as f64 * dx;
+    let eos = water();
+    let mut fluid = lattice(n, dx, |x| eos.hydrostatic(depth - x.z, g).1);
+    let k = rheosph::kernel::Gaussian::new::<D3>(1.3 * dx);
+    let radius = k.radius();
+    let hi = DVec3::new(n[0] as f64 * dx, n[1] as f64 * dx, 1.0);
+    let walls = MirrorWalls::<D3>::rectangular_tank(DVec3::ZERO, hi, false, Slip::NoSlip);
+    let gravity = DVec3::new(0.0, 0.0, -g);
+    let av = ArtificialViscosity {
+        balsara: false,
+        ..Default::default()
+    };
+    let rp = RatesParams::<D3> {
+        xsph_eps: 0.0,
+        av,
+        delta: 0.0,
+        c0: eos.c0,
+        rho0: eos.rho0,
+        gravity,
+        riemann: None,
+    };
+    let mp = MomentumParams::<D3> {
+        av,
+        use_av: true,
+        gravity,
+        viscous: None,
+        eta2: 0.0,
+    };
+    let img = ImageParams::<D3> {
+        gravity,
+        ..Default::default()
+    };
+    let build = |fluid: &Fluid<D3>| {
+        let mut images = Images::<D3>::default();
+        walls.generate(&fluid.pos, &fluid.vel, radius, &mut images);
+        let mut src = SourceSet::<D3>::default();
+        let none = Dummies::<D3>::default();
+        src.build(fluid, &images, &none, &eos, radius, 2, img, true);
+        src
+    };
+    let src = build(&fluid);
+    let c = PairConstants::new(k.h(), &rp, &mp, src.wall_floor());
+    fluid.hold_optional(true, true, false);
+    rates(&k, &src, &eos, &c, false, &mut fluid.derivatives());
+    momentum(&k, &src, &eos, &c, &mp, None, &mut fluid.derivatives());
+    // Below the free surface's kernel support: the pressure gradient balances gravity,
+    // floor and side walls (with their edges and corners) included.
+    let deep: Vec<usize> = (0..fluid.len())
+        .filter(|&i| fluid.pos[i].z < depth - radius)
+        .collect();
+    let worst = deep
+        .iter()
+        .map(|&i| fluid.acc[i].length())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 0.01 * g,
+        "largest |Du/Dt| below the surface layer {worst} m/s², against g = {g}"
+    );
+    // At rest, continuity gives no density change.
+    assert!(
+        fluid.drho.iter().all(|&d| d.abs() < 1e-9),
+        "Dρ/Dt ≠ 0 at rest"
+    );
+
+    // A divergence-free linear velocity field: ∇u in the bulk (a support from every wall and
+    // the surface) within 1 % of the exact diag(α, β, −α−β).
+    let (alpha, beta) = (0.3, -0.1);
+    for i in 0..fluid.len() {
+        let x = fluid.pos[i];
+        fluid.vel[i] = DVec3::new(alpha * x.x, beta * x.y, -(alpha + beta) * x.z);
+    }
+    let src = build(&fluid);
+    rates(&k, &src, &eos, &c, false, &mut fluid.derivatives());
+    let exact = glam::DMat3::from_diagonal(DVec3::new(alpha, beta, -(alpha + beta)));
+    let bulk = (0..fluid.len()).filter(|&i| {
+        let x = fluid.pos[i];
+        (0..3).all(|d| x[d] > radius && x[d] < [hi.x, hi.y, depth][d] - radius)
+    });
+    let mut seen = 0;
+    for i in bulk {
+        seen += 1;
+        let err = (fluid.vel_grad[i] - exact).to_cols_array();
+        let worst = err.iter().map(|e| e.abs()).fold(0.0, f64::max);
+        assert!(
+            worst < 0.01 * alpha,
+            "particle {i}: ∇u off by {worst} (exact {exact:?}, got {:?})",
+            fluid.vel_grad[i]
+        );
+        assert!(
+            fluid.drho[i].abs() < 1e-6 * fluid.rho[i] * alpha,
+            "Dρ/Dt of a solenoidal field"
+        );
+    }
+    assert!(seen > 0, "no bulk particle");
+}
+
+/// method.md §3 re-initialisation over `D3`: first-order MLS reproduces a linear density field
+/// at every particle of a lattice block (edges and corners included), Shepard does not.
+#[test]
+fn mls_reinit_reproduces_a_linear_field_in_3d() {
+    let dx = 0.01;
+    let field = |x: DVec3| 1000.0 + 300.0 * x.x - 200.0 * x.y + 500.0 * x.z;
+    let fluid = lattice([8, 7, 9], dx, field);
+    let k = WendlandC2::new::<D3>(1.3 * dx);
+    let mut src = SourceSet::<D3>::default();
+    let eos = water();
+    src.build(
+        &fluid,
+        &Images::<D3>::default(),
+        &Dummies::<D3>::default(),
+        &eos,
+        k.radius(),
+        2,
+        ImageParams::<D3>::default(),
+        true,
+    );
+    let mut out = vec![0.0; fluid.len()];
+    let stats = reinit_density(&k, DensityReinit::Mls, 1e12, &src, &mut out);
+    assert_eq!(stats.shepard_fallbacks, 0);
+    for (i, &got) in out.iter().enumerate() {
+        let want = field(fluid.pos[i]);
+        assert!(
+            (got - want).abs() < 1e-10 * want,
+            "particle {i}: {got} vs {want}"
+        );
+    }
+    let mut shep = vec![0.0; fluid.len()];
+    reinit_density(&k, DensityReinit::Shepard, 1e12, &src, &mut shep);
+    let worst = (0..fluid.len())
+        .map(|i| (shep[i] - field(fluid.pos[i])).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst > 0.1,
+        "Shepard reproduced the field too ({worst} kg/m³)"
+    );
+}
+
+/// method.md §4: the velocity gradient of an image is V (∇u) R. Under a no-slip floor
+/// (R = diag(1, 1, −1), V = −1) a shear ∂u/∂z keeps its sign, so the image carries the wall
+/// shear stress; under a free-slip floor (V = R) it is reversed, so the wall carries none.
+#[test]
+fn image_velocity_gradient_keeps_no_slip_shear_in_3d() {
+    use rheosph::space::Space;
+    let gamma = 2.5;
+    // Column b holds ∂u/∂x_b: ∂u_x/∂z = γ.
+    let g = glam::DMat3::from_cols(DVec3::ZERO, DVec3::ZERO, DVec3::new(gamma, 0.0, 0.0));
+    let r = DVec3::new(1.0, 1.0, -1.0);
+    let no_slip = D3::reflect_gradient(&g, -DVec3::ONE, r);
+    assert_eq!(no_slip.z_axis.x, gamma);
+    let free_slip = D3::reflect_gradient(&g, r, r);
+    assert_eq!(free_slip.z_axis.x, -gamma);
+    // Everything else stays zero.
+    let rest: f64 = no_slip.to_cols_array().iter().map(|v| v.abs()).sum::<f64>() - gamma;
+    assert_eq!(rest, 0.0);
 }

@@ -79,6 +79,8 @@ pub struct MirrorWalls<S: Space = D2> {
     pub slip: Slip,
     /// Period along x (m) when the domain is periodic in x (then there are no x walls).
     pub period_x: Option<f64>,
+    /// Period along y (m) of a 3D domain periodic in y (then there are no y walls).
+    pub period_y: Option<f64>,
     /// Whether a particle that a step carried across a wall is put back
     /// ([`MirrorWalls::enforce`]; `tank.reflect_crossings`).
     pub reflect: bool,
@@ -109,6 +111,7 @@ impl<S: Space> MirrorWalls<S> {
             walls,
             slip,
             period_x: None,
+            period_y: None,
             reflect: true,
             space: PhantomData,
         }
@@ -124,6 +127,17 @@ impl<S: Space> MirrorWalls<S> {
     pub fn periodic_x(mut self, length: f64) -> Self {
         self.walls.retain(|w| w.axis != 0);
         self.period_x = Some(length);
+        self
+    }
+
+    /// The same 3D walls made periodic along y with period `length` (m): the y walls go.
+    pub fn periodic_y(mut self, length: f64) -> Self {
+        assert!(
+            S::DIM == 3,
+            "periodic along y needs a horizontal y axis (3D)"
+        );
+        self.walls.retain(|w| w.axis != 1);
+        self.period_y = Some(length);
         self
     }
 }
@@ -175,21 +189,47 @@ impl<S: Space> MirrorWalls<S> {
             lo[0] = lo[0].max(reach);
             hi[0] = hi[0].min(l - reach);
         }
+        if let Some(l) = self.period_y {
+            lo[1] = lo[1].max(reach);
+            hi[1] = hi[1].min(l - reach);
+        }
         (lo, hi)
     }
 
-    /// The images of fluid particle `i` (at `x`, moving at `u`), periodic copies included.
+    /// The images of fluid particle `i` (at `x`, moving at `u`), periodic copies included:
+    /// across the x ends, then across the y ends (each also shifted across an x end when
+    /// the particle is near both), each copy with its wall images.
     #[inline]
     fn images_of(&self, i: usize, x: S::Vector, u: S::Vector, radius: f64, out: &mut Images<S>) {
-        let one = S::Vector::splat(1.0);
         self.mirror_images(i, x, u, radius, out);
-        if let Some(l) = self.period_x {
-            for shift in [l, -l] {
-                let mut xc = x;
-                xc[0] = x[0] + shift;
-                if (shift > 0.0 && x[0] < radius) || (shift < 0.0 && x[0] > l - radius) {
-                    out.push(i, xc, u, one, one);
-                    self.mirror_images(i, xc, u, radius, out);
+        // The shifts along `axis` of period `l` that bring a copy within `radius` of x.
+        let shifts = |axis: usize, l: f64| {
+            [l, -l].into_iter().filter(move |&shift| {
+                (shift > 0.0 && x[axis] < radius) || (shift < 0.0 && x[axis] > l - radius)
+            })
+        };
+        let copy = |sx: f64, sy: f64, out: &mut Images<S>| {
+            let one = S::Vector::splat(1.0);
+            let mut xc = x;
+            xc[0] = x[0] + sx;
+            if sy != 0.0 {
+                xc[1] = x[1] + sy;
+            }
+            out.push(i, xc, u, one, one);
+            self.mirror_images(i, xc, u, radius, out);
+        };
+        if let Some(lx) = self.period_x {
+            for sx in shifts(0, lx) {
+                copy(sx, 0.0, out);
+            }
+        }
+        if let Some(ly) = self.period_y {
+            for sy in shifts(1, ly) {
+                copy(0.0, sy, out);
+                if let Some(lx) = self.period_x {
+                    for sx in shifts(0, lx) {
+                        copy(sx, sy, out);
+                    }
                 }
             }
         }
@@ -270,11 +310,13 @@ impl<S: Space> MirrorWalls<S> {
     /// number of reflections; `series.csv` reports their sum as `wall_reflections`.
     #[inline(always)]
     pub fn enforce(&self, x: &mut S::Vector, u: &mut S::Vector) -> usize {
-        if let Some(l) = self.period_x {
-            if x[0] < 0.0 {
-                x[0] += l;
-            } else if x[0] >= l {
-                x[0] -= l;
+        for (axis, period) in [(0, self.period_x), (1, self.period_y)] {
+            if let Some(l) = period {
+                if x[axis] < 0.0 {
+                    x[axis] += l;
+                } else if x[axis] >= l {
+                    x[axis] -= l;
+                }
             }
         }
         let mut n = 0;

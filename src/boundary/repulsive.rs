@@ -89,11 +89,13 @@ impl RepulsiveWall<D2> {
         }
         Self::from_points(pos, normal, params)
     }
+}
 
+impl<S: Space> RepulsiveWall<S> {
     /// Total repulsive acceleration on a fluid particle at `x` (m/s²).
     #[inline]
-    pub fn acceleration(&self, x: Vector) -> Vector {
-        let mut a = Vector::ZERO;
+    pub fn acceleration(&self, x: S::Vector) -> S::Vector {
+        let mut a = S::Vector::ZERO;
         if self.sorted.is_empty() {
             return a;
         }
@@ -102,9 +104,7 @@ impl RepulsiveWall<D2> {
         });
         a
     }
-}
 
-impl<S: Space> RepulsiveWall<S> {
     /// A wall of the given particles (world positions) and normals.
     pub fn from_points(
         pos: Vec<S::Vector>,

@@ -3,18 +3,18 @@
 //! ([`Hot`], [`ViscHot`]); how images get their pressure ([`ImageParams`]); the body's dummy
 //! particles ([`Dummies`]).
 
-use crate::dim::{Tensor, Vector};
+use crate::dim::Vector;
 use crate::eos::Tait;
-use crate::space::{D2, Space};
+use crate::space::{Coords, CoordsTensor, D2, Space};
 
 /// One neighbour as the pair loops see it. `Default` is all zeros (not derived: glam's
 /// default matrix is the identity).
 #[derive(Debug, Clone, Copy)]
-pub struct Source {
+pub struct Source<S: Space = D2> {
     /// Position (m).
-    pub pos: Vector,
+    pub pos: S::Vector,
     /// Velocity (m/s).
-    pub vel: Vector,
+    pub vel: S::Vector,
     /// Density (kg/m³).
     pub rho: f64,
     /// Pressure (Pa).
@@ -35,14 +35,14 @@ pub struct Source {
     /// Effective viscosity μ (Pa·s), method.md §7 (zero without physical viscosity).
     pub mu: f64,
     /// Viscous stress over density squared, τ/ρ² (m⁵/(kg s²) per component), method.md §7.
-    pub tau_rho2: Tensor,
+    pub tau_rho2: S::Tensor,
 }
 
-impl Default for Source {
+impl<S: Space> Default for Source<S> {
     fn default() -> Self {
         Self {
-            pos: Vector::ZERO,
-            vel: Vector::ZERO,
+            pos: S::Vector::ZERO,
+            vel: S::Vector::ZERO,
             rho: 0.0,
             p: 0.0,
             m: 0.0,
@@ -52,7 +52,7 @@ impl Default for Source {
             vol: 0.0,
             p_sum_floor: 0.0,
             mu: 0.0,
-            tau_rho2: Tensor::ZERO,
+            tau_rho2: S::Tensor::ZERO,
         }
     }
 }
@@ -61,11 +61,11 @@ impl Default for Source {
 /// and the pressure-sum floor are not held: the volume is computed from m and ρ (the same
 /// division as [`Source`]'s, so the same value), and the floor, the same for every source
 /// it applies to ([`SourceSet::wall_floor`]), is marked by the sign of the sound speed.
-#[derive(Debug, Clone, Copy, Default, bytemuck::Pod, bytemuck::Zeroable)]
+#[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(16))]
-pub struct Hot {
+pub struct Hot<S: Space = D2> {
     /// Velocity (m/s).
-    pub vel: Vector,
+    pub vel: S::Vector,
     /// Density (kg/m³).
     pub rho: f64,
     /// Mass (kg/m).
@@ -77,9 +77,9 @@ pub struct Hot {
     pub(super) c_signed: f64,
 }
 
-impl Hot {
+impl<S: Space> Hot<S> {
     #[inline(always)]
-    pub(super) fn of(s: &Source) -> Self {
+    pub(super) fn of(s: &Source<S>) -> Self {
         Self {
             vel: s.vel,
             rho: s.rho,
@@ -96,7 +96,7 @@ impl Hot {
     /// The hot fields of a fluid particle (no wall floor): what [`Hot::of`] gives for
     /// its [`Source`].
     #[inline(always)]
-    pub(super) fn fluid(vel: Vector, rho: f64, m: f64, p_rho2: f64, c: f64) -> Self {
+    pub(super) fn fluid(vel: S::Vector, rho: f64, m: f64, p_rho2: f64, c: f64) -> Self {
         Self {
             vel,
             rho,
@@ -161,7 +161,7 @@ pub struct ViscHot {
 
 impl ViscHot {
     #[inline(always)]
-    pub(super) fn of(s: &Source) -> Self {
+    pub(super) fn of(s: &Source<D2>) -> Self {
         let t = s.tau_rho2;
         debug_assert!(t.x_axis.y == t.y_axis.x, "τ/ρ² not symmetric: {t:?}");
         Self {
@@ -178,35 +178,41 @@ impl ViscHot {
 
 /// How mirror images are given their pressure.
 #[derive(Debug, Clone, Copy)]
-pub struct ImageParams {
+pub struct ImageParams<S: Space = D2> {
     /// An image's pressure is its source's plus ρ_i `gravity`·(x_image − x_i): gravity for
     /// the hydrostatic correction, zero for a plain copy (m/s²).
-    pub gravity: Vector,
+    pub gravity: S::Vector,
     /// Lower bound of the pressure sum p_i/ρ_i² + p_j/ρ_j² of a particle–image pair: 0 keeps
     /// a wall from pulling fluid under tension towards it (−∞: no bound).
     pub pressure_floor: f64,
     /// Period along x of a periodic domain (m): a periodic copy is the same fluid, so the
     /// hydrostatic correction uses the displacement with whole periods removed.
     pub period_x: Option<f64>,
+    /// Period along y of a 3D domain periodic in y (m), likewise.
+    pub period_y: Option<f64>,
 }
 
-impl ImageParams {
+impl<S: Space> ImageParams<S> {
     /// The image's hydrostatic pressure offset ρ_i g·(x_img − x_i), whole periods removed.
     #[inline(always)]
-    pub(super) fn pressure_offset(&self, rho: f64, mut d: Vector) -> f64 {
+    pub(super) fn pressure_offset(&self, rho: f64, mut d: S::Vector) -> f64 {
         if let Some(l) = self.period_x {
-            d.x -= (d.x / l).round() * l;
+            d[0] -= (d[0] / l).round() * l;
+        }
+        if let Some(l) = self.period_y {
+            d[1] -= (d[1] / l).round() * l;
         }
         rho * self.gravity.dot(d)
     }
 }
 
-impl Default for ImageParams {
+impl<S: Space> Default for ImageParams<S> {
     fn default() -> Self {
         Self {
-            gravity: Vector::ZERO,
+            gravity: S::Vector::ZERO,
             pressure_floor: f64::NEG_INFINITY,
             period_x: None,
+            period_y: None,
         }
     }
 }
@@ -239,12 +245,10 @@ impl<S: Space> Dummies<S> {
     pub fn is_empty(&self) -> bool {
         self.pos.is_empty()
     }
-}
 
-impl Dummies<D2> {
     /// Dummy `k` as a source: mass ρ_w V_w, so its volume is its area; the pair pressure
     /// sum bounded below by `floor` as for images.
-    pub fn source(&self, k: usize, eos: &Tait, floor: f64) -> Source {
+    pub fn source(&self, k: usize, eos: &Tait, floor: f64) -> Source<S> {
         let mut s = Source {
             pos: self.pos[k],
             vel: self.vel[k],
@@ -261,7 +265,7 @@ impl Dummies<D2> {
 /// `fluid_of` of a source that stands for no fluid particle (a dummy).
 pub const NO_FLUID: u32 = u32::MAX;
 
-impl Source {
+impl<S: Space> Source<S> {
     /// Density and pressure of a source whose pressure differs from its fluid particle's by
     /// the hydrostatic `dp` (images; zero for fluid particles). The density follows the
     /// pressure through the equation of state, so density differences across a wall are

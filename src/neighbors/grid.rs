@@ -7,35 +7,9 @@
 //! parallel. Queries only read, so any number of threads may query at once, each particle
 //! gathering its own sums (no writes to shared data, no locks).
 
-use crate::dim::Vector;
 use crate::particles::resize_tight;
-use crate::space::{Coords, D2, D3, Space};
+use crate::space::{Coords, D2, Space};
 use rayon::prelude::*;
-
-/// The candidate rows of one query point ([`CellGrid::candidate_rows`]).
-pub struct CandidateRows<'a> {
-    grid: &'a CellGrid,
-    x0: usize,
-    x1: usize,
-    cz: isize,
-    z1: isize,
-}
-
-impl Iterator for CandidateRows<'_> {
-    type Item = std::ops::Range<usize>;
-
-    #[inline(always)]
-    fn next(&mut self) -> Option<Self::Item> {
-        if self.cz > self.z1 {
-            return None;
-        }
-        let row = self.cz as usize * self.grid.dims[0];
-        self.cz += 1;
-        let start = self.grid.cell_start[row + self.x0] as usize;
-        let end = self.grid.cell_start[row + self.x1 + 1] as usize;
-        Some(start..end)
-    }
-}
 
 /// The slots of one strip of cell rows in cell order, each with its cell's half stencil
 /// ([`CellGrid::strip_slots`]).
@@ -108,93 +82,6 @@ impl HalfStencil {
         } else {
             let r = (self.cz + dz) * grid.dims[0];
             grid.slots_of_cells(r + self.x0, r + self.x1 + 1)
-        }
-    }
-}
-
-/// The forward half of the stencil of one cell of a 3D grid ([`CellGrid::half_stencil_3d`]):
-/// the rest of the cell's own row along x, the rows after it in its own plane, and the
-/// rows of the planes above it, `reach` cells to each side.
-#[derive(Clone, Copy, Default)]
-pub struct HalfStencil3 {
-    /// First and last cell column (x) of the stencil.
-    x0: usize,
-    x1: usize,
-    /// The cell's row (y) and plane (z).
-    cy: usize,
-    cz: usize,
-    /// Rows after the cell's own in its plane.
-    own_rows: usize,
-    /// First and last row (y) in the planes above, and the number of those planes.
-    y0: usize,
-    y1: usize,
-    planes: usize,
-    /// The slot after the last of the stencil's cells in the cell's own row.
-    own_end: usize,
-}
-
-impl HalfStencil3 {
-    /// Runs of cells scanned: the rest of the own row, the rows after it in the own plane,
-    /// then every row of each plane above.
-    #[inline(always)]
-    pub fn runs(&self) -> usize {
-        1 + self.own_rows + self.planes * (self.y1 - self.y0 + 1)
-    }
-
-    /// The slots that slot `s` of the cell pairs with in run `k` of the stencil
-    /// (`k < runs()`): for k = 0 the slots after it in its own row, then whole rows. Over
-    /// all runs and all slots every pair of slots within reach of each other is visited
-    /// once, by the one that comes first in the cell order.
-    #[inline(always)]
-    pub fn run(&self, grid: &CellGrid<D3>, s: usize, k: usize) -> std::ops::Range<usize> {
-        if k == 0 {
-            return s + 1..self.own_end;
-        }
-        let [nx, ny, _] = grid.dims;
-        let (y, z) = if k <= self.own_rows {
-            (self.cy + k, self.cz)
-        } else {
-            let k = k - 1 - self.own_rows;
-            let width = self.y1 - self.y0 + 1;
-            (self.y0 + k % width, self.cz + 1 + k / width)
-        };
-        let row = (z * ny + y) * nx;
-        grid.slots_of_cells(row + self.x0, row + self.x1 + 1)
-    }
-}
-
-/// The slots of one slab of a 3D grid in cell order, each with its cell's half stencil
-/// ([`CellGrid::slab_slots`]).
-pub struct SlabSlots<'a> {
-    grid: &'a CellGrid<D3>,
-    /// The next cell to enter (its linear index) and the cell after the slab's last.
-    c: usize,
-    c_end: usize,
-    /// The rest of the current cell's slots, and that cell's stencil.
-    cell: std::ops::Range<usize>,
-    stencil: HalfStencil3,
-}
-
-impl Iterator for SlabSlots<'_> {
-    type Item = (usize, HalfStencil3);
-
-    #[inline(always)]
-    fn next(&mut self) -> Option<Self::Item> {
-        loop {
-            if let Some(s) = self.cell.next() {
-                return Some((s, self.stencil));
-            }
-            if self.c >= self.c_end {
-                return None;
-            }
-            let c = self.c;
-            self.c += 1;
-            self.cell = self.grid.slots_of_cells(c, c + 1);
-            if !self.cell.is_empty() {
-                let [nx, ny, _] = self.grid.dims;
-                let (cx, cy, cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
-                self.stencil = self.grid.half_stencil_3d(cx, cy, cz);
-            }
         }
     }
 }
@@ -326,8 +213,8 @@ impl<S: Space> CellGrid<S> {
     /// Calls `f(range)` for each run of cells along x within the query radius of `x`'s
     /// cell, in any space: the (2s+1)^(DIM−1) rows of the cells within `reach` along the
     /// other axes, each a contiguous range of sorted slots (x runs fastest in the key).
-    /// Candidates only: the caller tests the distance. The plane's passes use the
-    /// equivalent [`CellGrid::candidate_rows`], an iterator over the same runs.
+    /// Candidates only: the caller tests the distance.
+    #[inline(always)]
     pub fn for_each_candidate_run(&self, x: S::Vector, mut f: impl FnMut(std::ops::Range<usize>)) {
         let rel = (x - self.origin) * self.inv_cell;
         let dims = self.dims.as_ref();
@@ -363,6 +250,14 @@ impl<S: Space> CellGrid<S> {
                 d += 1;
             }
         }
+    }
+
+    /// Calls `f(slot)` for every sorted slot in the cells within the query radius of `x`'s
+    /// cell ([`CellGrid::for_each_candidate_run`], run by run). Candidates only: the caller
+    /// tests the distance. `x` need not be one of the binned points.
+    #[inline(always)]
+    pub fn for_each_candidate(&self, x: S::Vector, mut f: impl FnMut(usize)) {
+        self.for_each_candidate_run(x, |run| run.for_each(&mut f));
     }
 
     /// Calls `f(strip)` for every strip of `reach` cell layers along the last axis (rows of
@@ -418,81 +313,6 @@ impl CellGrid<D2> {
             z_end: (z0 + reach).min(self.dims[1]),
             cell: 0..0,
             stencil: HalfStencil::default(),
-        }
-    }
-
-    /// Calls `f(range)` for each row of cells within the query radius of `x`'s cell, with
-    /// the range of sorted slots the row's cells hold (a row's cells are contiguous in the
-    /// sorted order). Candidates only: the caller tests the distance.
-    #[inline(always)]
-    pub fn for_each_candidate_row(&self, x: Vector, f: impl FnMut(std::ops::Range<usize>)) {
-        self.candidate_rows(x).for_each(f);
-    }
-
-    /// The runs of sorted slots that [`CellGrid::for_each_candidate_row`] visits, as an
-    /// iterator (for loops that must not run in a closure).
-    #[inline(always)]
-    pub fn candidate_rows(&self, x: Vector) -> CandidateRows<'_> {
-        let rel = (x - self.origin) * self.inv_cell;
-        let nx = self.dims[0] as isize;
-        let nz = self.dims[1] as isize;
-        let ix = cell_index(rel.x, nx);
-        let iz = cell_index(rel.y, nz);
-        let r = self.reach;
-        CandidateRows {
-            grid: self,
-            x0: (ix - r).max(0) as usize,
-            x1: (ix + r).min(nx - 1) as usize,
-            cz: (iz - r).max(0),
-            z1: (iz + r).min(nz - 1),
-        }
-    }
-
-    /// Calls `f(slot)` for every sorted slot in the cells within the query radius of `x`'s
-    /// cell. Candidates only:
-    /// the caller tests the distance. `x` need not be one of the binned points.
-    #[inline(always)]
-    pub fn for_each_candidate(&self, x: Vector, mut f: impl FnMut(usize)) {
-        self.for_each_candidate_row(x, |rows| rows.for_each(&mut f));
-    }
-}
-
-impl CellGrid<D3> {
-    /// The forward half of the stencil of cell (`cx`, `cy`, `cz`): the rest of its own row,
-    /// the rows after it in its plane, and the planes above it, `reach` cells to each side.
-    #[inline(always)]
-    pub fn half_stencil_3d(&self, cx: usize, cy: usize, cz: usize) -> HalfStencil3 {
-        let [nx, ny, nz] = self.dims;
-        let reach = self.reach as usize;
-        let x1 = (cx + reach).min(nx - 1);
-        let row = (cz * ny + cy) * nx;
-        HalfStencil3 {
-            x0: cx.saturating_sub(reach),
-            x1,
-            cy,
-            cz,
-            own_rows: (cy + reach).min(ny - 1) - cy,
-            y0: cy.saturating_sub(reach),
-            y1: (cy + reach).min(ny - 1),
-            planes: (cz + reach).min(nz - 1) - cz,
-            own_end: self.slots_of_cells(row + x1 + 1, row + x1 + 1).start,
-        }
-    }
-
-    /// The slots of slab `slab` ([`CellGrid::for_each_strip_coloured`]: its `reach` cell
-    /// planes) in cell order, each with its cell's [`CellGrid::half_stencil_3d`].
-    #[inline(always)]
-    pub fn slab_slots(&self, slab: usize) -> SlabSlots<'_> {
-        let [nx, ny, nz] = self.dims;
-        let reach = self.reach as usize;
-        let plane = nx * ny;
-        let z0 = (slab * reach).min(nz);
-        SlabSlots {
-            grid: self,
-            c: z0 * plane,
-            c_end: (z0 + reach).min(nz) * plane,
-            cell: 0..0,
-            stencil: HalfStencil3::default(),
         }
     }
 }

@@ -9,10 +9,12 @@
 use super::fields::{Dummies, Hot, ImageParams, NO_FLUID, Source, ViscHot};
 use super::grid::CellGrid;
 use super::images::Images;
-use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::particles::{Derivatives, Fluid, resize_tight};
+use crate::space::{Coords, D2, Space};
 use rayon::prelude::*;
+
+mod viscous;
 
 /// Positions held after the sources, far outside every support, so that a scan may load
 /// this many at once past the last source (the lane passes' candidate scan).
@@ -45,11 +47,11 @@ impl FluidMap<'_> {
 
 /// Fluid and images, in cell order.
 #[derive(Debug, Default, Clone)]
-pub struct SourceSet {
+pub struct SourceSet<S: Space = D2> {
     /// The grid over all sources.
-    pub grid: CellGrid,
+    pub grid: CellGrid<S>,
     /// Sources in sorted (cell) order; empty unless built `full`.
-    pub pts: Vec<Source>,
+    pub pts: Vec<Source<S>>,
     /// Whether `pts` was filled by the last build.
     full: bool,
     /// Fluid particle each image stands for, in the images' order (a copy of the images'
@@ -63,11 +65,11 @@ pub struct SourceSet {
     /// Number of images.
     n_images: usize,
     /// Positions in sorted order (the candidate scan of the fast pass).
-    spos: Vec<Vector>,
+    spos: Vec<S::Vector>,
     /// The fast pass's fields in sorted order.
-    hot: Vec<Hot>,
+    hot: Vec<Hot<S>>,
     /// The lane-wise viscous pass's fields in sorted order (filled by
-    /// [`SourceSet::refresh_viscous`], empty otherwise).
+    /// [`SourceSet::refresh_viscous`], empty otherwise; the plane's only so far).
     visc: Vec<ViscHot>,
     n_fluid: usize,
     /// Sorted slot of each fluid particle, in the fluid's order (the inverse of the grid's
@@ -95,7 +97,7 @@ fn invert_fluid_order(order: &[u32], nf: usize, out: &mut Vec<u32>) {
         });
 }
 
-impl SourceSet {
+impl<S: Space> SourceSet<S> {
     /// Bins fluid and images for neighbour queries of radius `radius` (m) and gathers them in
     /// cell order, images treated as `img` says.
     ///
@@ -106,13 +108,13 @@ impl SourceSet {
     #[allow(clippy::too_many_arguments)]
     pub fn build(
         &mut self,
-        fluid: &Fluid,
-        images: &Images,
-        dummies: &Dummies,
+        fluid: &Fluid<S>,
+        images: &Images<S>,
+        dummies: &Dummies<S>,
         eos: &Tait,
         radius: f64,
         cells_per_radius: usize,
-        img: ImageParams,
+        img: ImageParams<S>,
         full: bool,
     ) {
         self.full = full;
@@ -125,13 +127,13 @@ impl SourceSet {
         self.n_sources = n;
         self.image_source.clear();
         self.image_source.extend_from_slice(&images.source);
-        // The hot line is filled only after the sort: its buffer holds the keys.
+        // The sorted positions are filled only after the sort: their buffer holds the keys.
         self.size_hot(n);
         self.grid.build_parts_with_keys(
             &[&fluid.pos, &images.pos, &dummies.pos],
             radius,
             cells_per_radius,
-            bytemuck::cast_slice_mut(&mut self.hot[..]),
+            bytemuck::cast_slice_mut(&mut self.spos[..]),
         );
         if !full {
             self.pts = Vec::new();
@@ -139,7 +141,7 @@ impl SourceSet {
         let order = self.grid.order();
         invert_fluid_order(order, nf, &mut self.slot_of);
         // Source `slot` of the sorted order.
-        let source_at = |idx: u32| -> Source {
+        let source_at = |idx: u32| -> Source<S> {
             let idx = idx as usize;
             if idx >= first_dummy {
                 return dummies.source(idx - first_dummy, eos, img.pressure_floor);
@@ -210,7 +212,7 @@ impl SourceSet {
     /// Sets the dummies' density and pressure in the set again (after
     /// [`crate::body::Body::extrapolate_dummies`]); `dummies` must be those the set was
     /// built with.
-    pub fn refresh_dummies(&mut self, dummies: &Dummies, eos: &Tait, img: ImageParams) {
+    pub fn refresh_dummies(&mut self, dummies: &Dummies<S>, eos: &Tait, img: ImageParams<S>) {
         assert!(
             img.pressure_floor.to_bits() == self.wall_floor.to_bits(),
             "dummies refreshed with floor {}, the set was built with {}",
@@ -230,11 +232,11 @@ impl SourceSet {
     /// Sizes `spos` and `hot` for `n` sources and sets the null source after them (and,
     /// in `spos`, [`SCAN`] positions far outside every support, read by whole-vector loads).
     fn size_hot(&mut self, n: usize) {
-        resize_tight(&mut self.spos, n + SCAN, Vector::ZERO);
-        self.spos[n..].fill(Vector::splat(0.25 * f64::MAX.sqrt()));
+        resize_tight(&mut self.spos, n + SCAN, S::Vector::ZERO);
+        self.spos[n..].fill(S::Vector::splat(0.25 * f64::MAX.sqrt()));
         resize_tight(&mut self.hot, n + 1, Hot::default());
         self.hot[n] = Hot {
-            vel: Vector::ZERO,
+            vel: S::Vector::ZERO,
             rho: 1.0,
             m: 0.0,
             p_rho2: 0.0,
@@ -260,18 +262,18 @@ impl SourceSet {
     }
 
     /// Source positions in sorted order.
-    pub fn sorted_positions(&self) -> &[Vector] {
+    pub fn sorted_positions(&self) -> &[S::Vector] {
         &self.spos[..self.n_sources]
     }
 
     /// [`SourceSet::sorted_positions`] followed by [`SCAN`] positions far outside every
     /// support.
-    pub fn sorted_positions_padded(&self) -> &[Vector] {
+    pub fn sorted_positions_padded(&self) -> &[S::Vector] {
         &self.spos
     }
 
     /// The fused pass's fields in sorted order, followed by the null source.
-    pub fn hot_padded(&self) -> &[Hot] {
+    pub fn hot_padded(&self) -> &[Hot<S>] {
         &self.hot
     }
 
@@ -283,7 +285,7 @@ impl SourceSet {
 
     /// Copies density and pressure from the fluid again (after a density
     /// re-initialisation changed them), with the same image pressure correction as `build`.
-    pub fn refresh_density(&mut self, fluid: &Fluid, eos: &Tait, img: ImageParams) {
+    pub fn refresh_density(&mut self, fluid: &Fluid<S>, eos: &Tait, img: ImageParams<S>) {
         let map = FluidMap {
             n_fluid: self.n_fluid,
             image_source: &self.image_source,
@@ -329,7 +331,7 @@ impl SourceSet {
     }
 
     /// Copies the switch k from the fluid (after the first pass computed it).
-    pub fn refresh_switch(&mut self, fluid: &Derivatives) {
+    pub fn refresh_switch(&mut self, fluid: &Derivatives<S>) {
         let map = FluidMap {
             n_fluid: self.n_fluid,
             image_source: &self.image_source,
@@ -341,93 +343,6 @@ impl SourceSet {
             .map(|(s, &idx)| (s, map.of(idx)))
             .filter(|(_, i)| *i != NO_FLUID)
             .for_each(|(s, i)| s.k = fluid.switch[i as usize]);
-    }
-
-    /// Copies the effective viscosity μ and the stress τ/ρ² from the fluid (after the first
-    /// pass computed them). An image with maps R, V has the velocity gradient V (∇u) R of
-    /// its source, so its deformation tensor is D' = V G R + (V G R)ᵀ and its stress μ D'
-    /// (μ the source's); for a no-slip wall this keeps the wall shear stress of the fluid.
-    /// `images` must be those the set was built with.
-    pub fn refresh_viscous(&mut self, fluid: &Derivatives, images: &Images) {
-        let (order, nf) = (self.grid.order(), self.n_fluid);
-        let map = FluidMap {
-            n_fluid: nf,
-            image_source: &self.image_source,
-        };
-        // μ and τ/ρ² of the source of input index `idx` and density `rho`; None for a dummy
-        // (no viscosity of its own: the body is free-slip in the viscous stress of its
-        // neighbours, but for the velocity difference of the Morris form).
-        let viscous_of = |idx: u32, rho: f64| -> Option<(f64, Tensor)> {
-            let i = map.of(idx);
-            if i == NO_FLUID {
-                return None;
-            }
-            let (i, idx) = (i as usize, idx as usize);
-            let (r, v) = if idx < nf {
-                (Vector::ONE, Vector::ONE)
-            } else {
-                (images.sign_pos[idx - nf], images.sign_vel[idx - nf])
-            };
-            let mu = fluid.mu[i];
-            let inv_rho2 = 1.0 / (rho * rho);
-            let tau_rho2 = if r == Vector::ONE && v == Vector::ONE {
-                fluid.tau_of(i) * inv_rho2
-            } else {
-                let g = fluid.vel_grad[i];
-                let g_img = Tensor::from_cols(v * g.x_axis * r.x, v * g.y_axis * r.y);
-                (g_img + g_img.transpose()) * (mu * inv_rho2)
-            };
-            Some((mu, tau_rho2))
-        };
-        let n = self.n_sources;
-        resize_tight(&mut self.visc, n + 1, ViscHot::default());
-        if self.full {
-            // The packed sources carry μ and τ/ρ² too (the scalar momentum pass reads them).
-            self.pts
-                .par_iter_mut()
-                .zip(order.par_iter())
-                .with_min_len(2048)
-                .for_each(|(s, &idx)| {
-                    if let Some((mu, tau_rho2)) = viscous_of(idx, s.rho) {
-                        (s.mu, s.tau_rho2) = (mu, tau_rho2);
-                    }
-                });
-            self.pts
-                .par_iter()
-                .zip(self.visc[..n].par_iter_mut())
-                .with_min_len(4096)
-                .for_each(|(s, v)| *v = ViscHot::of(s));
-        } else {
-            // From the hot line: the same velocity, density and mass as the packed sources
-            // would hold.
-            self.hot[..n]
-                .par_iter()
-                .zip(order.par_iter())
-                .zip(self.visc[..n].par_iter_mut())
-                .with_min_len(4096)
-                .for_each(|((h, &idx), v)| {
-                    let (mu, tau_rho2) = viscous_of(idx, h.rho).unwrap_or((0.0, Tensor::ZERO));
-                    *v = ViscHot::of(&Source {
-                        vel: h.vel,
-                        rho: h.rho,
-                        m: h.m,
-                        mu,
-                        tau_rho2,
-                        ..Source::default()
-                    });
-                });
-        }
-        // The null source that pads the lanes: no mass, so every term is exactly zero.
-        self.visc[n] = ViscHot {
-            rho: 1.0,
-            ..ViscHot::default()
-        };
-    }
-
-    /// The lane-wise viscous pass's fields in sorted order, as the last
-    /// [`SourceSet::refresh_viscous`] set them, followed by a null source (no mass).
-    pub fn visc_hot(&self) -> &[ViscHot] {
-        &self.visc
     }
 
     /// Heap bytes of the set (grid, packed sources, maps).
@@ -464,7 +379,7 @@ impl SourceSet {
     /// step's second evaluation this is the only copy: the fluid's state arrays hold the
     /// derivatives being computed ([`crate::particles::Fluid::lend_state`]).
     #[inline(always)]
-    pub fn fluid_state(&self, i: usize) -> (Vector, &Hot) {
+    pub fn fluid_state(&self, i: usize) -> (S::Vector, &Hot<S>) {
         let s = self.slot_of[i] as usize;
         (self.spos[s], &self.hot[s])
     }
@@ -481,14 +396,15 @@ impl SourceSet {
 
     /// Bins `points` in the set's grid (no grid of its own for a sort of the fluid) and marks
     /// the set empty: the grid's order is then that of `points`.
-    pub fn sort_into_grid(&mut self, points: &[Vector], radius: f64, cells_per_radius: usize) {
-        // The hot line's buffer holds the keys (it is sized as the next build needs it).
+    pub fn sort_into_grid(&mut self, points: &[S::Vector], radius: f64, cells_per_radius: usize) {
+        // The sorted positions' buffer holds the keys (it is sized as the next build needs
+        // it).
         self.size_hot(points.len());
         self.grid.build_parts_with_keys(
             &[points],
             radius,
             cells_per_radius,
-            bytemuck::cast_slice_mut(&mut self.hot[..]),
+            bytemuck::cast_slice_mut(&mut self.spos[..]),
         );
         self.invalidate();
     }
@@ -518,9 +434,9 @@ impl SourceSet {
     #[inline(always)]
     pub fn for_each_neighbor(
         &self,
-        x: Vector,
+        x: S::Vector,
         radius: f64,
-        mut f: impl FnMut(&Source, Vector, f64),
+        mut f: impl FnMut(&Source<S>, S::Vector, f64),
     ) {
         debug_assert!(self.full, "the packed sources were not built");
         let r2max = radius * radius;
@@ -541,9 +457,9 @@ impl SourceSet {
     #[inline(always)]
     pub fn for_each_hot_neighbor(
         &self,
-        x: Vector,
+        x: S::Vector,
         radius: f64,
-        mut f: impl FnMut(&Hot, Vector, f64),
+        mut f: impl FnMut(&Hot<S>, S::Vector, f64),
     ) {
         let r2max = radius * radius;
         let (spos, hot) = (&self.spos, &self.hot);
@@ -561,9 +477,9 @@ impl SourceSet {
     /// ([`SourceSet::fluid_state`]).
     pub fn for_each_fluid_neighbor(
         &self,
-        x: Vector,
+        x: S::Vector,
         radius: f64,
-        mut f: impl FnMut(Vector, usize, &Hot),
+        mut f: impl FnMut(S::Vector, usize, &Hot<S>),
     ) {
         let r2max = radius * radius;
         let (spos, order, nf) = (&self.spos, self.grid.order(), self.n_fluid);
@@ -576,7 +492,7 @@ impl SourceSet {
     }
 
     /// Number of sources within `radius` of `x`, `x` itself included if it is one.
-    pub fn count_within(&self, x: Vector, radius: f64, include_zero: bool) -> u64 {
+    pub fn count_within(&self, x: S::Vector, radius: f64, include_zero: bool) -> u64 {
         let r2max = radius * radius;
         let mut n = 0u64;
         self.grid.for_each_candidate(x, |slot| {

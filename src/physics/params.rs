@@ -3,8 +3,8 @@
 //! ([`PairConstants`]).
 
 use super::artificial_viscosity::ArtificialViscosity;
-use crate::dim::Vector;
 use crate::rheology::{PairMean, StressForm};
+use crate::space::{D2, Space};
 use serde::{Deserialize, Serialize};
 
 /// The dissipation of the pair terms (`numerics.dissipation`).
@@ -21,7 +21,7 @@ pub enum Dissipation {
 
 /// Parameters of pass 1 (continuity, XSPH, ∇u, δ-SPH).
 #[derive(Debug, Clone, Copy)]
-pub struct RatesParams {
+pub struct RatesParams<S: Space = D2> {
     /// XSPH ε (–).
     pub xsph_eps: f64,
     /// Artificial viscosity and switch parameters.
@@ -33,20 +33,20 @@ pub struct RatesParams {
     /// Reference density (kg/m³).
     pub rho0: f64,
     /// Gravity (m/s²), for the diffusion term's hydrostatic correction.
-    pub gravity: Vector,
+    pub gravity: S::Vector,
     /// The Riemann dissipation's limiter η (method.md (2.14)); `None`: the artificial terms.
     pub riemann: Option<f64>,
 }
 
 /// Parameters of pass 2 (pressure, artificial and physical viscosity).
 #[derive(Debug, Clone, Copy)]
-pub struct MomentumParams {
+pub struct MomentumParams<S: Space = D2> {
     /// Artificial viscosity (switch through `av.balsara`).
     pub av: ArtificialViscosity,
     /// Use the artificial viscosity at all.
     pub use_av: bool,
     /// Gravity g (m/s²).
-    pub gravity: Vector,
+    pub gravity: S::Vector,
     /// method.md §7 physical viscous stress: its form and pair mean (`None`: no physical
     /// viscosity).
     pub viscous: Option<(StressForm, PairMean)>,
@@ -57,7 +57,7 @@ pub struct MomentumParams {
 /// The constants of one evaluation with smoothing length `h`, derived once from the
 /// parameters.
 #[derive(Debug, Clone, Copy)]
-pub struct PairConstants {
+pub struct PairConstants<S: Space = D2> {
     /// Smoothing length (m).
     pub h: f64,
     /// η² of the artificial viscosity and the diffusion (m²).
@@ -67,7 +67,7 @@ pub struct PairConstants {
     /// δ h c0 (m²/s).
     pub delta_hc: f64,
     /// ρ0 g / c0² (the δ-SPH hydrostatic correction per metre of r_ij, kg/m⁴).
-    pub hydro: Vector,
+    pub hydro: S::Vector,
     /// Artificial viscosity on.
     pub use_av: bool,
     /// Artificial viscosity and switch parameters.
@@ -75,21 +75,21 @@ pub struct PairConstants {
     /// XSPH ε (–).
     pub xsph_eps: f64,
     /// Gravity (m/s²).
-    pub gravity: Vector,
+    pub gravity: S::Vector,
     /// The Riemann dissipation (2.13)–(2.14) in place of δ-SPH and Π_ij.
     pub riemann: bool,
     /// Its limiter η (–).
     pub riemann_eta: f64,
     /// ρ0 g (Pa/m), the hydrostatic pressure difference per metre of r_ij in (2.13).
-    pub rho0_g: Vector,
+    pub rho0_g: S::Vector,
     /// The images' and dummies' pressure-sum floor
     /// ([`crate::neighbors::SourceSet::wall_floor`]).
     pub wall_floor: f64,
 }
 
-impl PairConstants {
+impl<S: Space> PairConstants<S> {
     /// The constants of one evaluation with smoothing length `h` (m).
-    pub fn new(h: f64, rp: &RatesParams, mp: &MomentumParams, wall_floor: f64) -> Self {
+    pub fn new(h: f64, rp: &RatesParams<S>, mp: &MomentumParams<S>, wall_floor: f64) -> Self {
         Self {
             h,
             eta2: (rp.av.eta_over_h * h).powi(2),

@@ -19,60 +19,65 @@ use super::velocity_gradient::VelocityGradient;
 use super::viscous::{Viscous, ViscousSide};
 use super::xsph::Xsph;
 use crate::boundary::RepulsiveWall;
-use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
 use crate::kernel::Kernel;
 use crate::neighbors::{Dummies, Source, SourceSet};
 use crate::particles::{Derivatives, Fluid};
-use crate::real::{Mat2, Sym2, Vec2};
+use crate::real::{RealSym, RealTensor, RealVector};
+use crate::space::{Coords, Space};
 use rayon::prelude::*;
 
 /// Minimum number of particles a thread takes at once in the pair loops.
 const PAR_CHUNK: usize = 256;
 
+/// The pair terms' vector, tensor and symmetric tensor over `f64` in the space `S`.
+type V<S> = <S as Space>::Vec<f64>;
+type M<S> = <V<S> as RealVector>::Tensor;
+type Sym<S> = <V<S> as RealVector>::Sym;
+
 /// Pass-1 sums of one particle.
 #[derive(Clone, Copy)]
-struct RatesSum {
+struct RatesSum<S: Space> {
     drho: f64,
-    xsph: Vec2<f64>,
-    grad_u: Mat2<f64>,
+    xsph: V<S>,
+    grad_u: M<S>,
 }
 
-impl Default for RatesSum {
+impl<S: Space> Default for RatesSum<S> {
     fn default() -> Self {
         Self {
             drho: 0.0,
-            xsph: Vec2::zero(),
-            grad_u: Mat2::zero(),
+            xsph: V::<S>::zero(),
+            grad_u: M::<S>::zero(),
         }
     }
 }
 
-impl RatesSum {
+impl<S: Space> RatesSum<S> {
     /// Adds neighbour `s` (continuity and density diffusion, XSPH, velocity gradient) for a
     /// particle with velocity `ui`, density `rhoi`, p/ρ² `p_rho2_i` and sound speed `ci`,
     /// the pair at offset `rij` (r² = `r2`) with kernel values `w`, ∇W = `grad`.
     #[inline(always)]
     fn add(
         &mut self,
-        c: &PairConstants,
-        s: &Source,
-        (ui, rhoi, p_rho2_i, ci): (Vector, f64, f64, f64),
-        pair: &Pair,
+        c: &PairConstants<S>,
+        s: &Source<S>,
+        (ui, rhoi, p_rho2_i, ci): (S::Vector, f64, f64, f64),
+        pair: &Pair<S>,
     ) {
-        let u_ij = Vec2::from(ui - s.vel);
-        let (r, g) = (Vec2::from(pair.rij), Vec2::from(pair.grad));
+        let u_ij = S::real(ui - s.vel);
+        let (r, g) = (S::real(pair.rij), S::real(pair.grad));
         let mut drho = Continuity::pair(u_ij, g).share(s.m);
         if c.diffuse {
             let inv_r2e = 1.0 / (pair.r2 + c.eta2);
-            let hydro = Vec2::from(c.hydro);
+            let hydro = S::real(c.hydro);
             drho +=
                 DensityDiffusion::pair(c.delta_hc, rhoi - s.rho, hydro, r, g, inv_r2e).share(s.vol);
         }
         if c.riemann {
             let (p_i, p_j) = (p_rho2_i * rhoi * rhoi, s.p_rho2 * s.rho * s.rho);
             let c_mean = 0.5 * (ci + s.c);
-            drho += RiemannDensity::pair(p_i, p_j, Vec2::from(c.rho0_g), r, g, c_mean).share(s.vol);
+            drho += RiemannDensity::pair(p_i, p_j, S::real(c.rho0_g), r, g, c_mean).share(s.vol);
         }
         self.drho += drho;
         let inv_rho_mean = 1.0 / (0.5 * (rhoi + s.rho));
@@ -82,45 +87,45 @@ impl RatesSum {
 
     /// Dρ/Dt and dr/dt (XSPH, method.md (2.9)) from the sums.
     #[inline(always)]
-    fn finish(&self, c: &PairConstants, ui: Vector) -> (f64, Vector) {
-        (self.drho, ui - Vector::from(self.xsph) * c.xsph_eps)
+    fn finish(&self, c: &PairConstants<S>, ui: S::Vector) -> (f64, S::Vector) {
+        (self.drho, ui - S::coords(self.xsph) * c.xsph_eps)
     }
 }
 
 /// Geometry and kernel values of one pair.
 #[derive(Clone, Copy)]
-struct Pair {
-    rij: Vector,
+struct Pair<S: Space> {
+    rij: S::Vector,
     r2: f64,
     w: f64,
-    grad: Vector,
+    grad: S::Vector,
 }
 
 /// Per-particle state of pass 2.
 #[derive(Clone, Copy)]
-struct MomentumI {
-    u: Vector,
+struct MomentumI<S: Space> {
+    u: S::Vector,
     rho: f64,
     p_rho2: f64,
     c: f64,
     k: f64,
-    visc: ViscousSide<Vec2<f64>>,
+    visc: ViscousSide<V<S>>,
 }
 
 /// Contribution of neighbour `s` to Du_i/Dt: pressure, artificial viscosity and, with
 /// physical viscosity, the viscous stress (method.md (2.5), (2.6), (7.5)–(7.7)).
 #[inline(always)]
-fn momentum_pair(
-    c: &PairConstants,
-    prm: &MomentumParams,
-    i: &MomentumI,
-    s: &Source,
-    rij: Vector,
+fn momentum_pair<S: Space>(
+    c: &PairConstants<S>,
+    prm: &MomentumParams<S>,
+    i: &MomentumI<S>,
+    s: &Source<S>,
+    rij: S::Vector,
     r2: f64,
-    grad: Vector,
-) -> Vector {
-    let u_ij = Vec2::from(i.u - s.vel);
-    let (r, g) = (Vec2::from(rij), Vec2::from(grad));
+    grad: S::Vector,
+) -> S::Vector {
+    let u_ij = S::real(i.u - s.vel);
+    let (r, g) = (S::real(rij), S::real(grad));
     let pi_ij = if c.riemann {
         let c_mean = 0.5 * (i.c + s.c);
         riemann::dissipation(
@@ -142,20 +147,20 @@ fn momentum_pair(
     let mut a = Momentum::pair(i.p_rho2, s.p_rho2, s.p_sum_floor, pi_ij, g).share(s.m);
     if let Some(form) = prm.viscous {
         let j = ViscousSide {
-            tau_rho2: Sym2::of(&s.tau_rho2),
+            tau_rho2: S::sym(&s.tau_rho2),
             mu: s.mu,
             rho: s.rho,
         };
         a += Viscous::pair(form, &i.visc, &j, u_ij, r, r2 + prm.eta2, g).share(s.m);
     }
-    a.into()
+    S::coords(a)
 }
 
 /// The viscous side of fluid particle `i` of density `rho`.
 #[inline(always)]
-fn viscous_side(f: &Derivatives, i: usize, rho: f64) -> ViscousSide<Vec2<f64>> {
+fn viscous_side<S: Space>(f: &Derivatives<S>, i: usize, rho: f64) -> ViscousSide<V<S>> {
     ViscousSide {
-        tau_rho2: Sym2::of(&(f.tau_of(i) * (1.0 / (rho * rho)))),
+        tau_rho2: S::sym(&(f.tau_of(i) * (1.0 / (rho * rho)))),
         mu: f.mu_of(i),
         rho,
     }
@@ -164,7 +169,13 @@ fn viscous_side(f: &Derivatives, i: usize, rho: f64) -> ViscousSide<Vec2<f64>> {
 /// The particle's pass-2 state: its own from the set (the fluid's arrays may hold the
 /// derivatives: [`Fluid::lend_state`]), its switch and viscous state from the fluid.
 #[inline(always)]
-fn momentum_side(f: &Derivatives, i: usize, vel: Vector, rho: f64, eos: &Tait) -> MomentumI {
+fn momentum_side<S: Space>(
+    f: &Derivatives<S>,
+    i: usize,
+    vel: S::Vector,
+    rho: f64,
+    eos: &Tait,
+) -> MomentumI<S> {
     MomentumI {
         u: vel,
         rho,
@@ -177,13 +188,13 @@ fn momentum_side(f: &Derivatives, i: usize, vel: Vector, rho: f64, eos: &Tait) -
 
 /// Pass 1: Dρ/Dt (continuity, δ-SPH), dr/dt (XSPH), ∇u and the switch k for every fluid
 /// particle.
-pub fn rates<K: Kernel>(
+pub fn rates<K: Kernel, S: Space>(
     kernel: &K,
-    src: &SourceSet,
+    src: &SourceSet<S>,
     eos: &Tait,
-    c: &PairConstants,
+    c: &PairConstants<S>,
     balsara: bool,
-    fluid: &mut Derivatives,
+    fluid: &mut Derivatives<S>,
 ) {
     let radius = kernel.radius();
     let h = kernel.h();
@@ -201,14 +212,14 @@ pub fn rates<K: Kernel>(
             let (xi, me) = src.fluid_state(i);
             let (ui, rhoi) = (me.vel, me.rho);
             let own = (ui, rhoi, me.p_rho2, me.c());
-            let mut sum = RatesSum::default();
+            let mut sum = RatesSum::<S>::default();
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 let (w, f) = kernel.w_and_f(r2);
                 let grad = rij * f;
                 sum.add(c, s, own, &Pair { rij, r2, w, grad });
             });
             (*drho, *drdt) = sum.finish(c, ui);
-            *grad_u = Tensor::from(sum.grad_u);
+            *grad_u = S::tensor(sum.grad_u);
             *switch = if balsara {
                 balsara_switch(grad_u, eos.sound_speed(rhoi), h, c.av.balsara_eps)
             } else {
@@ -221,14 +232,14 @@ pub fn rates<K: Kernel>(
 /// repulsive walls. Needs the neighbours' switch and, with physical viscosity, their μ and
 /// τ (method.md §7), so pass 1 and the viscous state must be complete for every particle.
 #[allow(clippy::too_many_arguments)]
-pub fn momentum<K: Kernel>(
+pub fn momentum<K: Kernel, S: Space>(
     kernel: &K,
-    src: &SourceSet,
+    src: &SourceSet<S>,
     eos: &Tait,
-    c: &PairConstants,
-    prm: &MomentumParams,
-    walls: Option<&RepulsiveWall>,
-    fluid: &mut Derivatives,
+    c: &PairConstants<S>,
+    prm: &MomentumParams<S>,
+    walls: Option<&RepulsiveWall<S>>,
+    fluid: &mut Derivatives<S>,
 ) {
     let radius = kernel.radius();
     // acc is taken out so that the optional arrays can be read through their accessors.
@@ -240,7 +251,7 @@ pub fn momentum<K: Kernel>(
         .for_each(|(i, acc)| {
             let (xi, me) = src.fluid_state(i);
             let mi = momentum_side(f, i, me.vel, me.rho, eos);
-            let mut a = Vector::ZERO;
+            let mut a = S::Vector::ZERO;
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 if r2 > 0.0 {
                     let grad = rij * kernel.w_and_f(r2).1;
@@ -260,14 +271,14 @@ pub fn momentum<K: Kernel>(
 /// neighbour is read and its kernel evaluated once per evaluation instead of twice. Same
 /// sums, same order.
 #[allow(clippy::too_many_arguments)]
-pub fn fused<K: Kernel>(
+pub fn fused<K: Kernel, S: Space>(
     kernel: &K,
-    src: &SourceSet,
+    src: &SourceSet<S>,
     eos: &Tait,
-    c: &PairConstants,
-    mp: &MomentumParams,
-    walls: Option<&RepulsiveWall>,
-    fluid: &mut Derivatives,
+    c: &PairConstants<S>,
+    mp: &MomentumParams<S>,
+    walls: Option<&RepulsiveWall<S>>,
+    fluid: &mut Derivatives<S>,
 ) {
     assert!(
         !(c.av.balsara && c.use_av) && mp.viscous.is_none(),
@@ -293,13 +304,13 @@ pub fn fused<K: Kernel>(
                 c: eos.sound_speed(rhoi),
                 k: 1.0,
                 visc: ViscousSide {
-                    tau_rho2: Sym2::zero(),
+                    tau_rho2: Sym::<S>::zero(),
                     mu: 0.0,
                     rho: rhoi,
                 },
             };
-            let mut sum = RatesSum::default();
-            let mut a = Vector::ZERO;
+            let mut sum = RatesSum::<S>::default();
+            let mut a = S::Vector::ZERO;
             src.for_each_neighbor(xi, radius, |s, rij, r2| {
                 let (w, f) = kernel.w_and_f(r2);
                 let grad = rij * f;
@@ -314,7 +325,7 @@ pub fn fused<K: Kernel>(
                 }
             });
             (*drho, *drdt) = sum.finish(c, ui);
-            *grad_u = Tensor::from(sum.grad_u);
+            *grad_u = S::tensor(sum.grad_u);
             *switch = 1.0;
             if let Some(w) = walls {
                 a += w.acceleration(xi);
@@ -330,22 +341,22 @@ pub fn fused<K: Kernel>(
 /// the dummies are summed in their own order, so the result does not depend on the number
 /// of threads.
 #[allow(clippy::too_many_arguments)]
-pub fn dummy_reaction<K: Kernel>(
+pub fn dummy_reaction<K: Kernel, S: Space>(
     kernel: &K,
-    src: &SourceSet,
+    src: &SourceSet<S>,
     eos: &Tait,
-    c: &PairConstants,
-    prm: &MomentumParams,
-    fluid: &Derivatives,
-    dummies: &Dummies,
+    c: &PairConstants<S>,
+    prm: &MomentumParams<S>,
+    fluid: &Derivatives<S>,
+    dummies: &Dummies<S>,
     floor: f64,
-) -> Vector {
+) -> S::Vector {
     let radius = kernel.radius();
-    let per_dummy: Vec<Vector> = (0..dummies.len())
+    let per_dummy: Vec<S::Vector> = (0..dummies.len())
         .into_par_iter()
         .map(|k| {
             let s = dummies.source(k, eos, floor);
-            let mut f = Vector::ZERO;
+            let mut f = S::Vector::ZERO;
             src.for_each_fluid_neighbor(s.pos, radius, |xi, i, hi| {
                 let rij = xi - s.pos;
                 let r2 = rij.length_squared();
@@ -359,12 +370,12 @@ pub fn dummy_reaction<K: Kernel>(
             f
         })
         .collect();
-    per_dummy.iter().sum()
+    per_dummy.iter().fold(S::Vector::ZERO, |acc, &f| acc + f)
 }
 
 /// Number of (fluid particle, source) pairs within the support, self excluded: the
 /// "pair interactions" of one evaluation, as benchmarks count them.
-pub fn count_pairs(src: &SourceSet, fluid: &Fluid, radius: f64) -> u64 {
+pub fn count_pairs<S: Space>(src: &SourceSet<S>, fluid: &Fluid<S>, radius: f64) -> u64 {
     fluid
         .pos
         .par_iter()
@@ -376,6 +387,7 @@ pub fn count_pairs(src: &SourceSet, fluid: &Fluid, radius: f64) -> u64 {
 mod tests {
     use super::*;
     use crate::boundary::Images;
+    use crate::dim::Vector;
     use crate::kernel::Gaussian;
     use crate::physics::artificial_viscosity::ArtificialViscosity;
     use crate::physics::params::RatesParams;

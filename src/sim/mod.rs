@@ -288,6 +288,7 @@ impl Simulation {
                 0.0
             },
             period_x: self.mirror.as_ref().and_then(|m| m.period_x),
+            period_y: self.mirror.as_ref().and_then(|m| m.period_y),
         }
     }
 
