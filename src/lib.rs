@@ -15,6 +15,7 @@ pub mod checkpoint;
 pub mod density;
 pub mod dim;
 pub mod eos;
+pub mod extrusion;
 pub mod integrate;
 pub mod kernel;
 pub mod neighbors;
