@@ -19,8 +19,9 @@ use crate::polygon::{
 use crate::space::{Coords, D2, Space};
 use rayon::prelude::*;
 
-/// A rigid body and its state, in the space `S`: its motion is written for any space, its
-/// geometry, sensing and coupling for the plane (polygon bodies).
+/// A rigid body and its state, in the space `S`: its motion, the dummies' extrapolated
+/// pressure and the repulsion are written for any space, its geometry and sensing for the
+/// plane (polygon bodies).
 #[derive(Debug, Clone)]
 pub struct Body<S: Space = D2> {
     /// Outline relative to the reference point, counter-clockwise (m).
@@ -245,26 +246,6 @@ impl<S: Space> Body<S> {
         self.place_wall();
     }
 
-    fn place_wall(&mut self) {
-        let p = self.pos;
-        for (w, l) in self.wall.pos.iter_mut().zip(&self.repulsive_local) {
-            *w = *l + p;
-        }
-        self.wall.rebuild();
-        for ((w, l), v) in self
-            .dummies
-            .pos
-            .iter_mut()
-            .zip(&self.dummy_local)
-            .zip(self.dummies.vel.iter_mut())
-        {
-            *w = *l + p;
-            *v = self.vel;
-        }
-    }
-}
-
-impl Body<D2> {
     /// Pressure and density of every dummy particle w from the fluid around it (Adami et
     /// al. 2012, eq. 27): p_w = [Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f (x_w − x_f) W_wf] / Σ_f
     /// W_wf, a_w the body's acceleration, and ρ_w from the equation of state. Without fluid
@@ -274,7 +255,7 @@ impl Body<D2> {
     pub fn extrapolate_dummies<K: Kernel>(
         &mut self,
         kernel: &K,
-        sources: &SourceSet,
+        sources: &SourceSet<S>,
         eos: &Tait,
         may_pull: bool,
     ) {
@@ -303,7 +284,7 @@ impl Body<D2> {
     /// reaction −Σ m_i a_i is the interaction force. The positions are those of
     /// `sources`, the evaluation's neighbour set ([`SourceSet::fluid_state`]: the fluid's
     /// arrays may hold the derivatives).
-    pub fn repel(&mut self, sources: &SourceSet, fluid: &mut Derivatives) {
+    pub fn repel(&mut self, sources: &SourceSet<S>, fluid: &mut Derivatives<S>) {
         let (lo, hi) = (self.repel_box.0 + self.pos, self.repel_box.1 + self.pos);
         let wall = &self.wall;
         // The particles the body pushes, m_i a_i in index order (rayon's `par_extend` keeps
@@ -319,21 +300,41 @@ impl Body<D2> {
                 .with_min_len(4096)
                 .filter_map(|(i, (acc, &m))| {
                     let x = sources.fluid_state(i).0;
-                    if !(x.cmpge(lo).all() && x.cmple(hi).all()) {
+                    if !(0..S::DIM).all(|d| x[d] >= lo[d] && x[d] <= hi[d]) {
                         return None;
                     }
                     let a = wall.acceleration(x);
                     *acc += a;
-                    (a != Vector::ZERO).then(|| a * m)
+                    (a != S::Vector::ZERO).then(|| a * m)
                 }),
         );
-        let mut f = Vector::ZERO;
+        let mut f = S::Vector::ZERO;
         for am in &self.repel_buf {
             f -= *am;
         }
         self.force_interaction = f;
     }
 
+    fn place_wall(&mut self) {
+        let p = self.pos;
+        for (w, l) in self.wall.pos.iter_mut().zip(&self.repulsive_local) {
+            *w = *l + p;
+        }
+        self.wall.rebuild();
+        for ((w, l), v) in self
+            .dummies
+            .pos
+            .iter_mut()
+            .zip(&self.dummy_local)
+            .zip(self.dummies.vel.iter_mut())
+        {
+            *w = *l + p;
+            *v = self.vel;
+        }
+    }
+}
+
+impl Body<D2> {
     /// method.md §6 wall pressure p_M at every wall particle, by `body.pressure_reading`,
     /// and the pressure force (6.3) F = −Σ_M (p_M − P0) n_M dS_M.
     pub fn sense<K: Kernel>(&mut self, kernel: &K, sources: &SourceSet, eos: &Tait) {
@@ -424,8 +425,14 @@ struct Extrapolated {
 }
 
 impl Extrapolated {
-    fn at<K: Kernel>(kernel: &K, sources: &SourceSet, eos: &Tait, xw: Vector, ga: Vector) -> Self {
-        let (mut sp, mut sr, mut sw, mut swv) = (0.0, Vector::ZERO, 0.0, 0.0);
+    fn at<K: Kernel, S: Space>(
+        kernel: &K,
+        sources: &SourceSet<S>,
+        eos: &Tait,
+        xw: S::Vector,
+        ga: S::Vector,
+    ) -> Self {
+        let (mut sp, mut sr, mut sw, mut swv) = (0.0, S::Vector::ZERO, 0.0, 0.0);
         let mut p_min = f64::INFINITY;
         let mut count = 0;
         sources.for_each_fluid_neighbor(xw, kernel.radius(), |xf, _, hf| {

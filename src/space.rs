@@ -50,6 +50,11 @@ pub trait Coords:
     fn dot(self, b: Self) -> f64;
     /// |a|².
     fn length_squared(self) -> f64;
+    /// |a|, as glam computes it (√(a · a)).
+    #[inline(always)]
+    fn length(self) -> f64 {
+        self.length_squared().sqrt()
+    }
     /// The componentwise minimum.
     fn min(self, b: Self) -> Self;
     /// The componentwise maximum.
