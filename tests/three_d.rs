@@ -138,6 +138,40 @@ proptest! {
     }
 }
 
+/// The points of a cubic lattice of `n` = (nx, ny, nz) points of spacing `dx`, offset dx/2
+/// from the planes x = 0, y = 0, z = 0, x fastest.
+fn lattice_points(n: [usize; 3], dx: f64) -> Vec<DVec3> {
+    let at = |i: usize| (i as f64 + 0.5) * dx;
+    let mut pos = Vec::with_capacity(n[0] * n[1] * n[2]);
+    for iz in 0..n[2] {
+        for iy in 0..n[1] {
+            for ix in 0..n[0] {
+                pos.push(DVec3::new(at(ix), at(iy), at(iz)));
+            }
+        }
+    }
+    pos
+}
+
+/// Σ_j V_j W(x − x_j) over the lattice points `pos` (volume dx³ each) and the images the
+/// walls give them: what a particle's support holds with the walls' images.
+fn kernel_sum_with_images(
+    walls: &MirrorWalls<D3>,
+    pos: &[DVec3],
+    k: &WendlandC2,
+    dx: f64,
+) -> impl Fn(DVec3) -> f64 {
+    let mut img = Images::<D3>::default();
+    walls.generate(pos, &vec![DVec3::ZERO; pos.len()], k.radius(), &mut img);
+    let all: Vec<DVec3> = pos.iter().chain(img.pos.iter()).copied().collect();
+    let k = *k;
+    move |x: DVec3| -> f64 {
+        all.iter()
+            .map(|&y| k.w((x - y).length()) * dx * dx * dx)
+            .sum()
+    }
+}
+
 /// With mirror walls on the floor and four sides, the kernel sum Σ_j V_j W_ij of a particle
 /// in a corner of a cubic lattice (offset dx/2 from the walls) equals that of a particle in
 /// the bulk: the images complete its support as the unbounded lattice would (their positions
@@ -147,27 +181,11 @@ fn box_images_complete_the_kernel_support_at_a_corner() {
     let dx = 0.01;
     let n = 12;
     let k = WendlandC2::new::<D3>(1.3 * dx);
-    let radius = k.radius();
-    let mut pos = Vec::new();
-    for iz in 0..n {
-        for iy in 0..n {
-            for ix in 0..n {
-                let at = |i: usize| (i as f64 + 0.5) * dx;
-                pos.push(DVec3::new(at(ix), at(iy), at(iz)));
-            }
-        }
-    }
+    let pos = lattice_points([n; 3], dx);
     let side = n as f64 * dx;
     let walls =
         MirrorWalls::<D3>::rectangular_tank(DVec3::ZERO, DVec3::splat(side), false, Slip::NoSlip);
-    let mut img = Images::<D3>::default();
-    walls.generate(&pos, &vec![DVec3::ZERO; pos.len()], radius, &mut img);
-    let all: Vec<DVec3> = pos.iter().chain(img.pos.iter()).copied().collect();
-    let sum = |x: DVec3| -> f64 {
-        all.iter()
-            .map(|&y| k.w((x - y).length()) * dx * dx * dx)
-            .sum()
-    };
+    let sum = kernel_sum_with_images(&walls, &pos, &k, dx);
     let bulk = sum(pos[(n / 2 * n + n / 2) * n + n / 2]);
     let corner = sum(pos[0]);
     // The bulk sum of a Wendland lattice at h = 1.3 dx is one to within the quadrature error.
@@ -187,16 +205,7 @@ fn periodic_copies_along_x_and_y_complete_the_support() {
     let dx = 0.01;
     let (nx, ny, nz) = (10, 9, 10);
     let k = WendlandC2::new::<D3>(1.3 * dx);
-    let radius = k.radius();
-    let at = |i: usize| (i as f64 + 0.5) * dx;
-    let mut pos = Vec::new();
-    for iz in 0..nz {
-        for iy in 0..ny {
-            for ix in 0..nx {
-                pos.push(DVec3::new(at(ix), at(iy), at(iz)));
-            }
-        }
-    }
+    let pos = lattice_points([nx, ny, nz], dx);
     let (lx, ly) = (nx as f64 * dx, ny as f64 * dx);
     let walls = MirrorWalls::<D3>::rectangular_tank(
         DVec3::ZERO,
@@ -206,14 +215,7 @@ fn periodic_copies_along_x_and_y_complete_the_support() {
     )
     .periodic_x(lx)
     .periodic_y(ly);
-    let mut img = Images::<D3>::default();
-    walls.generate(&pos, &vec![DVec3::ZERO; pos.len()], radius, &mut img);
-    let all: Vec<DVec3> = pos.iter().chain(img.pos.iter()).copied().collect();
-    let sum = |x: DVec3| -> f64 {
-        all.iter()
-            .map(|&y| k.w((x - y).length()) * dx * dx * dx)
-            .sum()
-    };
+    let sum = kernel_sum_with_images(&walls, &pos, &k, dx);
     // A particle in the middle layer, any column (the periodic cell has no bulk in x, y).
     let mid = sum(pos[(nz / 2 * ny) * nx]);
     let corner = sum(pos[0]);
@@ -297,19 +299,12 @@ fn water() -> rheosph::eos::Tait {
     }
 }
 
-/// A cubic lattice of `n` = (nx, ny, nz) particles of spacing `dx`, offset dx/2 from the
-/// planes x = 0, y = 0, z = 0, each with density `rho(x)` and mass ρ dx³.
+/// The fluid on [`lattice_points`], each particle with density `rho(x)` and mass ρ dx³.
 fn lattice(n: [usize; 3], dx: f64, rho: impl Fn(DVec3) -> f64) -> Fluid<D3> {
     let mut f = Fluid::<D3>::default();
-    for iz in 0..n[2] {
-        for iy in 0..n[1] {
-            for ix in 0..n[0] {
-                let at = |i: usize| (i as f64 + 0.5) * dx;
-                let x = DVec3::new(at(ix), at(iy), at(iz));
-                let r = rho(x);
-                f.push(x, r, r * dx * dx * dx);
-            }
-        }
+    for x in lattice_points(n, dx) {
+        let r = rho(x);
+        f.push(x, r, r * dx * dx * dx);
     }
     f
 }
