@@ -215,6 +215,10 @@ impl Sym3<f64> {
     /// `t`, as [`crate::real::Sym2::of`] in the plane.
     #[inline(always)]
     pub fn of(t: &glam::DMat3) -> Self {
+        debug_assert!(
+            t.x_axis.y == t.y_axis.x && t.x_axis.z == t.z_axis.x && t.y_axis.z == t.z_axis.y,
+            "not symmetric: {t:?}"
+        );
         Self {
             xx: t.x_axis.x,
             xy: t.y_axis.x,

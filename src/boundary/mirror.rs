@@ -140,9 +140,7 @@ impl<S: Space> MirrorWalls<S> {
         self.period_y = Some(length);
         self
     }
-}
 
-impl<S: Space> MirrorWalls<S> {
     /// Generates the images of all fluid particles within `radius` of a wall (m), and, in a
     /// periodic domain, the periodic copies of the particles within `radius` of either end
     /// (with the wall images of those copies). Rebuilt at every force evaluation; the

@@ -57,10 +57,11 @@ impl<S: Space> Default for Source<S> {
     }
 }
 
-/// The fields of a source that the fused pass reads, packed in 48 bytes. The volume m/ρ
-/// and the pressure-sum floor are not held: the volume is computed from m and ρ (the same
-/// division as [`Source`]'s, so the same value), and the floor, the same for every source
-/// it applies to ([`SourceSet::wall_floor`]), is marked by the sign of the sound speed.
+/// The fields of a source that the fused pass reads, packed in 48 bytes (64 in 3D). The
+/// volume m/ρ and the pressure-sum floor are not held: the volume is computed from m and ρ
+/// (the same division as [`Source`]'s, so the same value), and the floor, the same for
+/// every source it applies to ([`SourceSet::wall_floor`]), is marked by the sign of the
+/// sound speed.
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(16))]
 pub struct Hot<S: Space = D2> {

@@ -121,8 +121,8 @@ impl<S: Space> CellGrid<S> {
 
     /// [`CellGrid::build_parts`] with the points' cell keys in `keys`, a buffer the caller
     /// lends, at least as long as the points (its contents are overwritten and of no use
-    /// after the build): the neighbour set lends its hot line, which it fills only after
-    /// the sort, so the grid holds no key array of its own.
+    /// after the build): the neighbour set lends its sorted positions' buffer, which it
+    /// fills only after the sort, so the grid holds no key array of its own.
     pub fn build_parts_with_keys(
         &mut self,
         parts: &[&[S::Vector]],
