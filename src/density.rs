@@ -34,20 +34,24 @@ pub struct ReinitStats {
     pub shepard_fallbacks: usize,
 }
 
-/// The MLS of a space (method.md (3.1)–(3.2)): its moment sums and their solve, 3×3 in the
-/// plane, 4×4 in 3D.
+/// The MLS of a space (method.md (3.1)–(3.2)): its basis and the solve of its moment
+/// matrix, 3×3 in the plane, 4×4 in 3D.
 pub trait MlsSpace: Space {
     /// The sums A (upper triangle) and b of one particle.
-    type Moments: Copy + Send;
-    /// No neighbours yet.
-    fn no_moments() -> Self::Moments;
+    type Moments: MomentSums;
     /// Adds a neighbour at offset `r_over_h` (r_ij/h) with V W = `vw` and m W = `mw`.
     fn add(m: &mut Self::Moments, r_over_h: Self::Vector, vw: f64, mw: f64);
-    /// The Shepard density (3.3) Σ m W / Σ V W.
-    fn shepard(m: &Self::Moments) -> f64;
     /// The MLS density (3.1), or `None` where A is singular or its condition number exceeds
     /// `max_condition`.
     fn mls(m: &Self::Moments, max_condition: f64) -> Option<f64>;
+}
+
+/// What the re-initialisation reads of a particle's moment sums whatever the basis.
+pub trait MomentSums: Copy + Send {
+    /// No neighbours yet.
+    const ZERO: Self;
+    /// The Shepard density (3.3) Σ m W / Σ V W.
+    fn shepard(&self) -> f64;
 }
 
 /// The moment sums of a basis of `N` functions (`M` = N(N+1)/2 entries of A).
@@ -57,12 +61,19 @@ pub struct Moments<const N: usize, const M: usize> {
     b: [f64; N],
 }
 
-impl<const N: usize, const M: usize> Moments<N, M> {
+impl<const N: usize, const M: usize> MomentSums for Moments<N, M> {
     const ZERO: Self = Self {
         a: [0.0; M],
         b: [0.0; N],
     };
 
+    #[inline(always)]
+    fn shepard(&self) -> f64 {
+        self.b[0] / self.a[0]
+    }
+}
+
+impl<const N: usize, const M: usize> Moments<N, M> {
     /// β·b, summed from the first term on.
     #[inline(always)]
     fn apply(&self, beta: [f64; N]) -> f64 {
@@ -76,16 +87,9 @@ impl<const N: usize, const M: usize> Moments<N, M> {
 
 impl MlsSpace for D2 {
     type Moments = Moments<3, 6>;
-    fn no_moments() -> Self::Moments {
-        Moments::ZERO
-    }
     #[inline(always)]
     fn add(m: &mut Self::Moments, r: Self::Vector, vw: f64, mw: f64) {
         add_mls_moments(&mut m.a, &mut m.b, [1.0, r.x, r.y], vw, mw);
-    }
-    #[inline(always)]
-    fn shepard(m: &Self::Moments) -> f64 {
-        m.b[0] / m.a[0]
     }
     #[inline(always)]
     fn mls(m: &Self::Moments, max_condition: f64) -> Option<f64> {
@@ -95,16 +99,9 @@ impl MlsSpace for D2 {
 
 impl MlsSpace for D3 {
     type Moments = Moments<4, 10>;
-    fn no_moments() -> Self::Moments {
-        Moments::ZERO
-    }
     #[inline(always)]
     fn add(m: &mut Self::Moments, r: Self::Vector, vw: f64, mw: f64) {
         add_mls_moments(&mut m.a, &mut m.b, [1.0, r.x, r.y, r.z], vw, mw);
-    }
-    #[inline(always)]
-    fn shepard(m: &Self::Moments) -> f64 {
-        m.b[0] / m.a[0]
     }
     #[inline(always)]
     fn mls(m: &Self::Moments, max_condition: f64) -> Option<f64> {
@@ -130,12 +127,12 @@ pub fn reinit_density<K: Kernel, S: MlsSpace>(
         .map(|(i, rho_out)| {
             let xi = src.fluid_state(i).0;
             // A = Σ W V p pᵀ, b = Σ m W p, p = (1, r_ij/h).
-            let mut m = S::no_moments();
+            let mut m = S::Moments::ZERO;
             src.for_each_hot_neighbor(xi, radius, |s, rij, r2| {
                 let w = kernel.w(r2.sqrt());
                 S::add(&mut m, rij * inv_h, w * s.m / s.rho, w * s.m);
             });
-            let shepard = S::shepard(&m);
+            let shepard = m.shepard();
             if method == DensityReinit::Shepard {
                 *rho_out = shepard;
                 return 0;

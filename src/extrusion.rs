@@ -8,6 +8,7 @@
 //! [`end_particles`].
 
 use crate::dim::Vector;
+use crate::neighbors::bounding_box;
 use crate::polygon::{contains, dummy_particles, wall_particles};
 use glam::DVec3;
 
@@ -91,13 +92,7 @@ pub fn end_particles(
     span: Span,
     spacing: f64,
 ) -> (Vec<DVec3>, Vec<DVec3>, Vec<f64>) {
-    let (lo, hi) = outline.iter().fold(
-        (
-            Vector::splat(f64::INFINITY),
-            Vector::splat(f64::NEG_INFINITY),
-        ),
-        |(lo, hi), &p| (lo.min(p), hi.max(p)),
-    );
+    let (lo, hi) = bounding_box(outline);
     let (nx, nz) = (
         (((hi.x - lo.x) / spacing).ceil() as usize).max(1),
         (((hi.y - lo.y) / spacing).ceil() as usize).max(1),

@@ -246,6 +246,19 @@ impl<S: Space> MirrorWalls<S> {
         radius: f64,
         out: &mut Images<S>,
     ) {
+        let slip = self.slip;
+        // The image across walls `ws` (on distinct axes): their reflections and velocity
+        // maps applied in turn.
+        let across = |ws: &[&Wall], out: &mut Images<S>| {
+            let one = S::Vector::splat(1.0);
+            let (mut xi, mut sp, mut sv) = (x, one, one);
+            for w in ws {
+                xi = w.mirror_pos(xi);
+                sp = sp * w.pos_signs::<S::Vector>();
+                sv = sv * w.vel_signs::<S::Vector>(slip);
+            }
+            out.push(i, xi, u, sp, sv);
+        };
         // At most two walls a particle is near on each axis.
         let mut near = [0usize; 6];
         let mut n_near = 0;
@@ -254,31 +267,10 @@ impl<S: Space> MirrorWalls<S> {
             if d >= 0.0 && d < radius {
                 near[n_near] = w;
                 n_near += 1;
-                out.push(
-                    i,
-                    wall.mirror_pos(x),
-                    u,
-                    wall.pos_signs(),
-                    wall.vel_signs(self.slip),
-                );
+                across(&[wall], out);
             }
         }
         let near = &near[..n_near];
-        let slip = self.slip;
-        // The image across walls `ws` (on distinct axes), in the order given.
-        let across = |ws: &[&Wall], out: &mut Images<S>| {
-            let (mut xi, mut sp, mut sv) = (x, S::Vector::splat(1.0), S::Vector::splat(1.0));
-            for (k, w) in ws.iter().enumerate() {
-                xi = w.mirror_pos(xi);
-                if k == 0 {
-                    (sp, sv) = (w.pos_signs(), w.vel_signs(slip));
-                } else {
-                    sp = sp * w.pos_signs::<S::Vector>();
-                    sv = sv * w.vel_signs::<S::Vector>(slip);
-                }
-            }
-            out.push(i, xi, u, sp, sv);
-        };
         for (a, &na) in near.iter().enumerate() {
             for &nb in &near[a + 1..] {
                 let (wa, wb) = (&self.walls[na], &self.walls[nb]);
