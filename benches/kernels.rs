@@ -18,7 +18,7 @@ fn evaluation(c: &mut Criterion) {
         .unwrap();
     for (label, wendland) in [("wendland-1.41", true), ("gaussian-1.3", false)] {
         let case = dambreak_case(51_200.0, wendland).unwrap();
-        let mut sim = Simulation::new(&case);
+        let mut sim = <Simulation>::new(&case);
         pool.install(|| {
             for _ in 0..5 {
                 sim.step(f64::INFINITY).unwrap();

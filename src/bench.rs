@@ -219,7 +219,7 @@ pub fn measure(
         .num_threads(threads)
         .build()?;
     pool.install(|| {
-        let mut sim = Simulation::new(case);
+        let mut sim = <Simulation>::new(case);
         sim.set_passes(pass);
         let n = sim.fluid.len();
         let steps = steps.unwrap_or_else(|| default_steps(n, quick));
@@ -442,7 +442,7 @@ mod tests {
     #[test]
     fn set_ups_have_the_sizes_they_are_named_for() {
         for bc in cases(false).unwrap() {
-            let sim = Simulation::new(&bc.case);
+            let sim = <Simulation>::new(&bc.case);
             let n = sim.fluid.len() as f64;
             let named: f64 = bc
                 .label

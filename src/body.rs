@@ -151,7 +151,7 @@ impl Body<D2> {
             free_surface,
             pos_n: pos,
             vel_n: Vector::new(spec.velocity_x, spec.velocity),
-            gravity: Vector::new(case.fluid.gravity[0], case.fluid.gravity[1]),
+            gravity: case.gravity::<D2>(),
             p0: case.fluid.p0,
             sensor_half_length: 0.5 * spec.sensor_length_over_dx * dx,
             sensor_depth: spec.sensor_depth_over_h * case.h(),
@@ -161,11 +161,6 @@ impl Body<D2> {
             repel_box,
             outline_box,
         }
-    }
-
-    /// World position of wall particle `k` (m).
-    pub fn wall_pos(&self, k: usize) -> Vector {
-        self.local[k] + self.pos
     }
 
     /// World positions of the outline's vertices (m).
@@ -206,6 +201,11 @@ impl Body<D2> {
 }
 
 impl<S: Space> Body<S> {
+    /// World position of wall particle `k` (m).
+    pub fn wall_pos(&self, k: usize) -> S::Vector {
+        self.local[k] + self.pos
+    }
+
     /// The force that drives the body (N/m), by `body.force_method`.
     pub fn force(&self) -> S::Vector {
         match self.method {
@@ -334,15 +334,11 @@ impl<S: Space> Body<S> {
     }
 }
 
-impl Body<D2> {
-    /// method.md §6 wall pressure p_M at every wall particle, by `body.pressure_reading`,
-    /// and the pressure force (6.3) F = −Σ_M (p_M − P0) n_M dS_M.
-    pub fn sense<K: Kernel>(&mut self, kernel: &K, sources: &SourceSet, eos: &Tait) {
-        match self.reading {
-            PressureReading::Rectangle => self.read_rectangles(sources, eos),
-            PressureReading::Kernel => self.read_kernel(kernel, sources, eos),
-        }
-        let mut f = Vector::ZERO;
+impl<S: Space> Body<S> {
+    /// The pressure force (6.3) F = −Σ_M (p_M − P0) n_M dS_M from the wall pressures just
+    /// read.
+    pub fn set_pressure_force(&mut self) {
+        let mut f = S::Vector::ZERO;
         for k in 0..self.local.len() {
             f -= self.normal[k] * ((self.wall_p[k] - self.p0) * self.ds[k]);
         }
@@ -352,7 +348,7 @@ impl Body<D2> {
     /// method.md (6.6): p_M extrapolated to the wall particle by the dummies' formula
     /// ([`Extrapolated`]); dry (P0) where Σ_f W V_f < `pressure_min_kernel_sum`. The count of
     /// fluid particles in the support is `samples`.
-    fn read_kernel<K: Kernel>(&mut self, kernel: &K, sources: &SourceSet, eos: &Tait) {
+    pub fn read_kernel<K: Kernel>(&mut self, kernel: &K, sources: &SourceSet<S>, eos: &Tait) {
         let ga = self.gravity - self.acceleration();
         let (pos, local, p0, min_sum) = (self.pos, &self.local, self.p0, self.min_kernel_sum);
         self.wall_p
@@ -364,6 +360,18 @@ impl Body<D2> {
                 *count = e.count;
                 *pm = if e.sum_wv >= min_sum { e.p } else { p0 };
             });
+    }
+}
+
+impl Body<D2> {
+    /// method.md §6 wall pressure p_M at every wall particle, by `body.pressure_reading`,
+    /// and the pressure force (6.3) F = −Σ_M (p_M − P0) n_M dS_M.
+    pub fn sense<K: Kernel>(&mut self, kernel: &K, sources: &SourceSet, eos: &Tait) {
+        match self.reading {
+            PressureReading::Rectangle => self.read_rectangles(sources, eos),
+            PressureReading::Kernel => self.read_kernel(kernel, sources, eos),
+        }
+        self.set_pressure_force();
     }
 
     /// method.md (6.1)–(6.2) wall pressure: every fluid particle i in the rectangle of length S_sensor

@@ -59,6 +59,10 @@ pub trait Coords:
     fn min(self, b: Self) -> Self;
     /// The componentwise maximum.
     fn max(self, b: Self) -> Self;
+    /// Whether every component is finite.
+    fn is_finite(self) -> bool;
+    /// The vertical component (z, the last axis: y of the plane's glam vector).
+    fn vertical(self) -> f64;
 }
 
 /// An `f64` second-order tensor of a space, such as the velocity gradient ∂u_a/∂x_b.
@@ -198,6 +202,14 @@ macro_rules! glam_coords {
             #[inline(always)]
             fn max(self, b: Self) -> Self {
                 <$v>::max(self, b)
+            }
+            #[inline(always)]
+            fn is_finite(self) -> bool {
+                <$v>::is_finite(self)
+            }
+            #[inline(always)]
+            fn vertical(self) -> f64 {
+                self[<$v>::AXES.len() - 1]
             }
         }
     };

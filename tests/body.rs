@@ -112,7 +112,7 @@ fn buoyancy(sets: &[&str]) -> (f64, f64, f64) {
         .build()
         .unwrap();
     pool.install(|| {
-        let mut sim = Simulation::new(&c);
+        let mut sim = <Simulation>::new(&c);
         let (mut fi, mut fp, mut n) = (0.0, 0.0, 0usize);
         let t_end = c.time.t_end;
         while sim.t < t_end {

@@ -57,7 +57,7 @@ fn model_profile_matches_the_closed_forms() {
     // α = 100: the plug speed exceeds the ideal one by the creep G y0²/(2 α μ_H).
     let (c, ex, m) = check("poiseuille-bingham", &["rheology.tau_y=0.5"], 0.05);
     let (g, mu, alpha, h) = (
-        c.fluid.rho0 * c.fluid.gravity[0],
+        c.fluid.rho0 * c.gravity_components()[0],
         c.rheology.mu.unwrap(),
         c.rheology.alpha.unwrap_or(100.0),
         0.5 * c.tank.height,

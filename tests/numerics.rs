@@ -218,7 +218,7 @@ proptest! {
 #[test]
 fn total_mass_is_conserved_exactly() {
     let (c, _) = case::load("dambreak", &[], Some(2.0e-3), Some(0.01)).unwrap();
-    let mut sim = Simulation::new(&c);
+    let mut sim = <Simulation>::new(&c);
     let m0 = sim.fluid.total_mass();
     let n0 = sim.fluid.len();
     let mut ids = sim.fluid.id.clone();
@@ -233,7 +233,7 @@ fn total_mass_is_conserved_exactly() {
     ids1.sort();
     assert_eq!(ids, ids1);
     let mut before: Vec<f64> = Vec::new();
-    let sim0 = Simulation::new(&c);
+    let sim0 = <Simulation>::new(&c);
     before.extend(&sim0.fluid.mass);
     let mut after = sim.fluid.mass.clone();
     before.sort_by(f64::total_cmp);

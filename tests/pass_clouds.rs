@@ -38,7 +38,7 @@ impl Stream {
 /// The case's particles with positions moved by up to `jitter` dx, velocities of up to
 /// `speed` m/s and densities within `drho` of ρ0 (relative), from `seed`.
 fn cloud(case: &Case, seed: u64, jitter: f64, speed: f64, drho: f64) -> Simulation {
-    let mut sim = Simulation::new(case);
+    let mut sim = <Simulation>::new(case);
     let (dx, rho0) = (case.numerics.dx, case.fluid.rho0);
     let mut s = Stream(seed);
     let f = &mut sim.fluid;

@@ -14,7 +14,7 @@ use rheosph::sim::{FusedImpl, Simulation};
 
 /// The derivatives of one evaluation at the state reached after `steps` steps.
 fn derivatives(case: &Case, steps: usize, imp: FusedImpl) -> [Vec<f64>; 4] {
-    let mut sim = Simulation::new(case);
+    let mut sim = <Simulation>::new(case);
     for _ in 0..steps {
         sim.step(f64::INFINITY).unwrap();
     }
@@ -115,7 +115,7 @@ fn fast_and_scalar_runs_agree() {
     let case = dambreak_case(3_200.0, false).unwrap();
     let dx = case.numerics.dx;
     let run = |imp: FusedImpl| {
-        let mut sim = Simulation::new(&case);
+        let mut sim = <Simulation>::new(&case);
         sim.set_passes(imp);
         for _ in 0..800 {
             sim.step(f64::INFINITY).unwrap();

@@ -15,7 +15,7 @@ fn sensors_read_the_hydrostatic_pressure() {
     let (case, _) = load("hydrostatic", &[], None, None).unwrap();
     let (rho0, g) = (case.fluid.rho0, 9.81);
     let h = case.fluid.blocks[0].z[1];
-    let mut sim = Simulation::new(&case);
+    let mut sim = <Simulation>::new(&case);
     sim.step(f64::INFINITY).unwrap();
     let len = case.tank.length;
     let mut worst: f64 = 0.0;

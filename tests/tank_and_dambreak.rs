@@ -6,6 +6,10 @@ use rheosph::case;
 use rheosph::reference::Table;
 use rheosph::sim::Simulation;
 
+mod common;
+
+use common::step_at_rest;
+
 fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -46,14 +50,8 @@ fn hydrostatic_at_rest(sets: &[&str]) {
     let dx = c.numerics.dx;
     let ke_limit = 1e-4 * rho0 * g * h_water * h_water * width;
     pool(2).install(|| {
-        let mut sim = Simulation::new(&c);
-        let mut reflections = 0;
-        let mut ke_max: f64 = 0.0;
-        while sim.t < t_end {
-            let info = sim.step(t_end).expect("the tank at rest stays stable");
-            reflections += info.wall_reflections;
-            ke_max = ke_max.max(sim.fluid.kinetic_energy());
-        }
+        let mut sim = <Simulation>::new(&c);
+        let (reflections, ke_max) = step_at_rest(&mut sim, t_end);
         assert_eq!(reflections, 0, "particles crossed a wall");
         sim.check().expect("all particles inside the tank");
         let bottom: Vec<f64> = (0..sim.fluid.len())
@@ -75,7 +73,7 @@ fn dambreak_front(dx: Option<f64>) -> Vec<(f64, f64)> {
     let (c, _) = case::load("dambreak", &[], dx, None).unwrap();
     let db = c.dambreak.clone().unwrap();
     pool(2).install(|| {
-        let mut sim = Simulation::new(&c);
+        let mut sim = <Simulation>::new(&c);
         let t_end = c.time.t_end;
         let mut samples = vec![(0.0, sim.front_x())];
         let mut next = c.time.output_every;
@@ -159,7 +157,7 @@ fn one_and_two_threads_give_identical_results() {
     let (c, _) = case::load("dambreak", &[], Some(2.5e-3), None).unwrap();
     let run = |threads: usize| {
         pool(threads).install(|| {
-            let mut sim = Simulation::new(&c);
+            let mut sim = <Simulation>::new(&c);
             // 120 steps: past three MLS re-initialisations and twelve reorderings.
             for _ in 0..120 {
                 sim.step(f64::INFINITY).unwrap();
@@ -187,7 +185,7 @@ fn repulsive_walls_keep_the_fluid_in() {
     let sets = vec!["tank.walls=\"repulsive\"".to_string()];
     let (c, _) = case::load("hydrostatic", &sets, Some(5e-3), Some(0.2)).unwrap();
     pool(2).install(|| {
-        let mut sim = Simulation::new(&c);
+        let mut sim = <Simulation>::new(&c);
         // Particles every dx along the two side walls and the floor, dx/2 outside the faces.
         let dx = c.numerics.dx;
         let perimeter = 2.0 * (c.tank.height + 0.5 * dx) + (c.tank.length + dx);

@@ -50,7 +50,7 @@ impl ChannelSolution {
             .channel
             .as_ref()
             .ok_or_else(|| "the case has no [channel] table".to_string())?;
-        let f = case.fluid.gravity[0];
+        let f = case.gravity_components()[0];
         let l = case.tank.height;
         let rho0 = case.fluid.rho0;
         let law = case.rheology.law();

@@ -58,6 +58,11 @@ pub const CASES: &[(&str, &str, &str)] = &[
         include_str!("../../cases/hydrostatic.toml"),
     ),
     (
+        "hydrostatic-3d",
+        "water at rest in a box (3D), from the method.md §5 hydrostatic state",
+        include_str!("../../cases/hydrostatic-3d.toml"),
+    ),
+    (
         "buoyancy",
         "a square box held half submerged in water at rest (Archimedes check of the body force)",
         include_str!("../../cases/buoyancy.toml"),

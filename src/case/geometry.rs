@@ -7,32 +7,62 @@ use crate::dim::Vector;
 use crate::eos::Tait;
 use crate::particles::Fluid;
 use crate::polygon::signed_area;
-use crate::space::{D2, Space};
+use crate::space::{Coords, D2, Space};
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64;
 
-/// Fills the fluid blocks on a square lattice of spacing dx, the first row and column dx/2
-/// inside each block's edges. With `fluid.hydrostatic` the density follows method.md §5 with
-/// the depth measured from the top of the particle's block (otherwise ρ0), the pressure the
-/// equation of state (method.md §2) at that density; each particle's
-/// mass is ρ dx² (its lattice cell), so the SPH density sum starts at ρ.
-pub fn fill_fluid(case: &Case, eos: &Tait) -> Fluid {
+/// The tank's inner upper corner (m): (length, height) in 2D, (length, width, height) in 3D
+/// (the lower corner is the origin).
+pub fn tank_corner<S: Space>(case: &Case) -> S::Vector {
+    let mut hi = S::Vector::ZERO;
+    hi[0] = case.tank.length;
+    if S::DIM == 3 {
+        hi[1] = case.tank.width.unwrap_or(0.0);
+    }
+    hi[S::DIM - 1] = case.tank.height;
+    hi
+}
+
+/// Fills the fluid blocks on a square (cubic in 3D) lattice of spacing dx, the first row
+/// and column dx/2 inside each block's faces. With `fluid.hydrostatic` the density follows
+/// method.md §5 with the depth measured from the top of the particle's block (otherwise
+/// ρ0), the pressure the equation of state (method.md §2) at that density; each particle's
+/// mass is ρ dx^d (its lattice cell), so the SPH density sum starts at ρ. Particles are
+/// numbered layer by layer upwards, x fastest within a layer.
+pub fn fill_fluid<S: Space>(case: &Case, eos: &Tait) -> Fluid<S> {
     let dx = case.numerics.dx;
     let g = case.gravity_magnitude();
-    let mut fluid = Fluid::<D2>::default();
+    let width = case.tank.width.unwrap_or(0.0);
+    let mut fluid = Fluid::<S>::default();
+    let count = |r: [f64; 2]| ((r[1] - r[0]) / dx).round().max(1.0) as usize;
     for blk in &case.fluid.blocks {
-        let nx = ((blk.x[1] - blk.x[0]) / dx).round().max(1.0) as usize;
-        let nz = ((blk.z[1] - blk.z[0]) / dx).round().max(1.0) as usize;
-        for iz in 0..nz {
+        // The horizontal ranges in axis order (x, then y in 3D).
+        let mut ranges = vec![blk.x];
+        if S::DIM == 3 {
+            ranges.push(blk.y.unwrap_or([0.0, width]));
+        }
+        let counts: Vec<usize> = ranges.iter().map(|&r| count(r)).collect();
+        let per_layer: usize = counts.iter().product();
+        for iz in 0..count(blk.z) {
             let z = blk.z[0] + (iz as f64 + 0.5) * dx;
             let rho = if case.fluid.hydrostatic {
                 eos.hydrostatic(blk.z[1] - z, g).1
             } else {
                 eos.rho0
             };
-            for ix in 0..nx {
-                let x = blk.x[0] + (ix as f64 + 0.5) * dx;
-                fluid.push(Vector::new(x, z), rho, rho * dx * dx);
+            let mut mass = rho;
+            for _ in 0..S::DIM {
+                mass *= dx;
+            }
+            for k in 0..per_layer {
+                let mut x = S::Vector::ZERO;
+                let mut rest = k;
+                for (a, (r, &n)) in ranges.iter().zip(&counts).enumerate() {
+                    x[a] = r[0] + ((rest % n) as f64 + 0.5) * dx;
+                    rest /= n;
+                }
+                x[S::DIM - 1] = z;
+                fluid.push(x, rho, mass);
             }
         }
     }
@@ -40,15 +70,19 @@ pub fn fill_fluid(case: &Case, eos: &Tait) -> Fluid {
     if a > 0.0 {
         let mut rng = Pcg64::seed_from_u64(case.fluid.jitter_seed);
         for x in &mut fluid.pos {
-            *x += Vector::new(rng.random_range(-a..=a), rng.random_range(-a..=a));
+            let mut d = S::Vector::ZERO;
+            for c in 0..S::DIM {
+                d[c] = rng.random_range(-a..=a);
+            }
+            *x += d;
         }
     }
     fluid
 }
 
 /// The fluid particles for which `keep(position)` holds, renumbered (a body's clearance).
-pub fn carve(fluid: &Fluid, keep: impl Fn(Vector) -> bool) -> Fluid {
-    let mut out = Fluid::<D2>::default();
+pub fn carve<S: Space>(fluid: &Fluid<S>, keep: impl Fn(S::Vector) -> bool) -> Fluid<S> {
+    let mut out = Fluid::<S>::default();
     for i in 0..fluid.len() {
         if keep(fluid.pos[i]) {
             out.push(fluid.pos[i], fluid.rho[i], fluid.mass[i]);
@@ -57,21 +91,24 @@ pub fn carve(fluid: &Fluid, keep: impl Fn(Vector) -> bool) -> Fluid {
     out
 }
 
-/// Mirror walls of the tank, if it uses them.
-pub fn mirror_walls(case: &Case) -> Option<MirrorWalls> {
+/// Mirror walls of the tank, if it uses them: the faces of the box from the origin to
+/// [`tank_corner`], periodic along x (and y in 3D) where the case says so.
+pub fn mirror_walls<S: Space>(case: &Case) -> Option<MirrorWalls<S>> {
     (case.tank.walls == WallModel::Mirror).then(|| {
-        let walls = MirrorWalls::rectangular_tank(
-            Vector::ZERO,
-            Vector::new(case.tank.length, case.tank.height),
+        let mut walls = MirrorWalls::rectangular_tank(
+            S::Vector::ZERO,
+            tank_corner::<S>(case),
             case.tank.closed_top,
             case.tank.slip,
         )
         .reflecting(case.tank.reflect_crossings);
         if case.tank.periodic_x {
-            walls.periodic_x(case.tank.length)
-        } else {
-            walls
+            walls = walls.periodic_x(case.tank.length);
         }
+        if S::DIM == 3 && case.tank.periodic_y {
+            walls = walls.periodic_y(case.tank.width.unwrap_or(0.0));
+        }
+        walls
     })
 }
 

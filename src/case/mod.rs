@@ -138,6 +138,9 @@ use crate::physics::params::Dissipation;
 impl Case {
     /// Fills the defaults that depend on other keys (written out in the resolved case).
     pub fn resolve(&mut self) {
+        if self.fluid.gravity.is_none() {
+            self.fluid.gravity = Some(schema::default_gravity(self.dimension));
+        }
         if self.boundary.d0.is_none() {
             let g = self.gravity_magnitude();
             self.boundary.d0 = Some(5.0 * g * self.fluid_height());
@@ -168,10 +171,37 @@ impl Case {
             .unwrap_or_else(|| 2.0 * (self.gravity_magnitude() * self.fluid_height()).sqrt())
     }
 
+    /// The components of the gravity vector (m/s²): `fluid.gravity`, or the default of the
+    /// case's dimension before [`Case::resolve`] filled it in.
+    pub fn gravity_components(&self) -> Vec<f64> {
+        self.fluid
+            .gravity
+            .clone()
+            .unwrap_or_else(|| schema::default_gravity(self.dimension))
+    }
+
+    /// The gravity vector in the space `S` (m/s²); zero components where the case gives
+    /// fewer than `S::DIM` (validation requires exactly that many).
+    pub fn gravity<S: crate::space::Space>(&self) -> S::Vector {
+        let mut g = <S::Vector as crate::space::Coords>::ZERO;
+        for (a, v) in self
+            .gravity_components()
+            .into_iter()
+            .take(S::DIM)
+            .enumerate()
+        {
+            g[a] = v;
+        }
+        g
+    }
+
     /// |g| (m/s²).
     pub fn gravity_magnitude(&self) -> f64 {
-        let [gx, gz] = self.fluid.gravity;
-        (gx * gx + gz * gz).sqrt()
+        self.gravity_components()
+            .iter()
+            .map(|g| g * g)
+            .sum::<f64>()
+            .sqrt()
     }
 
     /// Height of the tallest fluid block above the tank floor (m).

@@ -20,6 +20,11 @@ pub struct Case {
     /// One line saying what the case is.
     #[serde(default)]
     pub description: String,
+    /// Number of space dimensions, 2 or 3 (method.md §1). In 2D coordinates are `[x, z]`
+    /// and masses, forces and energies are per metre of span; in 3D they are `[x, y, z]`,
+    /// z vertical in both.
+    #[serde(default = "default_dimension")]
+    pub dimension: usize,
     /// The rectangular tank.
     pub tank: Tank,
     /// Fluid properties and the fluid blocks.
@@ -159,6 +164,21 @@ pub struct Tank {
     /// `tank.length` is then the period and must be a whole number of `numerics.dx`.
     #[serde(default)]
     pub periodic_x: bool,
+    /// 3D only: inner width along y (m); the tank spans 0 ≤ y ≤ width.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub width: Option<f64>,
+    /// 3D only: periodic along y (no walls at y = 0 and y = width; `tank.width` is then the
+    /// period and must be a whole number of `numerics.dx`).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub periodic_y: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
+}
+
+fn default_dimension() -> usize {
+    2
 }
 
 /// Pressure of mirror images (`tank.image_pressure`).
@@ -204,9 +224,10 @@ pub struct FluidSpec {
     /// tensile instability); docs/dambreaks.md has the measurements.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub p_min: Option<f64>,
-    /// Gravity vector (m/s²).
-    #[serde(default = "default_gravity")]
-    pub gravity: [f64; 2],
+    /// Gravity vector (m/s²): `[x, z]` in 2D, `[x, y, z]` in 3D. Default: 9.81 m/s²
+    /// downwards along z (written out in the resolved case).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<Vec<f64>>,
     /// Start from the method.md §5 hydrostatic state (else uniform ρ0, p = P0).
     #[serde(default = "yes")]
     pub hydrostatic: bool,
@@ -233,21 +254,30 @@ fn default_rho0() -> f64 {
 fn default_gamma() -> f64 {
     7.0
 }
-fn default_gravity() -> [f64; 2] {
-    [0.0, -9.81]
+/// The default gravity of a case of `dimension` (m/s²): 9.81 downwards along z, `[0, 0,
+/// -9.81]` in 3D and `[0, -9.81]` otherwise (validation refuses dimensions other than 2 and 3).
+pub fn default_gravity(dimension: usize) -> Vec<f64> {
+    if dimension == 3 {
+        vec![0.0, 0.0, -9.81]
+    } else {
+        vec![0.0, -9.81]
+    }
 }
 fn yes() -> bool {
     true
 }
 
-/// A rectangle `x[0] ≤ x ≤ x[1]`, `z[0] ≤ z ≤ z[1]` filled with particles at spacing dx, the
-/// first row and column dx/2 inside its edges. Its top is the free surface of the method.md §5
-/// hydrostatic start.
+/// A rectangle `x[0] ≤ x ≤ x[1]`, `z[0] ≤ z ≤ z[1]` (in 3D a box, also `y[0] ≤ y ≤ y[1]`)
+/// filled with particles at spacing dx, the first row and column dx/2 inside its edges. Its
+/// top is the free surface of the method.md §5 hydrostatic start.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Block {
     /// x-range (m).
     pub x: [f64; 2],
+    /// 3D only: y-range (m). Default: the tank's whole width, [0, tank.width].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<[f64; 2]>,
     /// z-range (m).
     pub z: [f64; 2],
 }

@@ -4,12 +4,13 @@
 //! body's force and pressure ([`super::body`]) are probes.
 
 use super::Summary;
-use crate::sim::Simulation;
+use crate::sim::{SimSpace, Simulation};
+use crate::space::D2;
 use anyhow::Result;
 use std::path::Path;
 
-/// A probe of a running simulation.
-pub trait Probe {
+/// A probe of a running simulation in the space `S`.
+pub trait Probe<S: SimSpace = D2> {
     /// The next time the loop must land on exactly, if any.
     fn next_time(&self) -> Option<f64> {
         None
@@ -20,12 +21,12 @@ pub trait Probe {
     }
     /// After every step: takes what is due at the current time (`slack`: the loop's time
     /// tolerance, s), writing into `dir` what is written as it comes.
-    fn sample(&mut self, _sim: &Simulation, _dir: &Path, _slack: f64) -> Result<()> {
+    fn sample(&mut self, _sim: &Simulation<S>, _dir: &Path, _slack: f64) -> Result<()> {
         Ok(())
     }
     /// At every output time.
-    fn row(&mut self, _sim: &Simulation) {}
+    fn row(&mut self, _sim: &Simulation<S>) {}
     /// At the end of a run that finished or went unstable: the probe's files in `dir` and
     /// its fields of `summary`.
-    fn finish(&mut self, sim: &Simulation, dir: &Path, summary: &mut Summary) -> Result<()>;
+    fn finish(&mut self, sim: &Simulation<S>, dir: &Path, summary: &mut Summary) -> Result<()>;
 }

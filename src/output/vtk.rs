@@ -6,7 +6,8 @@
 //! 0.7 µs, for files about a quarter larger than zlib at level 1.
 
 use crate::rheology::{deformation, magnitude};
-use crate::sim::Simulation;
+use crate::sim::{SimSpace, Simulation};
+use crate::space::Coords;
 use anyhow::{Context, Result};
 use std::path::Path;
 use vtkio::model::{
@@ -22,8 +23,18 @@ pub const KIND_BODY: u8 = 1;
 /// Particle kind field in snapshots: repulsive boundary particle.
 pub const KIND_BOUNDARY: u8 = 2;
 
+/// A point or vector of the space `S` in ParaView's three coordinates (x, y, z): a 2D
+/// `[x, z]` lies in the plane y = 0.
+pub fn xyz<S: SimSpace>(v: S::Vector) -> [f64; 3] {
+    if S::DIM == 3 {
+        [v[0], v[1], v[2]]
+    } else {
+        [v[0], 0.0, v.vertical()]
+    }
+}
+
 /// Writes the fluid, boundary and body wall particles to `path` (a `.vtu`).
-pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
+pub fn write_vtu<S: SimSpace>(sim: &Simulation<S>, path: &Path) -> Result<()> {
     let f = &sim.fluid;
     let wall = sim.repulsive.as_ref();
     let nb = wall.map_or(0, |w| w.pos.len());
@@ -41,8 +52,8 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
     for (i, g) in grad_u.iter().enumerate() {
         mu.push(f.mu_of(i));
         shear.push(magnitude(&deformation(g)));
-        points.extend([f.pos[i].x, 0.0, f.pos[i].y]);
-        vel.extend([f.vel[i].x, 0.0, f.vel[i].y]);
+        points.extend(xyz::<S>(f.pos[i]));
+        vel.extend(xyz::<S>(f.vel[i]));
         p.push(f.pressure(i, &sim.eos));
         rho.push(f.rho[i]);
         kind.push(KIND_FLUID);
@@ -50,7 +61,7 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
     }
     if let Some(w) = wall {
         for (k, x) in w.pos.iter().enumerate() {
-            points.extend([x.x, 0.0, x.y]);
+            points.extend(xyz::<S>(*x));
             vel.extend([0.0, 0.0, 0.0]);
             p.push(0.0);
             rho.push(sim.eos.rho0);
@@ -62,9 +73,8 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
     }
     if let Some(b) = body {
         for k in 0..b.local.len() {
-            let x = b.wall_pos(k);
-            points.extend([x.x, 0.0, x.y]);
-            vel.extend([b.vel.x, 0.0, b.vel.y]);
+            points.extend(xyz::<S>(b.wall_pos(k)));
+            vel.extend(xyz::<S>(b.vel));
             p.push(b.wall_p[k]);
             rho.push(sim.eos.rho0);
             kind.push(KIND_BODY);

@@ -2,10 +2,10 @@
 //! used for the Balsara-type switch (method.md §2) and the deformation tensor (method.md §7).
 
 use super::pair::{PairTerm, Partner};
-use crate::dim::{Tensor, Vector};
 use crate::kernel::Kernel;
 use crate::neighbors::SourceSet;
-use crate::real::{Mat2, RealTensor, RealVector, Vec2};
+use crate::real::{RealTensor, RealVector};
+use crate::space::Space;
 use rayon::prelude::*;
 
 /// The pair value u_ji ⊗ ∇_i W_ij (1/(m s)); particle i receives V_j times it, particle j
@@ -35,7 +35,11 @@ impl<V: RealVector> PairTerm<V::Real> for VelocityGradient<V> {
 /// images and dummies included): what the gather passes compute in the evaluation that
 /// used `src`, for the passes that leave it out ([`super::symmetric`]). `n_fluid` is the
 /// number of fluid particles the set was built from; the result is in fluid order.
-pub fn from_sources<K: Kernel>(k: &K, src: &SourceSet, n_fluid: usize) -> Vec<Tensor> {
+pub fn from_sources<K: Kernel, S: Space>(
+    k: &K,
+    src: &SourceSet<S>,
+    n_fluid: usize,
+) -> Vec<S::Tensor> {
     let slot_of = src.fluid_slots();
     assert_eq!(
         slot_of.len(),
@@ -49,14 +53,14 @@ pub fn from_sources<K: Kernel>(k: &K, src: &SourceSet, n_fluid: usize) -> Vec<Te
         .with_min_len(1024)
         .map(|&s| {
             let (x, ui) = (spos[s as usize], hot[s as usize].vel);
-            let mut g = Mat2::zero();
-            src.for_each_hot_neighbor(x, radius, |h, rij: Vector, r2| {
+            let mut g = <<S::Vec<f64> as RealVector>::Tensor as RealTensor>::zero();
+            src.for_each_hot_neighbor(x, radius, |h, rij, r2| {
                 if r2 > 0.0 {
-                    let grad_w = Vec2::from(rij * k.w_and_f(r2).1);
-                    g += VelocityGradient::pair(Vec2::from(ui - h.vel), grad_w).share(h.vol());
+                    let grad_w = S::real(rij * k.w_and_f(r2).1);
+                    g += VelocityGradient::pair(S::real(ui - h.vel), grad_w).share(h.vol());
                 }
             });
-            g.into()
+            S::tensor(g)
         })
         .collect()
 }

@@ -6,6 +6,7 @@ use crate::neighbors::SourceSet;
 use crate::particles::Derivatives;
 use crate::real::{Real, RealSym, RealVector};
 use crate::rheology::{Law, PairMean, Rheology, StressForm, deformation, magnitude};
+use crate::space::Space;
 use rayon::prelude::*;
 
 /// Largest effective viscosity and kinematic viscosity of one evaluation.
@@ -22,11 +23,11 @@ pub struct ViscousExtremes {
 /// (exact maxima, so independent of the thread count). The densities are those of `src`,
 /// the evaluation's neighbour set ([`SourceSet::fluid_state`]: the fluid's arrays may hold
 /// the derivatives).
-pub fn viscous_state(
+pub fn viscous_state<S: Space>(
     rheology: &Rheology,
     law: &Law,
-    src: &SourceSet,
-    fluid: &mut Derivatives,
+    src: &SourceSet<S>,
+    fluid: &mut Derivatives<S>,
 ) -> ViscousExtremes {
     let grad = &fluid.vel_grad;
     fluid

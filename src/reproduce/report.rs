@@ -352,7 +352,7 @@ fn viscous_scale(fluids: &[&Run]) -> String {
 
 /// The method.md §5 start of the water wedge: p against depth, and the field.
 fn initial_pressure(case: &Case, figs: &Path) -> Result<()> {
-    let sim = crate::sim::Simulation::new(case);
+    let sim: crate::sim::Simulation = crate::sim::Simulation::new(case);
     let f = &sim.fluid;
     let h = case.fluid_height();
     let g = case.gravity_magnitude();

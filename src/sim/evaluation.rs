@@ -1,12 +1,13 @@
 //! The force evaluation of a step (method.md §2, §7 and the body coupling of §6): which
 //! passes run, chosen once from the case ([`Plan`]), and the evaluation itself.
 
+use super::dimension::SimSpace;
 use super::{Simulation, StageTimes, timed};
 use crate::body::Body;
 use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
 use crate::case::Case;
-use crate::dim::{Tensor, Vector};
 use crate::eos::Tait;
+use crate::kernel::Kernel;
 use crate::neighbors::SourceSet;
 use crate::particles::{Derivatives, Fluid};
 use crate::physics::params::Dissipation;
@@ -18,7 +19,7 @@ use crate::physics::viscous_pass::add_viscous_symmetric;
 use crate::physics::{MomentumParams, PairConstants, RatesParams};
 use crate::rheology::Law;
 use crate::rheology::{PairMean, StressForm};
-use crate::space::D2;
+use crate::space::{Coords, CoordsTensor, D2};
 use crate::with_kernel;
 
 /// Which code computes the fused pass (continuity, XSPH, ∇u, diffusion, pressure and
@@ -41,7 +42,7 @@ pub enum FusedImpl {
 /// The passes of one force evaluation (method.md §2, §7), chosen once from the case and the
 /// [`FusedImpl`] ([`Plan::of`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum Plan {
+pub enum Plan {
     /// The symmetric lane pass alone: no switch, no physical viscosity.
     Lanes { avx2: bool },
     /// The symmetric lane pass with ∇u, the viscous state, then the viscous term in lanes.
@@ -58,11 +59,7 @@ pub(super) enum Plan {
 impl Plan {
     /// The plan for a case with the switch in use (`switch`) and the physical viscosity
     /// `viscous`, on the passes `imp`.
-    pub(super) fn of(
-        imp: FusedImpl,
-        switch: bool,
-        viscous: Option<(StressForm, PairMean)>,
-    ) -> Self {
+    pub fn of(imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Self {
         let avx2 = imp == FusedImpl::Auto;
         match (imp, switch, viscous) {
             (FusedImpl::Scalar, false, None) => Plan::ScalarFused,
@@ -96,13 +93,13 @@ impl Plan {
 
 /// The parameters of every evaluation, derived once from the case.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct EvaluationParams {
-    rates: RatesParams,
-    momentum: MomentumParams,
-    constants: PairConstants,
+pub(super) struct EvaluationParams<S: SimSpace> {
+    rates: RatesParams<S>,
+    momentum: MomentumParams<S>,
+    constants: PairConstants<S>,
 }
 
-impl Simulation {
+impl<S: SimSpace> Simulation<S> {
     /// Whether a force evaluation reads the packed sources (the scalar passes); the lane
     /// passes, the viscous one included, read the hot and viscous lines.
     pub(super) fn needs_packed_sources(&self) -> bool {
@@ -121,9 +118,9 @@ impl Simulation {
     }
 
     /// The parameters of every force evaluation of `case`.
-    pub(super) fn evaluation_params(case: &Case, eos: &Tait) -> EvaluationParams {
+    pub(super) fn evaluation_params(case: &Case, eos: &Tait) -> EvaluationParams<S> {
         let (n, h) = (&case.numerics, case.h());
-        let gravity = Vector::new(case.fluid.gravity[0], case.fluid.gravity[1]);
+        let gravity = case.gravity::<S>();
         let rates = RatesParams {
             xsph_eps: n.xsph_eps,
             av: case.viscosity,
@@ -161,7 +158,7 @@ impl Simulation {
     /// default is [`FusedImpl::Auto`]).
     pub fn set_passes(&mut self, imp: FusedImpl) {
         self.fused_impl = imp;
-        self.plan = Plan::of(
+        self.plan = S::plan(
             imp,
             Self::switch_in_use(&self.case),
             Self::physical_viscosity(&self.case),
@@ -173,7 +170,7 @@ impl Simulation {
     /// The fluid, the mirror walls and the rest of the simulation as the force evaluation
     /// borrows it, apart, so that the fluid can be lent in the middle of a step
     /// ([`Fluid::lend_state`]) while the evaluation runs.
-    pub(super) fn split(&mut self) -> (&mut Fluid, Option<&MirrorWalls>, Evaluator<'_>) {
+    pub(super) fn split(&mut self) -> (&mut Fluid<S>, Option<&MirrorWalls<S>>, Evaluator<'_, S>) {
         let ev = Evaluator {
             case: &self.case,
             eos: &self.eos,
@@ -198,26 +195,26 @@ impl Simulation {
 }
 
 /// What a force evaluation works on besides the fluid's arrays ([`Simulation::split`]).
-pub(super) struct Evaluator<'a> {
+pub struct Evaluator<'a, S: SimSpace> {
     case: &'a Case,
     eos: &'a Tait,
     plan: Plan,
-    params: EvaluationParams,
+    params: EvaluationParams<S>,
     law: &'a Law,
-    images: &'a Images,
-    repulsive: Option<&'a RepulsiveWall>,
-    sources: &'a mut SourceSet,
+    images: &'a Images<S>,
+    repulsive: Option<&'a RepulsiveWall<S>>,
+    sources: &'a mut SourceSet<S>,
     /// The rigid body (advanced in the step's final advance too).
-    pub(super) body: Option<&'a mut Body>,
+    pub(super) body: Option<&'a mut Body<S>>,
     viscous: &'a mut ViscousExtremes,
     /// The stage times.
     pub(super) times: &'a mut StageTimes,
 }
 
-impl Evaluator<'_> {
+impl<S: SimSpace> Evaluator<'_, S> {
     /// One force evaluation on the prepared neighbour set (method.md §2, §7 and the body
     /// coupling of §6): pass 1, the viscous state, pass 2, the body; fills acc, drho and drdt.
-    pub(super) fn derivatives(&mut self, mut d: Derivatives) {
+    pub(super) fn derivatives(&mut self, mut d: Derivatives<S>) {
         let (hold_grad, hold_switch, hold_mu) = self.plan.holds();
         d.hold_optional(hold_grad, hold_switch, hold_mu);
         let EvaluationParams {
@@ -225,46 +222,25 @@ impl Evaluator<'_> {
             momentum: mp,
             constants: c,
         } = self.params;
-        let (src, eos, walls) = (&*self.sources, self.eos, self.repulsive);
-        let times = &mut *self.times;
+        let (eos, walls) = (self.eos, self.repulsive);
         let fluid = &mut d;
-        with_kernel!(D2, self.case.numerics.kernel, self.case.h(), k => match self.plan {
-            Plan::Lanes { avx2 } => timed(&mut times.forces, || {
-                fused_symmetric(&k, src, &c, &mp, walls, fluid, avx2, false)
-            }),
-            Plan::LanesViscous { avx2, form } => {
-                // Pass 1 in lanes with ∇u (the fused pass without the viscous term).
-                let mp1 = MomentumParams { viscous: None, ..mp };
-                timed(&mut times.rates, || {
-                    fused_symmetric(&k, src, &c, &mp1, walls, fluid, avx2, true)
-                });
-                *self.viscous = timed(&mut times.viscous, || {
-                    let v = viscous_state(&self.case.rheology, self.law, self.sources, fluid);
-                    self.sources.refresh_viscous(fluid, self.images);
-                    v
-                });
-                timed(&mut times.forces, || {
-                    add_viscous_symmetric(&k, self.sources, form, mp.eta2, fluid, avx2)
-                });
-            }
-            Plan::ScalarFused => timed(&mut times.forces, || {
-                fused(&k, src, eos, &c, &mp, walls, fluid)
+        let plan = self.plan;
+        with_kernel!(S, self.case.numerics.kernel, self.case.h(), k => match plan {
+            Plan::Lanes { .. } | Plan::LanesViscous { .. } => S::lane_passes(&k, self, fluid),
+            Plan::ScalarFused => timed(&mut self.times.forces, || {
+                fused(&k, self.sources, eos, &c, &mp, walls, fluid)
             }),
             Plan::ScalarTwoPass { switch, viscous } => {
-                timed(&mut times.rates, || {
+                timed(&mut self.times.rates, || {
                     rates(&k, self.sources, eos, &c, rp.av.balsara, fluid);
                     if switch {
                         self.sources.refresh_switch(fluid);
                     }
                 });
                 if viscous {
-                    *self.viscous = timed(&mut times.viscous, || {
-                        let v = viscous_state(&self.case.rheology, self.law, self.sources, fluid);
-                        self.sources.refresh_viscous(fluid, self.images);
-                        v
-                    });
+                    self.viscous_state(fluid);
                 }
-                timed(&mut times.forces, || {
+                timed(&mut self.times.forces, || {
                     momentum(&k, self.sources, eos, &c, &mp, walls, fluid)
                 });
             }
@@ -276,34 +252,84 @@ impl Evaluator<'_> {
         }
     }
 
+    /// The method.md §7 viscous state of every fluid particle from the ∇u of pass 1, and its
+    /// copy to the sources (images' V (∇u) R included).
+    fn viscous_state(&mut self, fluid: &mut Derivatives<S>) {
+        *self.viscous = timed(&mut self.times.viscous, || {
+            let v = viscous_state(&self.case.rheology, self.law, self.sources, fluid);
+            S::refresh_viscous(self.sources, fluid, self.images);
+            v
+        });
+    }
+
     /// method.md §4/§6 body coupling on this evaluation's neighbour set: the repulsion on the
     /// fluid, the dummies' reaction (6.4) and the pressure sensing (6.1)–(6.3).
-    fn body_coupling(&mut self, d: &mut Derivatives, c: &PairConstants, mp: &MomentumParams) {
+    fn body_coupling(
+        &mut self,
+        d: &mut Derivatives<S>,
+        c: &PairConstants<S>,
+        mp: &MomentumParams<S>,
+    ) {
         let Some(b) = self.body.as_deref_mut() else {
             return;
         };
         if b.boundary.repels() {
             b.repel(self.sources, d);
         } else {
-            b.force_interaction = Vector::ZERO;
+            b.force_interaction = S::Vector::ZERO;
         }
+        let (kind, h) = (self.case.numerics.kernel, self.case.h());
         if !b.dummies.is_empty() {
             let (src, eos, fluid) = (&*self.sources, self.eos, &*d);
-            b.force_interaction += with_kernel!(D2, self.case.numerics.kernel, self.case.h(), k => {
+            b.force_interaction += with_kernel!(S, kind, h, k => {
                 dummy_reaction(&k, src, eos, c, mp, fluid, &b.dummies, c.wall_floor)
             });
         }
-        with_kernel!(D2, self.case.numerics.kernel, self.case.h(), k => {
-            b.sense(&k, self.sources, self.eos)
-        });
+        with_kernel!(S, kind, h, k => S::sense(b, &k, self.sources, self.eos));
     }
 }
 
-impl Simulation {
+impl Evaluator<'_, D2> {
+    /// The plane's lane passes of a [`Plan::Lanes`] or [`Plan::LanesViscous`] plan: the
+    /// symmetric pass ([`fused_symmetric`]), with ∇u, the viscous state and the viscous
+    /// term in lanes ([`add_viscous_symmetric`]) when the case has a physical viscosity.
+    pub(super) fn lane_passes<K: Kernel>(&mut self, k: &K, d: &mut Derivatives) {
+        let EvaluationParams {
+            momentum: mp,
+            constants: c,
+            ..
+        } = self.params;
+        let walls = self.repulsive;
+        match self.plan {
+            Plan::Lanes { avx2 } => timed(&mut self.times.forces, || {
+                fused_symmetric(k, self.sources, &c, &mp, walls, d, avx2, false)
+            }),
+            Plan::LanesViscous { avx2, form } => {
+                // Pass 1 in lanes with ∇u (the fused pass without the viscous term).
+                let mp1 = MomentumParams {
+                    viscous: None,
+                    ..mp
+                };
+                timed(&mut self.times.rates, || {
+                    fused_symmetric(k, self.sources, &c, &mp1, walls, d, avx2, true)
+                });
+                self.viscous_state(d);
+                timed(&mut self.times.forces, || {
+                    add_viscous_symmetric(k, self.sources, form, mp.eta2, d, avx2)
+                });
+            }
+            Plan::ScalarFused | Plan::ScalarTwoPass { .. } => {
+                unreachable!("the scalar plans run in Evaluator::derivatives")
+            }
+        }
+    }
+}
+
+impl<S: SimSpace> Simulation<S> {
     /// ∇u of every fluid particle (1/s) as the last force evaluation saw it: the passes'
     /// own result, or, where the pass left it out (the symmetric fused pass), the same
     /// method.md §7 sum computed now on that evaluation's neighbour set.
-    pub fn velocity_gradients(&self) -> Vec<Tensor> {
+    pub fn velocity_gradients(&self) -> Vec<S::Tensor> {
         // The array is held exactly when the passes write it (see `derivatives`).
         if self.fluid.vel_grad.len() == self.fluid.len() {
             return self.fluid.vel_grad.clone();
@@ -311,9 +337,9 @@ impl Simulation {
         if self.sources.is_empty() {
             // No evaluation yet in this process (a start or a restart): no neighbour set to
             // compute it on.
-            return vec![Tensor::ZERO; self.fluid.len()];
+            return vec![<S::Tensor as CoordsTensor>::ZERO; self.fluid.len()];
         }
-        with_kernel!(D2, self.case.numerics.kernel, self.h(), k => {
+        with_kernel!(S, self.case.numerics.kernel, self.h(), k => {
             crate::physics::velocity_gradient::from_sources(&k, &self.sources, self.fluid.len())
         })
     }

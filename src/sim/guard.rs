@@ -1,12 +1,12 @@
 //! The runtime guards of a step: the fluid's state, the tank, the body (method.md §8), and
 //! the diagnosis of a run that goes unstable.
 
-use super::{Instability, Simulation};
-use crate::case::WallModel;
-use crate::dim::Vector;
+use super::{Instability, SimSpace, Simulation};
+use crate::case::{WallModel, geometry};
+use crate::space::Coords;
 use rayon::prelude::*;
 
-impl Simulation {
+impl<S: SimSpace> Simulation<S> {
     /// Indices of the particles with the largest acceleration (diagnosis).
     pub(super) fn fastest(&self) -> Vec<usize> {
         let mut idx: Vec<usize> = (0..self.fluid.len()).collect();
@@ -49,17 +49,16 @@ impl Simulation {
         let Some(b) = &self.body else {
             return Ok(());
         };
-        let (len, hgt) = (self.case.tank.length, self.case.tank.height);
-        let out = b
-            .world_outline()
-            .into_iter()
-            .find(|v| !v.is_finite() || v.x < 0.0 || v.x > len || v.y < 0.0 || v.y > hgt);
-        match out {
+        match S::body_outside_tank(b, &self.case) {
             None => Ok(()),
             Some(v) => Err(Instability {
                 reason: format!(
-                    "the body left the tank (vertex at ({:.4}, {:.4}) m; body at ({:.4}, {:.4}) m moving at ({:.3}, {:.3}) m/s) at step {}, t = {:.6e} s",
-                    v.x, v.y, b.pos.x, b.pos.y, b.vel.x, b.vel.y, self.step, self.t
+                    "the body left the tank (vertex at {} m; body at {} m moving at {} m/s) at step {}, t = {:.6e} s",
+                    format_point::<S>(v, |x| format!("{x:.4}")),
+                    format_point::<S>(b.pos, |x| format!("{x:.4}")),
+                    format_point::<S>(b.vel, |x| format!("{x:.3}")),
+                    self.step,
+                    self.t
                 ),
                 particles: Vec::new(),
             }),
@@ -69,17 +68,18 @@ impl Simulation {
 
 /// The fluid's runtime guards (`[guards]` and the tank), per particle.
 #[derive(Clone, Copy)]
-pub(super) struct Guard {
+pub(super) struct Guard<S: SimSpace> {
     lo_r: f64,
     hi_r: f64,
-    len: f64,
-    hgt: f64,
+    /// The tank's inner upper corner (m; the lower one is the origin).
+    hi: S::Vector,
     wall: f64,
-    periodic: bool,
+    /// Per horizontal axis: periodic (no walls) or not.
+    periodic: [bool; 2],
 }
 
-impl Guard {
-    pub(super) fn of(sim: &Simulation) -> Self {
+impl<S: SimSpace> Guard<S> {
+    pub(super) fn of(sim: &Simulation<S>) -> Self {
         let g = &sim.case.guards;
         // Repulsive tank walls stand dx/2 outside the inner faces (case::geometry).
         let wall = match sim.case.tank.walls {
@@ -89,27 +89,34 @@ impl Guard {
         Self {
             lo_r: g.rho_ratio_min * sim.eos.rho0,
             hi_r: g.rho_ratio_max * sim.eos.rho0,
-            len: sim.case.tank.length,
-            hgt: sim.case.tank.height,
+            hi: geometry::tank_corner::<S>(&sim.case),
             wall,
-            periodic: sim.case.tank.periodic_x,
+            periodic: [sim.case.tank.periodic_x, sim.case.tank.periodic_y],
         }
     }
 
     /// What is wrong with a particle at `x` moving at `u` with density `r`, if anything.
     #[inline(always)]
-    pub(super) fn fault(&self, x: Vector, u: Vector, r: f64) -> Option<&'static str> {
-        let wall = self.wall;
+    pub(super) fn fault(&self, x: S::Vector, u: S::Vector, r: f64) -> Option<&'static str> {
+        let (wall, up) = (self.wall, S::DIM - 1);
+        let crossed = |a: usize| !self.periodic[a] && (x[a] < -wall || x[a] > self.hi[a] + wall);
         if !(x.is_finite() && u.is_finite() && r.is_finite()) {
             Some("non-finite position, velocity or density")
         } else if r < self.lo_r || r > self.hi_r {
             Some("density left the band [guards.rho_ratio_min, guards.rho_ratio_max] × rho0")
-        } else if (!self.periodic && (x.x < -wall || x.x > self.len + wall)) || x.y < -wall {
+        } else if (0..up).any(crossed) || x[up] < -wall {
             Some("a particle crossed a tank wall")
-        } else if x.y > self.hgt {
+        } else if x[up] > self.hi[up] {
             Some("a particle left the domain through the top of the tank")
         } else {
             None
         }
     }
+}
+
+/// A point or vector as "(a, b)" in 2D and "(a, b, c)" in 3D, each component written by
+/// `fmt`.
+pub fn format_point<S: SimSpace>(v: S::Vector, fmt: impl Fn(f64) -> String) -> String {
+    let parts: Vec<String> = (0..S::DIM).map(|a| fmt(v[a])).collect();
+    format!("({})", parts.join(", "))
 }

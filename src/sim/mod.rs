@@ -1,20 +1,22 @@
 //! A running simulation: the state, the boundaries, and one method.md §8 step at a time.
 
+mod dimension;
 mod evaluation;
 mod guard;
 mod sampling;
 mod shifting;
 
+pub use dimension::SimSpace;
 pub use evaluation::FusedImpl;
 use evaluation::{EvaluationParams, Plan};
 use guard::Guard;
+pub use guard::format_point;
 
 use crate::analysis::front::surge_front;
 use crate::body::Body;
 use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
 use crate::case::{Case, ImagePressure, geometry};
 use crate::density::{DensityReinit, reinit_density};
-use crate::dim::Vector;
 use crate::eos::Tait;
 use crate::integrate::{advance, extremes, predict, time_step};
 use crate::neighbors::{Dummies, ImageParams, SourceSet};
@@ -22,7 +24,7 @@ use crate::particles::{Fluid, Lent, PermuteScratch};
 use crate::physics::reference::count_pairs;
 use crate::physics::viscous::ViscousExtremes;
 use crate::rheology::Law;
-use crate::space::D2;
+use crate::space::{Coords, D2};
 use crate::with_kernel;
 use std::time::Instant;
 
@@ -105,7 +107,8 @@ type Stage = fn(&mut StageTimes) -> &mut f64;
 /// recompute (the fluid in its current order, so sums run in the same order after a
 /// restart; the body's position, velocity and last forces; the counters).
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct SimState {
+#[serde(bound = "")]
+pub struct SimState<S: SimSpace = D2> {
     /// Simulated time (s).
     pub t: f64,
     /// Steps taken.
@@ -114,28 +117,28 @@ pub struct SimState {
     pub last: StepInfo,
     /// Viscous extremes of the last evaluation.
     pub viscous: ViscousExtremes,
-    /// Total fluid mass at the start (kg/m).
+    /// Total fluid mass at the start (kg; per metre of span in 2D).
     pub initial_mass: f64,
     /// The fluid particles.
-    pub fluid: Fluid,
+    pub fluid: Fluid<S>,
     /// Body position and velocity of the reference point (m, m/s), and its method.md §6 pressure
     /// and interaction forces of the last evaluation (N/m; the dummy pressures of the next
     /// one depend on the acceleration they give).
-    pub body: Option<[Vector; 4]>,
+    pub body: Option<[S::Vector; 4]>,
 }
 
-/// The simulation state.
-pub struct Simulation {
+/// The simulation state, in the plane (`D2`, the default) or in space (`D3`).
+pub struct Simulation<S: SimSpace = D2> {
     /// The resolved case.
     pub case: Case,
     /// Fluid particles.
-    pub fluid: Fluid,
+    pub fluid: Fluid<S>,
     /// Equation of state.
     pub eos: Tait,
     /// Mirror walls, if any.
-    pub mirror: Option<MirrorWalls>,
+    pub mirror: Option<MirrorWalls<S>>,
     /// Repulsive boundary particles, if any.
-    pub repulsive: Option<RepulsiveWall>,
+    pub repulsive: Option<RepulsiveWall<S>>,
     /// Simulated time (s).
     pub t: f64,
     /// Steps taken.
@@ -145,38 +148,32 @@ pub struct Simulation {
     /// Largest effective viscosity of the last evaluation (zero without physical viscosity).
     pub viscous: ViscousExtremes,
     /// The rigid body, if the case has one (method.md §6).
-    pub body: Option<Body>,
+    pub body: Option<Body<S>>,
     /// Wall time per stage of the steps taken (not stored in checkpoints).
     pub times: StageTimes,
     fused_impl: FusedImpl,
     plan: Plan,
-    params: EvaluationParams,
+    params: EvaluationParams<S>,
     law: Law,
-    gravity: Vector,
-    images: Images,
-    sources: SourceSet,
+    gravity: S::Vector,
+    images: Images<S>,
+    sources: SourceSet<S>,
     scratch: PermuteScratch,
     initial_mass: f64,
 }
 
-impl Simulation {
+impl<S: SimSpace> Simulation<S> {
     /// Builds the particles and boundaries of a validated case.
     pub fn new(case: &Case) -> Self {
-        let f = &case.fluid;
         let eos = case.eos();
-        let mut fluid = geometry::fill_fluid(case, &eos);
-        let body = case.body.as_ref().map(|spec| Body::new(case, spec));
-        if let (Some(b), Some(spec)) = (&body, &case.body) {
-            let clearance = spec.clearance_over_dx * case.numerics.dx;
-            fluid = geometry::carve(&fluid, |x| !b.contains(x) && b.distance(x) >= clearance);
-        }
+        let (mut fluid, body) = S::place_body(case, geometry::fill_fluid::<S>(case, &eos));
         let initial_mass = fluid.total_mass();
         fluid.shrink_to_fit();
         let mut sim = Self {
             case: case.clone(),
             eos,
-            mirror: geometry::mirror_walls(case),
-            repulsive: geometry::repulsive_walls(case),
+            mirror: geometry::mirror_walls::<S>(case),
+            repulsive: S::repulsive_walls(case),
             t: 0.0,
             step: 0,
             last: StepInfo::default(),
@@ -184,14 +181,14 @@ impl Simulation {
             body,
             times: StageTimes::default(),
             fused_impl: FusedImpl::Auto,
-            plan: Plan::of(
+            plan: S::plan(
                 FusedImpl::Auto,
                 Self::switch_in_use(case),
                 Self::physical_viscosity(case),
             ),
             params: Self::evaluation_params(case, &eos),
             law: case.rheology.law(),
-            gravity: Vector::new(f.gravity[0], f.gravity[1]),
+            gravity: case.gravity::<S>(),
             images: Images::default(),
             sources: SourceSet::default(),
             scratch: PermuteScratch::default(),
@@ -203,7 +200,7 @@ impl Simulation {
     }
 
     /// The state a checkpoint stores.
-    pub fn state(&self) -> SimState {
+    pub fn state(&self) -> SimState<S> {
         SimState {
             t: self.t,
             step: self.step,
@@ -220,7 +217,7 @@ impl Simulation {
 
     /// Puts back a state taken by [`Simulation::state`] from a simulation of the same case;
     /// `Err` says why it does not fit.
-    pub fn restore(&mut self, s: SimState) -> Result<(), String> {
+    pub fn restore(&mut self, s: SimState<S>) -> Result<(), String> {
         if s.fluid.len() != self.fluid.len() {
             return Err(format!(
                 "the checkpoint holds {} fluid particles, the case builds {}",
@@ -260,7 +257,7 @@ impl Simulation {
         self.case.numerics.kernel.support() * self.h()
     }
 
-    /// Total fluid mass at the start (kg/m).
+    /// Total fluid mass at the start (kg; per metre of span in 2D).
     pub fn initial_mass(&self) -> f64 {
         self.initial_mass
     }
@@ -276,11 +273,11 @@ impl Simulation {
     }
 
     /// How images get their pressure (`tank.image_pressure`, `tank.wall_tension`).
-    fn image_params(&self) -> ImageParams {
+    fn image_params(&self) -> ImageParams<S> {
         ImageParams {
             gravity: match self.case.tank.image_pressure {
                 ImagePressure::Hydrostatic => self.gravity,
-                ImagePressure::Same => Vector::ZERO,
+                ImagePressure::Same => S::Vector::ZERO,
             },
             pressure_floor: if self.case.tank.wall_tension {
                 f64::NEG_INFINITY
@@ -298,7 +295,7 @@ impl Simulation {
         if let Some(m) = &self.mirror {
             m.generate(&self.fluid.pos, &self.fluid.vel, radius, &mut self.images);
         }
-        let no_dummies = Dummies::default();
+        let no_dummies = Dummies::<S>::default();
         let dummies = self.body.as_ref().map_or(&no_dummies, |b| &b.dummies);
         self.sources.build(
             &self.fluid,
@@ -319,7 +316,7 @@ impl Simulation {
             return;
         };
         let may_pull = self.case.tank.wall_tension;
-        with_kernel!(D2, self.case.numerics.kernel, self.case.h(), k => {
+        with_kernel!(S, self.case.numerics.kernel, self.case.h(), k => {
             b.extrapolate_dummies(&k, &self.sources, &self.eos, may_pull)
         });
         let img = ImageParams {
@@ -341,7 +338,7 @@ impl Simulation {
         // point of the step (the first evaluation writes it), so no buffer of their own.
         // The two arrays then swap.
         let mut new_rho = std::mem::take(&mut self.fluid.drho);
-        let stats = with_kernel!(D2, self.case.numerics.kernel, h, k => {
+        let stats = with_kernel!(S, self.case.numerics.kernel, h, k => {
             reinit_density(&k, method, cond, &self.sources, &mut new_rho)
         });
         self.fluid.drho = std::mem::replace(&mut self.fluid.rho, new_rho);
@@ -477,11 +474,11 @@ impl Simulation {
 /// r^{n+1} = r^n + Δt V^{½}, particles kept in the domain by the mirror walls and the
 /// runtime guards applied in the same pass; returns the wall reflections and the number of
 /// particles the guards caught.
-fn correct_and_advance(
-    lent: Lent,
-    walls: Option<&MirrorWalls>,
-    guard: &Guard,
-    body: Option<&mut Body>,
+fn correct_and_advance<S: SimSpace>(
+    lent: Lent<S>,
+    walls: Option<&MirrorWalls<S>>,
+    guard: &Guard<S>,
+    body: Option<&mut Body<S>>,
     dt: f64,
 ) -> (usize, usize) {
     let counts = advance(lent, dt, |x, u, r| {
@@ -494,7 +491,7 @@ fn correct_and_advance(
     counts
 }
 
-impl Simulation {
+impl<S: SimSpace> Simulation<S> {
     /// Heap bytes held by the simulation's per-particle data: the fluid arrays, the images,
     /// the neighbour set, the sort grid and the scratch buffers (the body's and the walls'
     /// few arrays are left out).
@@ -522,6 +519,13 @@ impl Simulation {
         pairs as f64 / self.fluid.len().max(1) as f64
     }
 
+    /// Neighbour-set figures for diagnosis: the sources near `x` within the support.
+    pub fn neighbours_of(&self, x: S::Vector) -> usize {
+        self.sources.count_within(x, self.radius(), true) as usize
+    }
+}
+
+impl Simulation {
     /// Front position from the back wall at x = 0 (m): the [`surge_front`] with the case's
     /// `dambreak.front_gap_over_dx` (3 if the case has no `[dambreak]`).
     pub fn front_x(&self) -> f64 {
@@ -534,10 +538,5 @@ impl Simulation {
             * dx;
         let mut xs: Vec<f64> = self.fluid.pos.iter().map(|p| p.x).collect();
         surge_front(&mut xs, gap, 0.5 * dx)
-    }
-
-    /// Neighbour-set figures for diagnosis: the sources near `x` within the support.
-    pub fn neighbours_of(&self, x: Vector) -> usize {
-        self.sources.count_within(x, self.radius(), true) as usize
     }
 }

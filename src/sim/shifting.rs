@@ -2,27 +2,26 @@
 //! shift of every fluid particle from the step's second neighbour set (the state n + ½),
 //! added to the positions at n + 1.
 
-use super::Simulation;
-use crate::dim::{DIM, Vector};
+use super::{SimSpace, Simulation};
 use crate::kernel::Kernel;
 use crate::physics::shifting::{Shifting, shift};
-use crate::space::D2;
+use crate::space::Coords;
 use crate::with_kernel;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// What the first sweep finds at a particle.
 #[derive(Clone, Copy, Default)]
-struct Probe {
+struct Probe<V> {
     /// Σ_j [1 + R (W_ij/W(Δx))ⁿ] ∇_i W_ij V_j (1/m).
-    g: Vector,
+    g: V,
     /// −∇C_i / |∇C_i|, the outward normal (zero where ∇C vanishes).
-    n: Vector,
+    n: V,
     /// ∇·r_i / DIM (–).
     div: f64,
 }
 
-impl Simulation {
+impl<S: SimSpace> Simulation<S> {
     /// Shifts every fluid particle by (2.11)–(2.12) for the step `dt` just taken, from the
     /// neighbour set of its second evaluation. A shift that would carry a particle into the
     /// body is not made; the mirror walls keep a shifted particle in the tank.
@@ -33,14 +32,14 @@ impl Simulation {
         let max = sh.max_over_dx * dx;
         let sources = &self.sources;
         let n = self.fluid.len();
-        let probes: Vec<Probe> = with_kernel!(D2, self.case.numerics.kernel, h, k => {
+        let probes: Vec<Probe<S::Vector>> = with_kernel!(S, self.case.numerics.kernel, h, k => {
             let (radius, inv_w_dx) = (k.radius(), 1.0 / k.w(dx));
             (0..n)
                 .into_par_iter()
                 .with_min_len(1024)
                 .map(|i| {
                     let x = sources.fluid_state(i).0;
-                    let (mut g, mut grad_c, mut div) = (Vector::ZERO, Vector::ZERO, 0.0);
+                    let (mut g, mut grad_c, mut div) = (S::Vector::ZERO, S::Vector::ZERO, 0.0);
                     sources.for_each_hot_neighbor(x, radius, |hj, rij, r2| {
                         let (w, f) = k.w_and_f(r2);
                         let gw = rij * (f * hj.vol());
@@ -49,8 +48,8 @@ impl Simulation {
                         div -= rij.dot(gw);
                     });
                     let len = grad_c.length();
-                    let n = if len > 0.0 { -grad_c / len } else { Vector::ZERO };
-                    Probe { g, n, div: div / DIM as f64 }
+                    let n = if len > 0.0 { -grad_c / len } else { S::Vector::ZERO };
+                    Probe { g, n, div: div / S::DIM as f64 }
                 })
                 .collect()
         });
@@ -69,13 +68,13 @@ impl Simulation {
                     near[j].store(true, Ordering::Relaxed);
                 });
             });
-        let shifts: Vec<Vector> = probes
+        let shifts: Vec<S::Vector> = probes
             .par_iter()
             .zip(&near)
             .with_min_len(1024)
             .map(|(p, near)| {
                 if p.div < sh.splash_divergence {
-                    return Vector::ZERO;
+                    return S::Vector::ZERO;
                 }
                 let near = near.load(Ordering::Relaxed);
                 shift(d, p.g, near.then_some(p.n), max)
@@ -85,11 +84,11 @@ impl Simulation {
         let body = self.body.as_ref();
         for (x, &dr) in self.fluid.pos.iter_mut().zip(&shifts) {
             let mut y = *x + dr;
-            if body.is_some_and(|b| b.holds(y)) {
+            if body.is_some_and(|b| S::inside_body(b, y)) {
                 continue;
             }
             if let Some(m) = walls {
-                let mut u = Vector::ZERO;
+                let mut u = S::Vector::ZERO;
                 m.enforce(&mut y, &mut u);
             }
             *x = y;

@@ -4,7 +4,7 @@
 use rheosph::case;
 use rheosph::reference::Table;
 use rheosph::run::{RunOptions, RunResult, run_case};
-use rheosph::sim::{FusedImpl, Simulation};
+use rheosph::sim::{FusedImpl, SimSpace, Simulation};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -101,4 +101,17 @@ pub fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
         .zip(b)
         .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
         / scale
+}
+
+/// Steps a fluid that should stay at rest to `t_end`, stopping the test if it goes
+/// unstable: the wall reflections and the largest kinetic energy on the way (J/m in 2D, J
+/// in 3D).
+pub fn step_at_rest<S: SimSpace>(sim: &mut Simulation<S>, t_end: f64) -> (usize, f64) {
+    let (mut reflections, mut ke_max) = (0, 0.0f64);
+    while sim.t < t_end {
+        let info = sim.step(t_end).expect("the fluid at rest stays stable");
+        reflections += info.wall_reflections;
+        ke_max = ke_max.max(sim.fluid.kinetic_energy());
+    }
+    (reflections, ke_max)
 }

@@ -2,11 +2,13 @@
 //! together; each names the key, the value and what is allowed.
 
 mod body;
+mod dimension;
 mod rheology;
 
 use super::schema::{Case, WallModel};
 use crate::physics::params::Dissipation;
 use body::check_body;
+use dimension::check_dimension;
 use rheology::check_rheology;
 use std::fmt;
 
@@ -151,8 +153,7 @@ pub fn validate(case: &Case) -> Validation {
             ),
         );
     }
-    c.finite("fluid.gravity[0]", f.gravity[0], "m/s²");
-    c.finite("fluid.gravity[1]", f.gravity[1], "m/s²");
+    check_dimension(&mut c, case);
 
     let n = &case.numerics;
     let dx_ok = c.positive("numerics.dx", n.dx, "m");

@@ -8,8 +8,10 @@ use crate::output::front::FrontProbe;
 use crate::output::probe::Probe;
 use crate::output::sensors::SensorProbe;
 use crate::output::{self, FrontRow, SeriesRow, Summary, csv_text, write_atomic};
-use crate::sim::{Instability, Simulation};
+use crate::sim::{Instability, SimSpace, Simulation};
+use crate::space::{D2, D3};
 use anyhow::{Context, Result};
+use files::{base_summary, series_row, write_diagnosis, write_progress_summary, write_snapshot};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -17,6 +19,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+
+mod files;
 
 /// Status prefix of a run stopped on request (Ctrl-C or `--stop-at`) with a checkpoint.
 pub const INTERRUPTED: &str = "interrupted";
@@ -55,9 +59,9 @@ impl LoopState {
 
     /// The time the next step must not pass: the probes' next times and, where a probe
     /// asks for it, the next output time; `t_end` at the latest.
-    fn next_stop(&mut self, t_end: f64) -> f64 {
+    fn next_stop<S: RunSpace>(&mut self, t_end: f64) -> f64 {
         let next_out = self.next_out;
-        self.probes()
+        S::probes(self)
             .iter()
             .flat_map(|p| [p.next_time(), p.lands_on_output_times().then_some(next_out)])
             .flatten()
@@ -164,30 +168,29 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunResult> {
         .build()
         .context("starting the worker threads")?;
     let threads = pool.current_num_threads();
-    pool.install(|| run_in_pool(case, opts, threads))
+    match case.dimension {
+        3 => pool.install(|| run_in_pool::<D3>(case, opts, threads)),
+        _ => pool.install(|| run_in_pool::<D2>(case, opts, threads)),
+    }
 }
 
-fn series_row(sim: &Simulation, wall_reflections: usize) -> SeriesRow {
-    let f = &sim.fluid;
-    let rho0 = sim.eos.rho0;
-    let (mut rmin, mut rmax, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
-    for i in 0..f.len() {
-        rmin = rmin.min(f.rho[i]);
-        rmax = rmax.max(f.rho[i]);
-        vmax = vmax.max(f.vel[i].length());
+/// A space a run's time loop runs in: which of the loop state's probes apply there.
+trait RunSpace: SimSpace {
+    /// The run's probes, in the order they sample and finish.
+    fn probes(st: &mut LoopState) -> Vec<&mut dyn Probe<Self>>;
+}
+
+impl RunSpace for D2 {
+    fn probes(st: &mut LoopState) -> Vec<&mut dyn Probe> {
+        st.probes()
     }
-    SeriesRow {
-        t: sim.t,
-        dt: sim.last.dt,
-        step: sim.step,
-        kinetic_energy: f.kinetic_energy(),
-        max_speed: vmax,
-        rho_min_ratio: rmin / rho0,
-        rho_max_ratio: rmax / rho0,
-        images: sim.last.images,
-        shepard_fallbacks: sim.last.shepard_fallbacks,
-        wall_reflections,
-        max_viscosity: sim.viscous.mu_max,
+}
+
+/// The 3D cases have none of the 2D probes yet (validation refuses `[dambreak]`,
+/// `[channel]`, `[body]` and `[sensors]` in 3D): series, snapshots and the field plot.
+impl RunSpace for D3 {
+    fn probes(_st: &mut LoopState) -> Vec<&mut dyn Probe<D3>> {
+        Vec::new()
     }
 }
 
@@ -216,7 +219,7 @@ impl Reporter {
             quiet,
         }
     }
-    fn update(&mut self, sim: &Simulation, t_end: f64, psps: f64) {
+    fn update<S: SimSpace>(&mut self, sim: &Simulation<S>, t_end: f64, psps: f64) {
         if self.quiet {
             return;
         }
@@ -244,11 +247,15 @@ impl Reporter {
 }
 
 /// Starts the loop state and simulation of a fresh run, or loads them from the checkpoint.
-fn start(case: &Case, opts: &RunOptions, dir: &Path) -> Result<(Simulation, LoopState, f64)> {
-    let mut sim = Simulation::new(case);
+fn start<S: RunSpace>(
+    case: &Case,
+    opts: &RunOptions,
+    dir: &Path,
+) -> Result<(Simulation<S>, LoopState, f64)> {
+    let mut sim = Simulation::<S>::new(case);
     if opts.resume {
         let path = dir.join(crate::checkpoint::FILE);
-        let ck: Checkpoint<crate::sim::SimState, LoopState> = crate::checkpoint::read(&path)?;
+        let ck: Checkpoint<crate::sim::SimState<S>, LoopState> = crate::checkpoint::read(&path)?;
         let version = env!("CARGO_PKG_VERSION");
         if ck.version != version {
             anyhow::bail!(
@@ -280,7 +287,7 @@ fn start(case: &Case, opts: &RunOptions, dir: &Path) -> Result<(Simulation, Loop
         next_out: case.time.output_every,
         next_vtk: 0.0,
     };
-    for p in st.probes() {
+    for p in S::probes(&mut st) {
         p.row(&sim);
     }
     if case.time.vtk_every > 0.0 {
@@ -290,32 +297,11 @@ fn start(case: &Case, opts: &RunOptions, dir: &Path) -> Result<(Simulation, Loop
     Ok((sim, st, 0.0))
 }
 
-/// The small `summary.json` of a run that has not finished: `running` while it runs (a
-/// killed run keeps it), `interrupted: …` when it stopped with a checkpoint.
-fn write_progress_summary(sim: &Simulation, dir: &Path, status: &str, wall_s: f64) -> Result<()> {
-    let s = serde_json::json!({
-        "case": sim.case.name,
-        "status": status,
-        "t": sim.t,
-        "t_end_requested": sim.case.time.t_end,
-        "steps": sim.step,
-        "particles": sim.fluid.len(),
-        "wall_s": wall_s,
-        "version": env!("CARGO_PKG_VERSION"),
-        "dx": sim.case.numerics.dx,
-        "checkpoint": dir.join(crate::checkpoint::FILE).exists().then_some(crate::checkpoint::FILE),
-    });
-    write_atomic(
-        &dir.join("summary.json"),
-        serde_json::to_string_pretty(&s)?.as_bytes(),
-    )
-}
-
-fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResult> {
+fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResult> {
     let dir = &opts.out_dir;
     std::fs::create_dir_all(dir)
         .with_context(|| format!("creating the output folder {}", dir.display()))?;
-    let (mut sim, mut st, wall_before) = start(case, opts, dir)?;
+    let (mut sim, mut st, wall_before) = start::<S>(case, opts, dir)?;
     write_progress_summary(&sim, dir, "running", wall_before)?;
     let t_end = case.time.t_end;
     let vtk_every = case.time.vtk_every;
@@ -335,18 +321,18 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         // Steps land exactly on the requested profile, Cp and field times (and on t_end).
         // Body runs also land on every output time: `body.csv` rows exactly
         // `time.output_every` apart.
-        let stop = st.next_stop(t_end);
+        let stop = st.next_stop::<S>(t_end);
         if let Err(e) = sim.step(stop) {
             failure = Some(e);
             break;
         }
         st.reflections += sim.last.wall_reflections;
-        for p in st.probes() {
+        for p in S::probes(&mut st) {
             p.sample(&sim, dir, slack)?;
         }
         if sim.t >= st.next_out - slack || sim.t >= t_end - slack {
             st.series.push(series_row(&sim, st.reflections));
-            for p in st.probes() {
+            for p in S::probes(&mut st) {
                 p.row(&sim);
             }
             st.reflections = 0;
@@ -415,22 +401,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         write_snapshot(&sim, dir, &mut st.pvd)?;
         write_diagnosis(&sim, e, &dir.join("diagnosis.txt"))?;
     }
-    let pts: Vec<(f64, f64)> = sim.fluid.pos.iter().map(|p| (p.x, p.y)).collect();
-    output::plot::particle_field_png(
-        &dir.join("pressure_final.png"),
-        case.numerics.dx,
-        &format!("{} at t = {:.4} s", case.name, sim.t),
-        "p (Pa)",
-        &pts,
-        &sim.fluid.pressures(&sim.eos),
-        &[],
-        (
-            0.0,
-            case.tank.length,
-            0.0,
-            case.tank.height.min(1.2 * case.fluid_height().max(1e-9)),
-        ),
-    )?;
+    files::write_pressure_plot(&sim, dir)?;
     if !st.pvd.is_empty() {
         output::vtk::write_pvd(&dir.join("particles.pvd"), &st.pvd)?;
     }
@@ -442,7 +413,7 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         mass_change: (sim.fluid.total_mass() - sim.initial_mass()) / sim.initial_mass(),
         ..base_summary(&sim, wall_s, threads, status)
     };
-    for p in st.probes() {
+    for p in S::probes(&mut st) {
         p.finish(&sim, dir, &mut summary)?;
     }
     write_atomic(
@@ -460,93 +431,4 @@ fn run_in_pool(case: &Case, opts: &RunOptions, threads: usize) -> Result<RunResu
         front: st.front.rows,
         front_errors: st.front.errors,
     })
-}
-
-/// The summary fields every run has, finished or not.
-fn base_summary(sim: &Simulation, wall_s: f64, threads: usize, status: String) -> Summary {
-    Summary {
-        case: sim.case.name.clone(),
-        particles: sim.fluid.len(),
-        steps: sim.step,
-        t_end: sim.t,
-        t_end_requested: sim.case.time.t_end,
-        wall_s,
-        particle_steps_per_s: sim.fluid.len() as f64 * sim.step as f64 / wall_s.max(1e-9),
-        threads,
-        status,
-        version: env!("CARGO_PKG_VERSION").to_string(),
-        dx: sim.case.numerics.dx,
-        ..Summary::default()
-    }
-}
-
-fn write_snapshot(sim: &Simulation, dir: &Path, pvd: &mut Vec<(f64, String)>) -> Result<()> {
-    let name = format!("particles_{:05}.vtu", pvd.len());
-    output::vtk::write_vtu(sim, &dir.join(&name))?;
-    pvd.push((sim.t, name));
-    Ok(())
-}
-
-fn write_diagnosis(sim: &Simulation, e: &Instability, path: &Path) -> Result<()> {
-    use std::fmt::Write;
-    let mut s = String::new();
-    let f = &sim.fluid;
-    writeln!(s, "rheosph stopped the run of `{}`.", sim.case.name)?;
-    writeln!(s, "reason: {}", e.reason)?;
-    writeln!(
-        s,
-        "step {}, t = {:.9e} s, last dt = {:.3e} s",
-        sim.step, sim.t, sim.last.dt
-    )?;
-    writeln!(
-        s,
-        "first offending particles (index: id, position, velocity, density, pressure, neighbours):"
-    )?;
-    for &i in &e.particles {
-        writeln!(
-            s,
-            "  {i}: id {}, x = ({:.6e}, {:.6e}) m, u = ({:.4e}, {:.4e}) m/s, rho = {:.6e} kg/m3, p = {:.4e} Pa, {} neighbours",
-            f.id[i],
-            f.pos[i].x,
-            f.pos[i].y,
-            f.vel[i].x,
-            f.vel[i].y,
-            f.rho[i],
-            f.pressure(i, &sim.eos),
-            sim.neighbours_of(f.pos[i])
-        )?;
-    }
-    // The neighbourhood of the first offenders, from the current positions.
-    let (radius, dx) = (sim.radius(), sim.case.numerics.dx);
-    for &i in e.particles.iter().take(3) {
-        let mut near: Vec<(usize, f64)> = (0..f.len())
-            .filter(|&j| j != i)
-            .map(|j| (j, (f.pos[j] - f.pos[i]).length()))
-            .filter(|&(_, r)| r < radius)
-            .collect();
-        near.sort_by(|a, b| a.1.total_cmp(&b.1));
-        writeln!(
-            s,
-            "\nneighbourhood of particle {i} (id {}): {} fluid particles within the support {radius:.4e} m; nearest:",
-            f.id[i],
-            near.len()
-        )?;
-        for &(j, r) in near.iter().take(8) {
-            writeln!(
-                s,
-                "  {j}: id {}, r = {:.3} dx, u = ({:.4e}, {:.4e}) m/s, rho = {:.6e} kg/m3, p = {:.4e} Pa",
-                f.id[j],
-                r / dx,
-                f.vel[j].x,
-                f.vel[j].y,
-                f.rho[j],
-                f.pressure(j, &sim.eos)
-            )?;
-        }
-    }
-    writeln!(
-        s,
-        "\nWhat to try: a smaller numerics.cfl, a larger fluid.c0, or a finer numerics.dx; the last snapshot shows the state."
-    )?;
-    write_atomic(path, s.as_bytes())
 }

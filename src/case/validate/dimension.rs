@@ -1,0 +1,144 @@
+//! Checks of the keys that depend on the number of space dimensions (`dimension`,
+//! `fluid.gravity`, `tank.width`, `tank.periodic_y`, `fluid.blocks[].y`), and of what the
+//! 3D cases do not have yet (docs/dimensions.md).
+
+use super::Checker;
+use crate::case::schema::{Case, WallModel};
+
+/// `dimension` and the keys whose form follows it.
+pub(super) fn check_dimension(c: &mut Checker, case: &Case) {
+    let d = case.dimension;
+    let g = case.gravity_components();
+    if !(d == 2 || d == 3) {
+        c.err("dimension", d, "must be 2 or 3");
+    } else if g.len() != d {
+        let form = if d == 2 { "[x, z]" } else { "[x, y, z]" };
+        c.err(
+            "fluid.gravity",
+            format!("{g:?}"),
+            format!("must have {d} components {form} in a {d}D case (m/s²)"),
+        );
+    }
+    for (a, v) in g.iter().enumerate() {
+        c.finite(&format!("fluid.gravity[{a}]"), *v, "m/s²");
+    }
+    match d {
+        2 => check_plane(c, case),
+        3 => check_solid(c, case),
+        _ => {}
+    }
+}
+
+/// A 2D case has none of the 3D keys.
+fn check_plane(c: &mut Checker, case: &Case) {
+    let only_3d = "is a 3D key: remove it, or set dimension = 3";
+    if let Some(w) = case.tank.width {
+        c.err("tank.width", w, only_3d);
+    }
+    if case.tank.periodic_y {
+        c.err("tank.periodic_y", true, only_3d);
+    }
+    for (i, blk) in case.fluid.blocks.iter().enumerate() {
+        if let Some(y) = blk.y {
+            c.err(format!("fluid.blocks[{i}].y"), format!("{y:?}"), only_3d);
+        }
+    }
+}
+
+/// A 3D case: the tank's width, the blocks' y-ranges, the periodic width, the particle
+/// count, and the features that are 2D only for now.
+fn check_solid(c: &mut Checker, case: &Case) {
+    let dx = case.numerics.dx;
+    let dx_ok = dx.is_finite() && dx > 0.0;
+    let Some(width) = case.tank.width else {
+        c.err(
+            "tank.width",
+            "(absent)",
+            "is required in a 3D case: the tank's inner width along y (m)",
+        );
+        return;
+    };
+    if !c.positive("tank.width", width, "m") {
+        return;
+    }
+    for (i, blk) in case.fluid.blocks.iter().enumerate() {
+        let Some(y) = blk.y else { continue };
+        let key = format!("fluid.blocks[{i}].y");
+        if !(y.iter().all(|v| v.is_finite()) && y[0] < y[1]) {
+            c.err(
+                &key,
+                format!("{y:?}"),
+                "needs a finite range with y[0] < y[1] (m)",
+            );
+        } else if y[0] < 0.0 || y[1] > width {
+            c.err(
+                &key,
+                format!("{y:?}"),
+                format!("lies outside the tank: blocks must fit in y ∈ [0, {width}] (m)"),
+            );
+        } else if dx_ok && y[1] - y[0] < dx {
+            c.err(
+                &key,
+                format!("{y:?}"),
+                format!("is thinner than one particle spacing dx = {dx} m"),
+            );
+        }
+    }
+    if case.tank.periodic_y && dx_ok {
+        let cells = width / dx;
+        if (cells - cells.round()).abs() > 1e-6 * cells.max(1.0) {
+            c.err(
+                "tank.width",
+                width,
+                format!(
+                    "must be a whole number of particle spacings when tank.periodic_y = true (dx = {dx} m gives {cells:.4})"
+                ),
+            );
+        }
+        let support = case.numerics.kernel.support() * case.h();
+        if width < 2.0 * support {
+            c.err(
+                "tank.width",
+                width,
+                format!(
+                    "must be at least two kernel supports ({:.4} m) when tank.periodic_y = true",
+                    2.0 * support
+                ),
+            );
+        }
+    }
+    if dx_ok {
+        let n = case.tank.length / dx * (width / dx) * (case.fluid_height().max(dx) / dx);
+        if n > 5.0e8 {
+            c.err(
+                "numerics.dx",
+                dx,
+                "gives more than 5e8 particles in 3D; use a larger spacing",
+            );
+        }
+    }
+    let not_yet = "is not available in 3D yet (docs/dimensions.md lists what 3D has)";
+    if case.tank.walls != WallModel::Mirror {
+        c.err(
+            "tank.walls",
+            "\"repulsive\"",
+            format!("{not_yet}: use \"mirror\""),
+        );
+    }
+    if !case.boundary.polylines.is_empty() {
+        let n = case.boundary.polylines.len();
+        c.err("boundary.polylines", format!("{n} polylines"), not_yet);
+    }
+    if case.body.is_some() {
+        c.err("body", "[body]", not_yet);
+    }
+    if case.sensors.is_some() {
+        c.err("sensors", "[sensors]", not_yet);
+    }
+    if case.dambreak.is_some() {
+        c.err("dambreak", "[dambreak]", not_yet);
+    }
+    if case.channel.is_some() {
+        c.err("channel", "[channel]", not_yet);
+    }
+}

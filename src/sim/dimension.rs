@@ -1,0 +1,133 @@
+//! What a simulation does differently in the plane and in space: the evaluation plan (the
+//! lane passes exist in 2D only so far), the viscous state's copy to the sources, the body
+//! and the repulsive walls (2D only so far). Everything else of a step is written once over
+//! [`Space`](crate::space::Space) (docs/dimensions.md).
+
+use super::evaluation::{Evaluator, FusedImpl, Plan};
+use crate::body::Body;
+use crate::boundary::{Images, RepulsiveWall};
+use crate::case::{Case, geometry};
+use crate::density::MlsSpace;
+use crate::eos::Tait;
+use crate::kernel::Kernel;
+use crate::neighbors::SourceSet;
+use crate::particles::{Derivatives, Fluid};
+use crate::rheology::{PairMean, StressForm};
+use crate::space::{D2, D3};
+
+/// A space a [`super::Simulation`] runs in.
+pub trait SimSpace: MlsSpace {
+    /// The passes of a case with the switch in use (`switch`) and the physical viscosity
+    /// `viscous`, on the passes `imp`.
+    fn plan(imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Plan;
+
+    /// The lane passes of the evaluator's plan ([`Plan::Lanes`], [`Plan::LanesViscous`]),
+    /// which [`SimSpace::plan`] chooses only where they exist.
+    fn lane_passes<K: Kernel>(k: &K, ev: &mut Evaluator<'_, Self>, d: &mut Derivatives<'_, Self>);
+
+    /// Copies the viscous state just computed to the neighbour set (the sources the passes
+    /// of [`SimSpace::plan`] read).
+    fn refresh_viscous(src: &mut SourceSet<Self>, d: &Derivatives<Self>, images: &Images<Self>);
+
+    /// The case's body, and the fluid with the particles inside it or within its clearance
+    /// taken out.
+    fn place_body(case: &Case, fluid: Fluid<Self>) -> (Fluid<Self>, Option<Body<Self>>);
+
+    /// Whether `x` lies inside the body (a shifted particle must not go there).
+    fn inside_body(b: &Body<Self>, x: Self::Vector) -> bool;
+
+    /// A point of the body outside the tank, if any (the body must stay inside).
+    fn body_outside_tank(b: &Body<Self>, case: &Case) -> Option<Self::Vector>;
+
+    /// method.md §6 wall pressure and pressure force of the body by its
+    /// `body.pressure_reading`.
+    fn sense<K: Kernel>(b: &mut Body<Self>, k: &K, src: &SourceSet<Self>, eos: &Tait);
+
+    /// The repulsive boundary particles of the case (method.md §4), if any.
+    fn repulsive_walls(case: &Case) -> Option<RepulsiveWall<Self>>;
+}
+
+impl SimSpace for D2 {
+    fn plan(imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Plan {
+        Plan::of(imp, switch, viscous)
+    }
+
+    fn lane_passes<K: Kernel>(k: &K, ev: &mut Evaluator<'_, D2>, d: &mut Derivatives<'_, D2>) {
+        ev.lane_passes(k, d)
+    }
+
+    fn refresh_viscous(src: &mut SourceSet, d: &Derivatives, images: &Images) {
+        src.refresh_viscous(d, images)
+    }
+
+    fn place_body(case: &Case, fluid: Fluid) -> (Fluid, Option<Body>) {
+        let Some(spec) = &case.body else {
+            return (fluid, None);
+        };
+        let b = Body::new(case, spec);
+        let clearance = spec.clearance_over_dx * case.numerics.dx;
+        let fluid = geometry::carve(&fluid, |x| !b.contains(x) && b.distance(x) >= clearance);
+        (fluid, Some(b))
+    }
+
+    fn inside_body(b: &Body, x: glam::DVec2) -> bool {
+        b.holds(x)
+    }
+
+    fn body_outside_tank(b: &Body, case: &Case) -> Option<glam::DVec2> {
+        let (len, hgt) = (case.tank.length, case.tank.height);
+        b.world_outline()
+            .into_iter()
+            .find(|v| !v.is_finite() || v.x < 0.0 || v.x > len || v.y < 0.0 || v.y > hgt)
+    }
+
+    fn sense<K: Kernel>(b: &mut Body, k: &K, src: &SourceSet, eos: &Tait) {
+        b.sense(k, src, eos)
+    }
+
+    fn repulsive_walls(case: &Case) -> Option<RepulsiveWall> {
+        geometry::repulsive_walls(case)
+    }
+}
+
+/// 3D runs on the scalar reference passes ([`crate::physics::reference`]) until the lane
+/// passes are written over `Hot<D3>`; validation refuses bodies and repulsive walls in 3D
+/// for now, so a 3D simulation never holds them.
+impl SimSpace for D3 {
+    fn plan(_imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Plan {
+        Plan::of(FusedImpl::Scalar, switch, viscous)
+    }
+
+    fn lane_passes<K: Kernel>(_k: &K, _ev: &mut Evaluator<'_, D3>, _d: &mut Derivatives<'_, D3>) {
+        unreachable!("the 3D plan has no lane passes")
+    }
+
+    fn refresh_viscous(src: &mut SourceSet<D3>, d: &Derivatives<D3>, images: &Images<D3>) {
+        src.refresh_viscous_sources(d, images)
+    }
+
+    fn place_body(_case: &Case, fluid: Fluid<D3>) -> (Fluid<D3>, Option<Body<D3>>) {
+        (fluid, None)
+    }
+
+    fn inside_body(_b: &Body<D3>, _x: glam::DVec3) -> bool {
+        unreachable!("a 3D simulation holds no body yet")
+    }
+
+    fn body_outside_tank(b: &Body<D3>, case: &Case) -> Option<glam::DVec3> {
+        let hi = geometry::tank_corner::<D3>(case);
+        b.local
+            .iter()
+            .map(|&l| l + b.pos)
+            .find(|v| !v.is_finite() || v.cmplt(glam::DVec3::ZERO).any() || v.cmpgt(hi).any())
+    }
+
+    fn sense<K: Kernel>(b: &mut Body<D3>, k: &K, src: &SourceSet<D3>, eos: &Tait) {
+        b.read_kernel(k, src, eos);
+        b.set_pressure_force();
+    }
+
+    fn repulsive_walls(_case: &Case) -> Option<RepulsiveWall<D3>> {
+        None
+    }
+}
