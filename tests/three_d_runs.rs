@@ -1,0 +1,278 @@
+//! 3D cases run end to end (issue 27): the box at rest (`hydrostatic-3d`), the start-up of
+//! a channel flow, restart bit identity in 3D, and the 3D keys' checks.
+
+use rheosph::analysis::channel::{ChannelSolution, l2_error, profile};
+use rheosph::case;
+use rheosph::sim::Simulation;
+use rheosph::space::D3;
+use std::path::Path;
+
+mod common;
+
+use common::{rheosph, stderr, step_at_rest, summary, temp_dir};
+
+/// What a box at rest gave after 1 s.
+struct AtRest {
+    /// Mean pressure of the bottom particle layer (Pa).
+    p_bottom: f64,
+    /// ρ0 g H (Pa).
+    p_floor: f64,
+    /// ρ0 g (H − dx/2), the exact hydrostatic pressure at the bottom layer's depth (Pa).
+    p_layer: f64,
+}
+
+/// Runs the built-in `hydrostatic-3d` with `sets` for 1 s on 2 threads and checks that no
+/// particle crossed a wall (none reflected back, none outside the box) and that the kinetic
+/// energy stayed below 1e-4 ρ0 g H² × the floor area throughout.
+fn box_at_rest(sets: &[&str]) -> AtRest {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let (c, _) = case::load("hydrostatic-3d", &sets, None, None).unwrap();
+    let t_end = 1.0;
+    assert_eq!((c.dimension, c.time.t_end), (3, t_end));
+    let (rho0, g, h_water) = (c.fluid.rho0, c.gravity_magnitude(), c.fluid_height());
+    let (dx, area) = (c.numerics.dx, c.tank.length * c.tank.width.unwrap());
+    let ke_limit = 1e-4 * rho0 * g * h_water * h_water * area;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut sim = Simulation::<D3>::new(&c);
+        let (reflections, ke_max) = step_at_rest(&mut sim, t_end);
+        assert_eq!(reflections, 0, "particles crossed a wall");
+        sim.check().expect("all particles inside the box");
+        assert!(ke_max < ke_limit, "kinetic energy {ke_max:.3e} J above {ke_limit:.3e}");
+        let bottom: Vec<f64> = (0..sim.fluid.len())
+            .filter(|&i| sim.fluid.pos[i].z < dx)
+            .map(|i| sim.fluid.pressure(i, &sim.eos))
+            .collect();
+        let per_layer = (c.tank.length / dx).round() * (c.tank.width.unwrap() / dx).round();
+        assert_eq!(bottom.len(), per_layer as usize, "bottom layer count");
+        let r = AtRest {
+            p_bottom: bottom.iter().sum::<f64>() / bottom.len() as f64,
+            p_floor: rho0 * g * h_water,
+            p_layer: rho0 * g * (h_water - 0.5 * dx),
+        };
+        println!(
+            "{sets:?}: bottom-layer pressure {:.2} Pa: {:+.2} % from rho0 g H = {:.2} Pa, {:+.2} % from rho0 g (H - dx/2) = {:.2} Pa; KE max {ke_max:.3e} J (limit {ke_limit:.3e})",
+            r.p_bottom,
+            100.0 * (r.p_bottom / r.p_floor - 1.0),
+            r.p_floor,
+            100.0 * (r.p_bottom / r.p_layer - 1.0),
+            r.p_layer
+        );
+        r
+    })
+}
+
+/// Water at rest in a box (built-in `hydrostatic-3d`, 10 layers at its default spacing),
+/// 1 s of physical time (method.md §5, §4 mirror walls on faces, edges and corners): no
+/// wall crossing, kinetic energy below 1e-4 ρ0 g H² × the floor area, and the bottom
+/// layer's mean pressure within 1 % of the exact hydrostatic pressure at its depth,
+/// ρ0 g (H − dx/2) (measured: +0.24 %). At 10 layers that depth is 5 % short of the floor's
+/// ρ0 g H; the comparison with ρ0 g H itself is the ignored test below, at 30 layers.
+#[test]
+fn hydrostatic_box_stays_at_rest() {
+    let r = box_at_rest(&[]);
+    let err = (r.p_bottom / r.p_layer - 1.0).abs();
+    assert!(
+        err < 0.01,
+        "bottom pressure {} Pa vs {} Pa: {:.2} %",
+        r.p_bottom,
+        r.p_layer,
+        100.0 * err
+    );
+}
+
+/// The issue's criterion, bottom-layer pressure within 2 % of ρ0 g H, needs about 30 layers
+/// (the layer's depth alone is dx/(2H) short): `hydrostatic-3d` at dx = H/30 in a
+/// 0.04 m × 0.04 m box, 4320 particles (measured −0.66 %; about 20 minutes here,
+/// docs/dimensions.md):
+/// `cargo test --release --test three_d_runs -- --ignored`.
+#[test]
+#[ignore]
+fn hydrostatic_box_at_30_layers_meets_rho0_g_h() {
+    let r = box_at_rest(&[
+        "numerics.dx=3.3333333333333335e-3",
+        "tank.length=0.04",
+        "tank.width=0.04",
+        "fluid.blocks.0.x=[0.0, 0.04]",
+        "fluid.blocks.0.y=[0.0, 0.04]",
+    ]);
+    let err = (r.p_bottom / r.p_floor - 1.0).abs();
+    assert!(
+        err < 0.02,
+        "bottom pressure {} Pa vs {} Pa: {:.2} %",
+        r.p_bottom,
+        r.p_floor,
+        100.0 * err
+    );
+}
+
+fn run_ok(args: &[&str]) {
+    let o = rheosph(args);
+    assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+}
+
+/// A 3D run stopped with a checkpoint and resumed on another thread count writes the same
+/// series and snapshots byte for byte as the uninterrupted run.
+#[test]
+fn restart_is_bit_identical_in_3d() {
+    let dir = temp_dir("restart-3d");
+    let (a, b) = (dir.join("whole"), dir.join("resumed"));
+    let (a_s, b_s) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let args = [
+        "run",
+        "hydrostatic-3d",
+        "--quiet",
+        "--threads",
+        "2",
+        "--t-end",
+        "0.05",
+        "--set",
+        "time.vtk_every=0.02",
+    ];
+    run_ok(&[&args[..], &["-o", a_s]].concat());
+    let stop = [
+        "-o",
+        b_s,
+        "--stop-at",
+        "0.021",
+        "--checkpoint-every",
+        "0.01",
+    ];
+    run_ok(&[&args[..], &stop[..]].concat());
+    assert!(
+        summary(&b)["status"]
+            .as_str()
+            .unwrap()
+            .starts_with("interrupted")
+    );
+    run_ok(&["resume", b_s, "--quiet", "--threads", "1"]);
+    for f in [
+        "series.csv",
+        "particles_00002.vtu",
+        "particles.pvd",
+        "case.toml",
+    ] {
+        let (x, y) = (read(&a, f), read(&b, f));
+        assert!(x == y, "{f} differs after the restart");
+    }
+}
+
+fn read(dir: &Path, f: &str) -> Vec<u8> {
+    std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(f).display()))
+}
+
+/// The keys that follow the dimension: each mistake is refused with the key, the value and
+/// what is allowed.
+#[test]
+fn the_dimension_keys_are_checked() {
+    let cases: &[(&str, &[&str], &[&str])] = &[
+        (
+            "hydrostatic-3d",
+            &["dimension=4"],
+            &["dimension", "4", "2 or 3"],
+        ),
+        (
+            "hydrostatic-3d",
+            &["fluid.gravity=[0.0, -9.81]"],
+            &["fluid.gravity", "3 components"],
+        ),
+        (
+            "hydrostatic-3d",
+            &["tank.width=-0.1"],
+            &["tank.width", "positive"],
+        ),
+        (
+            "hydrostatic-3d",
+            &["fluid.blocks.0.y=[0.0, 0.2]"],
+            &["fluid.blocks[0].y", "outside"],
+        ),
+        (
+            "hydrostatic-3d",
+            &["tank.walls=\"repulsive\""],
+            &["tank.walls", "not available in 3D"],
+        ),
+        (
+            "hydrostatic-3d",
+            &["dimension=2"],
+            &["tank.width", "3D key"],
+        ),
+        (
+            "hydrostatic",
+            &["tank.width=0.1"],
+            &["tank.width", "3D key", "dimension = 3"],
+        ),
+        ("hydrostatic", &["dimension=3"], &["tank.width", "required"]),
+        (
+            "wedge",
+            &["dimension=3", "tank.width=0.5"],
+            &["body", "not available in 3D"],
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (name, sets, expect) in cases {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        match case::load(name, &sets, None, None) {
+            Ok(_) => failures.push(format!("{name} {sets:?}: accepted")),
+            Err(e) => {
+                let msg = e.to_string();
+                if let Some(miss) = expect.iter().find(|w| !msg.contains(*w)) {
+                    failures.push(format!("{name} {sets:?}: no `{miss}` in: {msg}"));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The method.md §7 viscous term in 3D: the start-up of Newtonian Poiseuille flow
+/// (`poiseuille-newtonian`, Morris et al. 1997) in a channel periodic along x and y,
+/// 12 × 12 × 40 particles, against the exact series at νt/L² = 0.0225 and 0.1125 (t = 0.0225
+/// and 0.1125 s): the L2 error of the layer-averaged u_x below 2 % of the steady centre-line
+/// speed, the 2D case's tolerance (`tests/channel.rs`).
+#[test]
+fn transient_poiseuille_in_3d_matches_morris() {
+    let text = rheosph::case::builtin::get("poiseuille-newtonian").unwrap();
+    let (plane, _) = case::load_str("poiseuille-newtonian", text, &[]).unwrap();
+    let exact = ChannelSolution::for_case(&plane).unwrap();
+    // The same channel without its 2D profile probe, periodic along y as well.
+    let text = &text[..text.find("[channel]").unwrap()];
+    let sets: Vec<String> = [
+        "dimension=3",
+        "tank.width=3.0e-4",
+        "tank.periodic_y=true",
+        "fluid.gravity=[1.0e-4, 0.0, 0.0]",
+        "time.t_end=0.1125",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let (c, _) = case::load_str("poiseuille-3d", text, &sets).unwrap();
+    let (l, dx) = (c.tank.height, c.numerics.dx);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let mut sim = Simulation::<D3>::new(&c);
+        assert_eq!(sim.fluid.len(), 12 * 12 * 40);
+        for t in [0.0225, 0.1125] {
+            while sim.t < t - 1e-12 {
+                sim.step(t).expect("the channel flow stays stable");
+            }
+            let z: Vec<f64> = sim.fluid.pos.iter().map(|x| x.z).collect();
+            let u: Vec<f64> = sim.fluid.vel.iter().map(|v| v.x).collect();
+            let bins = profile(&z, &u, &vec![1.0; z.len()], 0.0, l, dx);
+            let e = l2_error(&bins, &exact, sim.t, exact.reference_speed());
+            let v_max = sim.fluid.vel.iter().map(|v| v.y.abs().max(v.z.abs())).fold(0.0, f64::max);
+            println!(
+                "t = {:.4} s: L2 error {:.3} % of the centre-line speed; largest |u_y|, |u_z| {v_max:.2e} m/s",
+                sim.t,
+                100.0 * e
+            );
+            assert!(e < 0.02, "L2 error {:.2} % at t = {} s (target 2 %)", 100.0 * e, sim.t);
+        }
+    });
+}
