@@ -91,8 +91,8 @@ impl SimSpace for D2 {
 }
 
 /// 3D runs on the scalar reference passes ([`crate::physics::reference`]) until the lane
-/// passes are written over `Hot<D3>`; validation refuses bodies and repulsive walls in 3D
-/// for now, so a 3D simulation never holds them.
+/// passes are written over `Hot<D3>`; its bodies are sections extruded across the periodic
+/// width ([`Body::spanning`]) with dummy particles; validation refuses repulsive walls in 3D.
 impl SimSpace for D3 {
     fn plan(_imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Plan {
         Plan::of(FusedImpl::Scalar, switch, viscous)
@@ -106,12 +106,18 @@ impl SimSpace for D3 {
         src.refresh_viscous_sources(d, images)
     }
 
-    fn place_body(_case: &Case, fluid: Fluid<D3>) -> (Fluid<D3>, Option<Body<D3>>) {
-        (fluid, None)
+    fn place_body(case: &Case, fluid: Fluid<D3>) -> (Fluid<D3>, Option<Body<D3>>) {
+        let Some(spec) = &case.body else {
+            return (fluid, None);
+        };
+        let b = Body::spanning(case, spec);
+        let clearance = spec.clearance_over_dx * case.numerics.dx;
+        let fluid = geometry::carve(&fluid, |x| !b.contains(x) && b.distance(x) >= clearance);
+        (fluid, Some(b))
     }
 
-    fn inside_body(_b: &Body<D3>, _x: glam::DVec3) -> bool {
-        unreachable!("a 3D simulation holds no body yet")
+    fn inside_body(b: &Body<D3>, x: glam::DVec3) -> bool {
+        b.contains(x)
     }
 
     fn body_outside_tank(b: &Body<D3>, case: &Case) -> Option<glam::DVec3> {

@@ -3,6 +3,7 @@
 //! 3D cases do not have yet (docs/dimensions.md).
 
 use super::Checker;
+use crate::case::body_spec::{BodyBoundary, BodySpec, PressureReading};
 use crate::case::schema::{Case, WallModel};
 
 /// `dimension` and the keys whose form follows it.
@@ -129,8 +130,8 @@ fn check_solid(c: &mut Checker, case: &Case) {
         let n = case.boundary.polylines.len();
         c.err("boundary.polylines", format!("{n} polylines"), not_yet);
     }
-    if case.body.is_some() {
-        c.err("body", "[body]", not_yet);
+    if let Some(b) = &case.body {
+        check_body_3d(c, case, b);
     }
     if case.sensors.is_some() {
         c.err("sensors", "[sensors]", not_yet);
@@ -140,5 +141,32 @@ fn check_solid(c: &mut Checker, case: &Case) {
     }
     if case.channel.is_some() {
         c.err("channel", "[channel]", not_yet);
+    }
+}
+
+/// A 3D body is, for now, a section extruded across the whole width ([`Body::spanning`]
+/// (crate::body::Body)): the tank must be periodic along y, and the body held by dummy
+/// particles with its pressure read by the kernel.
+fn check_body_3d(c: &mut Checker, case: &Case, b: &BodySpec) {
+    if !case.tank.periodic_y {
+        c.err(
+            "tank.periodic_y",
+            false,
+            "must be true with a [body] in 3D: a 3D body is, for now, its section extruded across the whole periodic width",
+        );
+    }
+    if b.boundary != BodyBoundary::Dummy {
+        c.err(
+            "body.boundary",
+            serde_json::to_string(&b.boundary).unwrap_or_default(),
+            "must be \"dummy\" in 3D (the repulsive particles of a body are 2D only)",
+        );
+    }
+    if b.pressure_reading != PressureReading::Kernel {
+        c.err(
+            "body.pressure_reading",
+            "\"rectangle\"",
+            "must be \"kernel\" in 3D (the sensor rectangles of method.md (6.1) are 2D only)",
+        );
     }
 }

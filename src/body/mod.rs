@@ -19,24 +19,30 @@ use crate::polygon::{
 use crate::space::{Coords, D2, Space};
 use rayon::prelude::*;
 
+mod extruded;
+
 /// A rigid body and its state, in the space `S`: its motion, the dummies' extrapolated
 /// pressure and the repulsion are written for any space, its geometry and sensing for the
 /// plane (polygon bodies).
 #[derive(Debug, Clone)]
 pub struct Body<S: Space = D2> {
-    /// Outline relative to the reference point, counter-clockwise (m).
+    /// Outline relative to the reference point, counter-clockwise (m): in 3D the section's
+    /// vertices at y = 0.
     pub outline: Vec<S::Vector>,
+    /// The section in the (x, z) plane relative to the reference point (m): the outline in
+    /// 2D, the extruded section in 3D.
+    pub section: Vec<Vector>,
     /// Wall-particle positions relative to the reference point (m).
     pub local: Vec<S::Vector>,
     /// Outward unit normals of the wall particles.
     pub normal: Vec<S::Vector>,
-    /// Surface element of each wall particle (m per metre of length).
+    /// Surface element of each wall particle (m per metre of span in 2D, m² in 3D).
     pub ds: Vec<f64>,
     /// Reference-point position (m).
     pub pos: S::Vector,
     /// Velocity (m/s).
     pub vel: S::Vector,
-    /// Mass per metre (kg/m).
+    /// Mass (kg per metre of span in 2D, kg in 3D).
     pub mass: f64,
     /// Motion model.
     pub motion: BodyMotion,
@@ -47,10 +53,10 @@ pub struct Body<S: Space = D2> {
     /// Dummy particles in world coordinates with their extrapolated state (empty without).
     pub dummies: Dummies<S>,
     dummy_local: Vec<S::Vector>,
-    /// method.md §6 pressure force −Σ (p_M − P0) n_M dS_M of the last evaluation (N/m).
+    /// method.md §6 pressure force −Σ (p_M − P0) n_M dS_M of the last evaluation (N/m in 2D, N in 3D).
     pub force_pressure: S::Vector,
     /// Reaction to what the body exerts on the fluid (the repulsion and the dummies' pair
-    /// forces), −Σ m_i a_i, of the last evaluation (N/m).
+    /// forces), −Σ m_i a_i, of the last evaluation (N/m in 2D, N in 3D).
     pub force_interaction: S::Vector,
     /// Wall pressure p_M of the last evaluation (Pa; P0 where no fluid was sampled).
     pub wall_p: Vec<f64>,
@@ -80,6 +86,94 @@ pub struct Body<S: Space = D2> {
     outline_box: (S::Vector, S::Vector),
 }
 
+/// A body's geometry relative to its reference point, from which [`Body::assemble`] builds
+/// it: the outline, the wall particles, the dummies and the repulsive particles.
+pub(crate) struct Geometry<S: Space> {
+    /// Outline (m): the polygon in 2D, the section's vertices at y = 0 in 3D.
+    pub outline: Vec<S::Vector>,
+    /// The section in (x, z) (m): the outline itself in 2D.
+    pub section: Vec<Vector>,
+    /// Wall-particle positions, outward normals and surface elements (m; m²; m in 2D).
+    pub wall: (Vec<S::Vector>, Vec<S::Vector>, Vec<f64>),
+    /// Dummy positions and volumes (m; m³, m² in 2D).
+    pub dummies: (Vec<S::Vector>, Vec<f64>),
+    /// Repulsive particles (m).
+    pub repulsive: Vec<S::Vector>,
+}
+
+impl<S: Space> Body<S> {
+    /// The body of `spec` from its geometry, at `pos` moving at `vel`.
+    pub(crate) fn assemble(
+        case: &Case,
+        spec: &BodySpec,
+        geo: Geometry<S>,
+        pos: S::Vector,
+        vel: S::Vector,
+    ) -> Self {
+        let dx = case.numerics.dx;
+        let params = RepulsiveParams {
+            d0: spec.d0.or(case.boundary.d0).expect("resolved"),
+            r0: case.boundary.r0_over_dx * dx,
+            p1: case.boundary.p1,
+            p2: case.boundary.p2,
+        };
+        let repulsive_local = geo.repulsive;
+        let (lo, hi) = bounding_box(&repulsive_local);
+        let repel_box = (
+            lo - S::Vector::splat(params.r0),
+            hi + S::Vector::splat(params.r0),
+        );
+        let outline_box = bounding_box(&geo.outline);
+        let world: Vec<S::Vector> = repulsive_local.iter().map(|&l| l + pos).collect();
+        let nrm = vec![S::Vector::ZERO; world.len()];
+        let (local, normal, ds) = geo.wall;
+        let n = local.len();
+        let (dummy_local, area) = geo.dummies;
+        let eos = case.eos();
+        let nd = dummy_local.len();
+        let dummies = Dummies {
+            pos: dummy_local.iter().map(|&l| l + pos).collect(),
+            vel: vec![vel; nd],
+            area,
+            rho: vec![eos.density(eos.p0); nd],
+            p: vec![eos.p0; nd],
+        };
+        Self {
+            outline: geo.outline,
+            section: geo.section,
+            local,
+            normal,
+            ds,
+            pos,
+            vel,
+            mass: spec.mass,
+            motion: spec.motion,
+            method: spec.force_method,
+            boundary: spec.boundary,
+            dummies,
+            dummy_local,
+            force_pressure: S::Vector::ZERO,
+            force_interaction: S::Vector::ZERO,
+            wall_p: vec![case.fluid.p0; n],
+            reading: spec.pressure_reading,
+            min_kernel_sum: spec.pressure_min_kernel_sum,
+            samples: vec![0; n],
+            free_surface: spec.free_surface.unwrap_or_else(|| case.fluid_height()),
+            pos_n: pos,
+            vel_n: vel,
+            gravity: case.gravity::<S>(),
+            p0: case.fluid.p0,
+            sensor_half_length: 0.5 * spec.sensor_length_over_dx * dx,
+            sensor_depth: spec.sensor_depth_over_h * case.h(),
+            repulsive_local,
+            wall: RepulsiveWall::from_points(world, nrm, params),
+            repel_buf: Vec::new(),
+            repel_box,
+            outline_box,
+        }
+    }
+}
+
 impl Body<D2> {
     /// The body of a validated case with a `[body]` table.
     pub fn new(case: &Case, spec: &BodySpec) -> Self {
@@ -94,73 +188,32 @@ impl Body<D2> {
         // Repulsive particles dx·wall_offset inside the surface, the vertices of the offset
         // outline included so no gap opens at a corner.
         let offset = spec.wall_offset_over_dx * dx;
-        let mut repulsive_local: Vec<Vector> = local
+        let mut repulsive: Vec<Vector> = local
             .iter()
             .zip(&normal)
             .map(|(&p, &n)| p - n * offset)
             .collect();
-        repulsive_local.extend(inset_outline(&outline, offset));
-        let params = RepulsiveParams {
-            d0: spec.d0.or(case.boundary.d0).expect("resolved"),
-            r0: case.boundary.r0_over_dx * dx,
-            p1: case.boundary.p1,
-            p2: case.boundary.p2,
-        };
-        let (lo, hi) = bounding_box(&repulsive_local);
-        let repel_box = (lo - Vector::splat(params.r0), hi + Vector::splat(params.r0));
-        let outline_box = bounding_box(&outline);
-        let world: Vec<Vector> = repulsive_local.iter().map(|&l| l + pos).collect();
-        let nrm = vec![Vector::ZERO; world.len()];
-        let n = local.len();
+        repulsive.extend(inset_outline(&outline, offset));
         // Dummy rows to the depth of the kernel support.
-        let (dummy_local, area) = if spec.boundary.has_dummies() {
-            let support = case.numerics.kernel.support() * case.h();
-            dummy_particles(&outline, dx, (support / dx).ceil() as usize)
+        let dummies = if spec.boundary.has_dummies() {
+            dummy_particles(&outline, dx, dummy_layers(case))
         } else {
             (Vec::new(), Vec::new())
         };
-        let eos = case.eos();
-        let nd = dummy_local.len();
-        let vel = Vector::new(spec.velocity_x, spec.velocity);
-        let dummies = Dummies {
-            pos: dummy_local.iter().map(|&l| l + pos).collect(),
-            vel: vec![vel; nd],
-            area,
-            rho: vec![eos.density(eos.p0); nd],
-            p: vec![eos.p0; nd],
-        };
-        Self {
+        let geo = Geometry {
+            section: outline.clone(),
             outline,
-            local,
-            normal,
-            ds,
-            pos,
-            vel: Vector::new(spec.velocity_x, spec.velocity),
-            mass: spec.mass,
-            motion: spec.motion,
-            method: spec.force_method,
-            boundary: spec.boundary,
+            wall: (local, normal, ds),
             dummies,
-            dummy_local,
-            force_pressure: Vector::ZERO,
-            force_interaction: Vector::ZERO,
-            wall_p: vec![case.fluid.p0; n],
-            reading: spec.pressure_reading,
-            min_kernel_sum: spec.pressure_min_kernel_sum,
-            samples: vec![0; n],
-            free_surface,
-            pos_n: pos,
-            vel_n: Vector::new(spec.velocity_x, spec.velocity),
-            gravity: case.gravity::<D2>(),
-            p0: case.fluid.p0,
-            sensor_half_length: 0.5 * spec.sensor_length_over_dx * dx,
-            sensor_depth: spec.sensor_depth_over_h * case.h(),
-            repulsive_local,
-            wall: RepulsiveWall::from_points(world, nrm, params),
-            repel_buf: Vec::new(),
-            repel_box,
-            outline_box,
-        }
+            repulsive,
+        };
+        Self::assemble(
+            case,
+            spec,
+            geo,
+            pos,
+            Vector::new(spec.velocity_x, spec.velocity),
+        )
     }
 
     /// World positions of the outline's vertices (m).
@@ -206,7 +259,7 @@ impl<S: Space> Body<S> {
         self.local[k] + self.pos
     }
 
-    /// The force that drives the body (N/m), by `body.force_method`.
+    /// The force that drives the body (N/m in 2D, N in 3D), by `body.force_method`.
     pub fn force(&self) -> S::Vector {
         match self.method {
             ForceMethod::Pressure => self.force_pressure,
@@ -430,6 +483,12 @@ struct Extrapolated {
     p_min: f64,
     /// Fluid particles in the support.
     count: u32,
+}
+
+/// Dummy rows to the depth of the kernel support.
+pub(crate) fn dummy_layers(case: &Case) -> usize {
+    let support = case.numerics.kernel.support() * case.h();
+    (support / case.numerics.dx).ceil() as usize
 }
 
 impl Extrapolated {
