@@ -3,8 +3,8 @@
 
 use rheosph::analysis::channel::{ChannelSolution, l2_error, profile};
 use rheosph::case;
-use rheosph::sim::Simulation;
-use rheosph::space::D3;
+use rheosph::sim::{SimSpace, Simulation};
+use rheosph::space::{Coords, D3};
 use std::path::Path;
 
 mod common;
@@ -208,7 +208,7 @@ fn the_dimension_keys_are_checked() {
         (
             "wedge",
             &["dimension=3", "tank.width=0.5"],
-            &["body", "not available in 3D"],
+            &["tank.periodic_y", "[body] in 3D"],
         ),
     ];
     let mut failures = Vec::new();
@@ -275,4 +275,95 @@ fn transient_poiseuille_in_3d_matches_morris() {
             assert!(e < 0.02, "L2 error {:.2} % at t = {} s (target 2 %)", 100.0 * e, sim.t);
         }
     });
+}
+
+/// The body force of `sim` (N/m in 2D, N in 3D) at every multiple of `every` up to
+/// `t_end`, each step landing on those times.
+fn body_forces<S: SimSpace>(sim: &mut Simulation<S>, t_end: f64, every: f64) -> Vec<f64> {
+    let n = (t_end / every).round() as usize;
+    (1..=n)
+        .map(|k| {
+            let t = k as f64 * every;
+            while sim.t < t - 1e-12 {
+                sim.step(t).expect("the wedge entry stays stable");
+            }
+            sim.body.as_ref().unwrap().force().vertical()
+        })
+        .collect()
+}
+
+/// 2D ↔ 3D: the `wedge-constant` wedge (30°, 6.15 m/s prescribed) extruded across a periodic
+/// width of 8 dx gives the 2D force per metre. Both in the same reduced mirror-wall tank
+/// (1.2 m long, 1 m high, 0.6 m deep) at dx = 12 mm, 12 ms of entry; the vertical force sampled every
+/// 0.5 ms, per metre of span in 3D. The mean over 4–12 ms must agree within 2 %, and every
+/// sample within 5 % of the 2D mean force (the samples carry the particle noise of either run).
+#[test]
+fn extruded_wedge_gives_the_2d_force_per_metre() {
+    let dx = 0.012;
+    let width = 8.0 * dx;
+    let common = [
+        "tank.walls=\"mirror\"".to_string(),
+        "tank.length=1.2".into(),
+        "tank.height=1.0".into(),
+        "fluid.blocks.0.x=[0.0, 1.2]".into(),
+        "fluid.blocks.0.z=[0.0, 0.6]".into(),
+        format!("numerics.dx={dx}"),
+        "time.t_end=0.012".into(),
+        "body.pressure_reading=\"kernel\"".into(),
+    ];
+    let (plane, _) = case::load("wedge-constant", &common, None, None).unwrap();
+    let mut sets = common.to_vec();
+    sets.extend([
+        "dimension=3".to_string(),
+        format!("tank.width={width}"),
+        "tank.periodic_y=true".into(),
+        "fluid.gravity=[0.0, 0.0, -9.81]".into(),
+    ]);
+    let (solid, _) = case::load("wedge-constant", &sets, None, None).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let (t_end, every) = (0.012, 5e-4);
+    let (f2, f3) = pool.install(|| {
+        let f2 = body_forces(&mut <Simulation>::new(&plane), t_end, every);
+        let mut sim3 = Simulation::<D3>::new(&solid);
+        println!("3D: {} fluid particles", sim3.fluid.len());
+        let f3: Vec<f64> = body_forces(&mut sim3, t_end, every)
+            .iter()
+            .map(|f| f / width)
+            .collect();
+        (f2, f3)
+    });
+    let window = |f: &[f64]| {
+        let w: Vec<f64> = f.iter().skip(7).copied().collect(); // from t = 4 ms
+        w.iter().sum::<f64>() / w.len() as f64
+    };
+    let (m2, m3) = (window(&f2), window(&f3));
+    for (k, (a, b)) in f2.iter().zip(&f3).enumerate() {
+        println!(
+            "t = {:.1} ms: 2D {a:9.1} N/m, 3D {b:9.1} N/m ({:+.2} %)",
+            (k + 1) as f64 * 0.5,
+            100.0 * (b / a - 1.0)
+        );
+    }
+    println!(
+        "mean over 4-12 ms: 2D {m2:.1} N/m, 3D {m3:.1} N/m ({:+.2} %)",
+        100.0 * (m3 / m2 - 1.0)
+    );
+    assert!(
+        (m3 / m2 - 1.0).abs() < 0.02,
+        "3D mean {m3} N/m vs 2D {m2} N/m"
+    );
+    let worst = f2
+        .iter()
+        .zip(&f3)
+        .skip(7)
+        .map(|(a, b)| (b - a).abs() / m2)
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 0.05,
+        "a sample differs by {:.1} % of the mean",
+        100.0 * worst
+    );
 }
