@@ -297,7 +297,10 @@ fn body_forces<S: SimSpace>(sim: &mut Simulation<S>, t_end: f64, every: f64) -> 
 /// (1.2 m long, 1 m high, 0.6 m deep) at dx = 12 mm, 12 ms of entry; the vertical force sampled every
 /// 0.5 ms, per metre of span in 3D. The mean over 4–12 ms must agree within 2 %, and every
 /// sample within 5 % of the 2D mean force (the samples carry the particle noise of either run).
+/// Measured: −0.11 % (docs/dimensions.md). About 3 minutes here, so out of CI:
+/// `cargo test --release --test three_d_runs -- --ignored extruded`.
 #[test]
+#[ignore]
 fn extruded_wedge_gives_the_2d_force_per_metre() {
     let dx = 0.012;
     let width = 8.0 * dx;
