@@ -107,11 +107,7 @@ fn buoyancy(sets: &[&str]) -> (f64, f64, f64) {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let (c, _) = case::load("buoyancy", &sets, None, None).unwrap();
     let dx = c.numerics.dx;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    common::pool(2).install(|| {
         let mut sim = <Simulation>::new(&c);
         let (mut fi, mut fp, mut n) = (0.0, 0.0, 0usize);
         let t_end = c.time.t_end;

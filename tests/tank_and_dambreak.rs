@@ -8,14 +8,7 @@ use rheosph::sim::Simulation;
 
 mod common;
 
-use common::step_at_rest;
-
-fn pool(threads: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap()
-}
+use common::{pool, step_at_rest};
 
 /// Tank at rest (built-in `hydrostatic`, default spacing), 1 s of physical time:
 /// - the mean pressure of the bottom particle layer within 2 % of ρ0 g H;

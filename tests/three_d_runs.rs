@@ -9,7 +9,7 @@ use std::path::Path;
 
 mod common;
 
-use common::{rheosph, stderr, step_at_rest, summary, temp_dir};
+use common::{pool, rheosph, stderr, step_at_rest, summary, temp_dir};
 
 /// What a box at rest gave after 1 s.
 struct AtRest {
@@ -32,11 +32,7 @@ fn box_at_rest(sets: &[&str]) -> AtRest {
     let (rho0, g, h_water) = (c.fluid.rho0, c.gravity_magnitude(), c.fluid_height());
     let (dx, area) = (c.numerics.dx, c.tank.length * c.tank.width.unwrap());
     let ke_limit = 1e-4 * rho0 * g * h_water * h_water * area;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    pool(2).install(|| {
         let mut sim = Simulation::<D3>::new(&c);
         let (reflections, ke_max) = step_at_rest(&mut sim, t_end);
         assert_eq!(reflections, 0, "particles crossed a wall");
@@ -251,11 +247,7 @@ fn transient_poiseuille_in_3d_matches_morris() {
     .collect();
     let (c, _) = case::load_str("poiseuille-3d", text, &sets).unwrap();
     let (l, dx) = (c.tank.height, c.numerics.dx);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
-    pool.install(|| {
+    pool(2).install(|| {
         let mut sim = Simulation::<D3>::new(&c);
         assert_eq!(sim.fluid.len(), 12 * 12 * 40);
         for t in [0.0225, 0.1125] {
@@ -323,12 +315,8 @@ fn extruded_wedge_gives_the_2d_force_per_metre() {
         "fluid.gravity=[0.0, 0.0, -9.81]".into(),
     ]);
     let (solid, _) = case::load("wedge-constant", &sets, None, None).unwrap();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
     let (t_end, every) = (0.012, 5e-4);
-    let (f2, f3) = pool.install(|| {
+    let (f2, f3) = pool(2).install(|| {
         let f2 = body_forces(&mut <Simulation>::new(&plane), t_end, every);
         let mut sim3 = Simulation::<D3>::new(&solid);
         println!("3D: {} fluid particles", sim3.fluid.len());

@@ -6,12 +6,12 @@
 use super::evaluation::{Evaluator, FusedImpl, Plan};
 use crate::body::Body;
 use crate::boundary::{Images, RepulsiveWall};
-use crate::case::{Case, geometry};
+use crate::case::{BodySpec, Case, geometry};
 use crate::density::MlsSpace;
 use crate::eos::Tait;
 use crate::kernel::Kernel;
 use crate::neighbors::SourceSet;
-use crate::particles::{Derivatives, Fluid};
+use crate::particles::Derivatives;
 use crate::rheology::{PairMean, StressForm};
 use crate::space::{D2, D3};
 
@@ -29,12 +29,14 @@ pub trait SimSpace: MlsSpace {
     /// of [`SimSpace::plan`] read).
     fn refresh_viscous(src: &mut SourceSet<Self>, d: &Derivatives<Self>, images: &Images<Self>);
 
-    /// The case's body, and the fluid with the particles inside it or within its clearance
-    /// taken out.
-    fn place_body(case: &Case, fluid: Fluid<Self>) -> (Fluid<Self>, Option<Body<Self>>);
+    /// The body of a case's `[body]` table.
+    fn new_body(case: &Case, spec: &BodySpec) -> Body<Self>;
 
-    /// Whether `x` lies inside the body (a shifted particle must not go there).
+    /// Whether `x` lies inside the body (no fluid starts or is shifted there).
     fn inside_body(b: &Body<Self>, x: Self::Vector) -> bool;
+
+    /// Distance from `x` to the body's surface (m).
+    fn body_distance(b: &Body<Self>, x: Self::Vector) -> f64;
 
     /// A point of the body outside the tank, if any (the body must stay inside).
     fn body_outside_tank(b: &Body<Self>, case: &Case) -> Option<Self::Vector>;
@@ -60,18 +62,16 @@ impl SimSpace for D2 {
         src.refresh_viscous(d, images)
     }
 
-    fn place_body(case: &Case, fluid: Fluid) -> (Fluid, Option<Body>) {
-        let Some(spec) = &case.body else {
-            return (fluid, None);
-        };
-        let b = Body::new(case, spec);
-        let clearance = spec.clearance_over_dx * case.numerics.dx;
-        let fluid = geometry::carve(&fluid, |x| !b.contains(x) && b.distance(x) >= clearance);
-        (fluid, Some(b))
+    fn new_body(case: &Case, spec: &BodySpec) -> Body {
+        Body::new(case, spec)
     }
 
     fn inside_body(b: &Body, x: glam::DVec2) -> bool {
         b.holds(x)
+    }
+
+    fn body_distance(b: &Body, x: glam::DVec2) -> f64 {
+        b.distance(x)
     }
 
     fn body_outside_tank(b: &Body, case: &Case) -> Option<glam::DVec2> {
@@ -106,18 +106,16 @@ impl SimSpace for D3 {
         src.refresh_viscous_sources(d, images)
     }
 
-    fn place_body(case: &Case, fluid: Fluid<D3>) -> (Fluid<D3>, Option<Body<D3>>) {
-        let Some(spec) = &case.body else {
-            return (fluid, None);
-        };
-        let b = Body::spanning(case, spec);
-        let clearance = spec.clearance_over_dx * case.numerics.dx;
-        let fluid = geometry::carve(&fluid, |x| !b.contains(x) && b.distance(x) >= clearance);
-        (fluid, Some(b))
+    fn new_body(case: &Case, spec: &BodySpec) -> Body<D3> {
+        Body::spanning(case, spec)
     }
 
     fn inside_body(b: &Body<D3>, x: glam::DVec3) -> bool {
         b.contains(x)
+    }
+
+    fn body_distance(b: &Body<D3>, x: glam::DVec3) -> f64 {
+        b.distance(x)
     }
 
     fn body_outside_tank(b: &Body<D3>, case: &Case) -> Option<glam::DVec3> {

@@ -166,7 +166,14 @@ impl<S: SimSpace> Simulation<S> {
     /// Builds the particles and boundaries of a validated case.
     pub fn new(case: &Case) -> Self {
         let eos = case.eos();
-        let (mut fluid, body) = S::place_body(case, geometry::fill_fluid::<S>(case, &eos));
+        let mut fluid = geometry::fill_fluid::<S>(case, &eos);
+        let body = case.body.as_ref().map(|spec| S::new_body(case, spec));
+        if let (Some(b), Some(spec)) = (&body, &case.body) {
+            let clearance = spec.clearance_over_dx * case.numerics.dx;
+            fluid = geometry::carve(&fluid, |x| {
+                !S::inside_body(b, x) && S::body_distance(b, x) >= clearance
+            });
+        }
         let initial_mass = fluid.total_mass();
         fluid.shrink_to_fit();
         let mut sim = Self {

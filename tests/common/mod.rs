@@ -115,3 +115,11 @@ pub fn step_at_rest<S: SimSpace>(sim: &mut Simulation<S>, t_end: f64) -> (usize,
     }
     (reflections, ke_max)
 }
+
+/// A pool of `threads` worker threads for a test's run.
+pub fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+}
