@@ -3,12 +3,13 @@
 
 use proptest::prelude::*;
 use rheosph::case;
-use std::path::{Path, PathBuf};
-use std::process::Output;
+use std::path::PathBuf;
 
 mod common;
 
-use common::{rheosph, stderr, summary, temp_dir};
+use common::{
+    assert_same_files, restart_is_bit_identical, rheosph, run_ok, stderr, summary, temp_dir,
+};
 
 /// The bad inputs of the issue-7 table: (built-in case, `--set` overrides, what the message
 /// must contain). Each names the key, the value and what is allowed.
@@ -466,77 +467,6 @@ proptest! {
     ) {
         load_never_panics("fuzz", &text, &[]);
     }
-}
-
-fn run_ok(args: &[&str]) -> Output {
-    let o = rheosph(args);
-    assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
-    o
-}
-
-/// The summary without what may differ between identical runs (wall time, speed, threads).
-fn physics_summary(dir: &Path) -> serde_json::Value {
-    let mut s = summary(dir);
-    let m = s.as_object_mut().unwrap();
-    for k in ["wall_s", "particle_steps_per_s", "threads"] {
-        m.remove(k);
-    }
-    s
-}
-
-fn assert_same_files(a: &Path, b: &Path, files: &[&str]) {
-    for f in files {
-        let (x, y) = (std::fs::read(a.join(f)), std::fs::read(b.join(f)));
-        let (x, y) = (
-            x.unwrap_or_else(|e| panic!("{}: {e}", a.join(f).display())),
-            y.unwrap_or_else(|e| panic!("{}: {e}", b.join(f).display())),
-        );
-        assert!(
-            x == y,
-            "{f} differs between {} and {}",
-            a.display(),
-            b.display()
-        );
-    }
-    assert_eq!(physics_summary(a), physics_summary(b));
-}
-
-/// Runs `case` uninterrupted (2 threads) and stopped at `stop_at` with checkpoints, then
-/// resumed on 1 thread; every listed output must be identical byte for byte.
-fn restart_is_bit_identical(tag: &str, case: &str, extra: &[&str], stop_at: &str, files: &[&str]) {
-    let dir = temp_dir(tag);
-    let (a, b) = (dir.join("whole"), dir.join("resumed"));
-    let (a_s, b_s) = (a.to_str().unwrap(), b.to_str().unwrap());
-    let mut args = vec!["run", case, "--quiet", "--threads", "2"];
-    args.extend_from_slice(extra);
-    run_ok(&[&args[..], &["-o", a_s]].concat());
-    run_ok(
-        &[
-            &args[..],
-            &[
-                "-o",
-                b_s,
-                "--stop-at",
-                stop_at,
-                "--checkpoint-every",
-                "0.01",
-            ],
-        ]
-        .concat(),
-    );
-    let s = summary(&b);
-    assert!(
-        s["status"].as_str().unwrap().starts_with("interrupted"),
-        "{s}"
-    );
-    assert!(b.join("checkpoint.bin").is_file());
-    let o = run_ok(&["resume", b_s, "--quiet", "--threads", "1"]);
-    assert!(
-        !b.join("checkpoint.bin").exists(),
-        "a finished run keeps its checkpoint: {}",
-        stderr(&o)
-    );
-    assert_same_files(&a, &b, files);
 }
 
 #[test]

@@ -5,11 +5,10 @@ use rheosph::analysis::channel::{ChannelSolution, l2_error, profile};
 use rheosph::case;
 use rheosph::sim::{SimSpace, Simulation};
 use rheosph::space::{Coords, D3};
-use std::path::Path;
 
 mod common;
 
-use common::{pool, rheosph, stderr, step_at_rest, summary, temp_dir};
+use common::{pool, restart_is_bit_identical, step_at_rest};
 
 /// What a box at rest gave after 1 s.
 struct AtRest {
@@ -105,59 +104,22 @@ fn hydrostatic_box_at_30_layers_meets_rho0_g_h() {
     );
 }
 
-fn run_ok(args: &[&str]) {
-    let o = rheosph(args);
-    assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
-}
-
 /// A 3D run stopped with a checkpoint and resumed on another thread count writes the same
 /// series and snapshots byte for byte as the uninterrupted run.
 #[test]
 fn restart_is_bit_identical_in_3d() {
-    let dir = temp_dir("restart-3d");
-    let (a, b) = (dir.join("whole"), dir.join("resumed"));
-    let (a_s, b_s) = (a.to_str().unwrap(), b.to_str().unwrap());
-    let args = [
-        "run",
+    restart_is_bit_identical(
+        "restart-3d",
         "hydrostatic-3d",
-        "--quiet",
-        "--threads",
-        "2",
-        "--t-end",
-        "0.05",
-        "--set",
-        "time.vtk_every=0.02",
-    ];
-    run_ok(&[&args[..], &["-o", a_s]].concat());
-    let stop = [
-        "-o",
-        b_s,
-        "--stop-at",
+        &["--t-end", "0.05", "--set", "time.vtk_every=0.02"],
         "0.021",
-        "--checkpoint-every",
-        "0.01",
-    ];
-    run_ok(&[&args[..], &stop[..]].concat());
-    assert!(
-        summary(&b)["status"]
-            .as_str()
-            .unwrap()
-            .starts_with("interrupted")
+        &[
+            "series.csv",
+            "particles_00002.vtu",
+            "particles.pvd",
+            "case.toml",
+        ],
     );
-    run_ok(&["resume", b_s, "--quiet", "--threads", "1"]);
-    for f in [
-        "series.csv",
-        "particles_00002.vtu",
-        "particles.pvd",
-        "case.toml",
-    ] {
-        let (x, y) = (read(&a, f), read(&b, f));
-        assert!(x == y, "{f} differs after the restart");
-    }
-}
-
-fn read(dir: &Path, f: &str) -> Vec<u8> {
-    std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("{}: {e}", dir.join(f).display()))
 }
 
 /// The keys that follow the dimension: each mistake is refused with the key, the value and
