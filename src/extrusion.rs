@@ -3,9 +3,8 @@
 //! gives it; the body spans `y0 ≤ y ≤ y0 + length`. Its surface and dummy particles are the
 //! section's ([`crate::polygon::wall_particles`], [`crate::polygon::dummy_particles`])
 //! repeated in layers along y, so a slice of the 3D body is the 2D body: the check that the
-//! 3D force per metre is the 2D one rests on this. The end faces are not covered here: a body
-//! that spans a periodic width has none, and a finite body closes them with
-//! [`end_particles`].
+//! 3D force per metre is the 2D one rests on this. A body that spans a periodic width has no
+//! end faces; a finite body closes them with [`end_particles`] and [`closed_dummy_volume`].
 
 use crate::dim::Vector;
 use crate::neighbors::bounding_box;
@@ -83,35 +82,73 @@ pub fn dummy_volume(
     (pos, volume)
 }
 
-/// Surface particles closing the two end faces of a finite extrusion: the section's inside
-/// on a square lattice of about `spacing`, at y0 (normal −y) and y0 + length (normal +y),
-/// each with the lattice cell's area (m²). Cells whose centre lies outside the outline are
-/// left out, so the covered area converges to the section's as the spacing falls.
-pub fn end_particles(
-    outline: &[Vector],
-    span: Span,
-    spacing: f64,
-) -> (Vec<DVec3>, Vec<DVec3>, Vec<f64>) {
+/// The inside of the section `outline` on a square lattice of about `spacing`: the centres
+/// of the lattice cells over its bounding box whose centre lies inside, each with the cell's
+/// area (m²). The covered area converges to the section's as the spacing falls.
+pub fn section_fill(outline: &[Vector], spacing: f64) -> (Vec<Vector>, Vec<f64>) {
     let (lo, hi) = bounding_box(outline);
     let (nx, nz) = (
         (((hi.x - lo.x) / spacing).ceil() as usize).max(1),
         (((hi.y - lo.y) / spacing).ceil() as usize).max(1),
     );
     let (dx, dz) = ((hi.x - lo.x) / nx as f64, (hi.y - lo.y) / nz as f64);
-    let (mut pos, mut normal, mut ds) = (Vec::new(), Vec::new(), Vec::new());
-    for (y, ny) in [(span.y0, -1.0), (span.y0 + span.length, 1.0)] {
-        for iz in 0..nz {
-            for ix in 0..nx {
-                let p = Vector::new(lo.x + (ix as f64 + 0.5) * dx, lo.y + (iz as f64 + 0.5) * dz);
-                if contains(outline, p) {
-                    pos.push(lift(p, y));
-                    normal.push(DVec3::new(0.0, ny, 0.0));
-                    ds.push(dx * dz);
-                }
+    let (mut pos, mut area) = (Vec::new(), Vec::new());
+    for iz in 0..nz {
+        for ix in 0..nx {
+            let p = Vector::new(lo.x + (ix as f64 + 0.5) * dx, lo.y + (iz as f64 + 0.5) * dz);
+            if contains(outline, p) {
+                pos.push(p);
+                area.push(dx * dz);
             }
         }
     }
+    (pos, area)
+}
+
+/// Surface particles closing the two end faces of a finite extrusion: the section's
+/// [`section_fill`] at y0 (normal −y) and y0 + length (normal +y), each with its cell's
+/// area (m²).
+pub fn end_particles(
+    outline: &[Vector],
+    span: Span,
+    spacing: f64,
+) -> (Vec<DVec3>, Vec<DVec3>, Vec<f64>) {
+    let (fill, cell) = section_fill(outline, spacing);
+    let (mut pos, mut normal, mut ds) = (Vec::new(), Vec::new(), Vec::new());
+    for (y, ny) in [(span.y0, -1.0), (span.y0 + span.length, 1.0)] {
+        for (p, a) in fill.iter().zip(&cell) {
+            pos.push(lift(*p, y));
+            normal.push(DVec3::new(0.0, ny, 0.0));
+            ds.push(*a);
+        }
+    }
     (pos, normal, ds)
+}
+
+/// Dummy particles of a finite extrusion over `span`, closed at both ends: the layers along
+/// y within `layers` · dx of an end hold the whole section ([`section_fill`]), so that the
+/// fluid beyond an end face finds the dummies its kernel needs; the layers between them the
+/// band of [`dummy_volume`]. Volumes: area times the layer's width (m³).
+pub fn closed_dummy_volume(
+    outline: &[Vector],
+    span: Span,
+    dx: f64,
+    layers: usize,
+) -> (Vec<DVec3>, Vec<f64>) {
+    let band = dummy_particles(outline, dx, layers);
+    let fill = section_fill(outline, dx);
+    let (ys, dy) = span.layers(dx);
+    let reach = layers as f64 * dx;
+    let (mut pos, mut volume) = (Vec::new(), Vec::new());
+    for &y in &ys {
+        let near_end = y - span.y0 < reach || span.y0 + span.length - y < reach;
+        let (p2, a2) = if near_end { &fill } else { &band };
+        for (p, a) in p2.iter().zip(a2) {
+            pos.push(lift(*p, y));
+            volume.push(a * dy);
+        }
+    }
+    (pos, volume)
 }
 
 #[cfg(test)]
@@ -177,6 +214,24 @@ mod tests {
         let band: f64 = area2.iter().sum();
         assert!((vol.iter().sum::<f64>() - band * 0.3).abs() < 1e-12);
         assert!(pos.iter().all(|p| contains(&w, Vector::new(p.x, p.z))));
+    }
+
+    #[test]
+    fn the_closed_dummies_fill_the_section_near_the_ends() {
+        let (w, dx, layers) = (wedge(), 0.01, 3);
+        let span = Span {
+            y0: 0.0,
+            length: 0.2,
+        };
+        let (pos, vol) = closed_dummy_volume(&w, span, dx, layers);
+        let (fill, cell) = section_fill(&w, dx);
+        let (_, band) = dummy_particles(&w, dx, layers);
+        // 20 layers: 3 at either end hold the whole section, the 14 between the band.
+        let full: f64 = cell.iter().sum::<f64>() * dx;
+        let ring: f64 = band.iter().sum::<f64>() * dx;
+        assert!((vol.iter().sum::<f64>() - (6.0 * full + 14.0 * ring)).abs() < 1e-12);
+        assert_eq!(pos.len(), 6 * fill.len() + 14 * band.len());
+        assert!(pos.iter().all(|p| p.y > 0.0 && p.y < 0.2));
     }
 
     #[test]

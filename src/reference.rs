@@ -21,6 +21,8 @@ pub const EMBEDDED: &[(&str, &str)] = embedded![
     "martin_moyce1952_front_table_n2_2_ocellaris.csv",
     "poiseuille_steady_nonnewtonian_normalised.csv",
     "poiseuille_transient_newtonian_morris1997_nondim.csv",
+    "spheric_test2_kleefsman2005_pressures_0to2s_fullrate.csv",
+    "spheric_test2_kleefsman2005_water_heights.csv",
     "wedge30_V6p15_constant_velocity_theory_timeseries.csv",
     "wedge30_constant_velocity_theory_coefficients.csv",
     "wedge30_wagner_pressure_constant_velocity.csv",

@@ -8,7 +8,7 @@ use rheosph::space::{Coords, D3};
 
 mod common;
 
-use common::{pool, restart_is_bit_identical, step_at_rest};
+use common::{pool, restart_is_bit_identical, run_builtin, step_at_rest, summary};
 
 /// What a box at rest gave after 1 s.
 struct AtRest {
@@ -166,7 +166,33 @@ fn the_dimension_keys_are_checked() {
         (
             "wedge",
             &["dimension=3", "tank.width=0.5"],
-            &["tank.periodic_y", "[body] in 3D"],
+            &["body.length", "required in 3D unless tank.periodic_y"],
+        ),
+        ("wedge", &["body.length=0.5"], &["body.length", "3D key"]),
+        (
+            "dambreak-3d",
+            &["body.length=2.0"],
+            &["body.y", "outside the tank"],
+        ),
+        (
+            "dambreak-3d",
+            &["sensors.points.0=[0.8, 0.02]"],
+            &["sensors.points[0]", "3 coordinates [x, y, z]"],
+        ),
+        (
+            "dambreak-3d",
+            &["gauges.points.1=[0.9, 0.5, 0.0]"],
+            &["gauges.points[1]", "2 coordinates [x, y]"],
+        ),
+        (
+            "dambreak-3d",
+            &["gauges.points.1=[0.9, 1.5]"],
+            &["gauges.points[1][1]", "0 ≤ y ≤ tank.width"],
+        ),
+        (
+            "dambreak-3d",
+            &["gauges.wet_kernel_sum=1.0"],
+            &["gauges.wet_kernel_sum", "strictly between 0 and 1"],
         ),
     ];
     let mut failures = Vec::new();
@@ -319,4 +345,48 @@ fn extruded_wedge_gives_the_2d_force_per_metre() {
         "a sample differs by {:.1} % of the mean",
         100.0 * worst
     );
+}
+
+/// SPHERIC Test 2 (`dambreak-3d`, Kleefsman et al. 2005) at a coarse spacing, dx = 0.05 m
+/// (about 5 000 particles, three across the box's height), to 0.5 s. The first impact on
+/// the box, P1's first reading at or above 0.2 ρ0 g H (`sensors.arrival_level`), against
+/// the measured record's (0.394 s,
+/// `reference/spheric_test2_kleefsman2005_pressures_0to2s_fullrate.csv`): the issue asks
+/// 0.02 s at the validation spacings (docs/validation.md: +20 ms at dx = 0.0322 m); at this
+/// spacing the thin front arrives 26 ms late, and the bound here is 0.03 s, the coarse
+/// spacing's, so that the check fails when the front or the sensors change. The water has
+/// reached gauge H2 (measured from 0.36 s) but not H1 behind the box (from 0.92 s).
+#[test]
+fn dambreak_3d_first_impact_on_the_box() {
+    let (_, dir) = run_builtin(
+        "dambreak-3d",
+        &["time.vtk_every=0.0"],
+        Some(0.05),
+        Some(0.5),
+        "first-impact",
+    );
+    let s = summary(&dir);
+    let (c, _) = case::load("dambreak-3d", &[], None, None).unwrap();
+    let h = c.sensors.as_ref().unwrap().scale_height;
+    let scale = (c.gravity_magnitude() / h).sqrt();
+    let p1 = &s["sensors"][0];
+    assert_eq!(p1["name"], "1");
+    let t = p1["t_star_of_arrival"]
+        .as_f64()
+        .expect("the flow reached P1")
+        / scale;
+    let t_ref = p1["reference_t_star_of_arrival"].as_f64().unwrap() / scale;
+    assert!((t_ref - 0.394).abs() < 1e-3, "measured arrival {t_ref} s");
+    assert!(
+        (t - t_ref).abs() < 0.03,
+        "first impact at {t:.4} s, measured {t_ref:.4} s"
+    );
+    let level = |k: usize| s["gauges"][k]["peak"][0].as_f64().unwrap() * h;
+    assert!(level(1) > 0.01, "H2 dry: {}", level(1));
+    assert!(
+        level(0) < 0.01,
+        "H1 wet before the water could pass the box: {}",
+        level(0)
+    );
+    let _ = std::fs::remove_dir_all(dir);
 }

@@ -1,66 +1,40 @@
 //! A 3D body: a 2D section (the plane's wedge or polygon, method.md §6) extruded along y
-//! across the whole periodic width of the tank ([`crate::extrusion`]), so that every slice
-//! of it is the 2D body: the 2D ↔ 3D check of the body force rests on this. Bodies with end
-//! faces, boxes and meshes are the next step (docs/dimensions.md).
+//! ([`crate::extrusion`]), either across the whole periodic width of the tank, so that every
+//! slice of it is the 2D body (the 2D ↔ 3D check of the body force rests on this), or over
+//! a finite length with both end faces closed (a box, a finite wedge). Meshes are the next
+//! step (docs/dimensions.md).
 
 use super::{Body, Geometry, dummy_layers};
 use crate::case::geometry::body_outline;
 use crate::case::{BodySpec, Case};
 use crate::dim::Vector;
-use crate::extrusion::{Span, dummy_volume, surface_particles};
+use crate::extrusion::{Span, closed_dummy_volume, dummy_volume, end_particles, surface_particles};
 use crate::polygon::{contains, distance_to_outline};
 use crate::space::D3;
 use glam::DVec3;
 
 impl Body<D3> {
-    /// The body of a validated 3D case whose `[body]` section spans the tank's periodic
-    /// width: the section's surface and dummy particles in layers along y, and the dummies
-    /// within the kernel support of either end copied across the period, so that fluid
-    /// near y = 0 sees those near y = width as its own neighbours (each fluid–dummy pair
-    /// is met once, through the nearer copy).
-    pub fn spanning(case: &Case, spec: &BodySpec) -> Self {
-        let dx = case.numerics.dx;
+    /// The body of a validated 3D case's `[body]` section: with `body.length`, the section
+    /// extruded over that length centred on `body.y` with closed ends; without, across the
+    /// tank's periodic width.
+    pub fn extruded(case: &Case, spec: &BodySpec) -> Self {
         let width = case.tank.width.expect("a 3D case has a width");
         let section = body_outline(spec);
-        let span = Span {
-            y0: -0.5 * width,
-            length: width,
-        };
-        let wall = surface_particles(&section, span, dx);
-        let dummies = if spec.boundary.has_dummies() {
-            let (mut pos, mut volume) = dummy_volume(&section, span, dx, dummy_layers(case));
-            let support = case.numerics.kernel.support() * case.h();
-            for k in 0..pos.len() {
-                let y = pos[k].y;
-                let shift = if y > 0.5 * width - support {
-                    -width
-                } else if y < support - 0.5 * width {
-                    width
-                } else {
-                    continue;
-                };
-                pos.push(pos[k] + DVec3::new(0.0, shift, 0.0));
-                volume.push(volume[k]);
-            }
-            (pos, volume)
-        } else {
-            (Vec::new(), Vec::new())
+        let (y, geo) = match spec.length {
+            Some(length) => (
+                spec.y.unwrap_or(0.5 * width),
+                closed(case, spec, &section, length),
+            ),
+            None => (0.5 * width, spanning(case, spec, &section, width)),
         };
         let free_surface = spec.free_surface.unwrap_or_else(|| case.fluid_height());
         let pos = DVec3::new(
             spec.x.unwrap_or(0.5 * case.tank.length),
-            0.5 * width,
+            y,
             free_surface + spec.keel_height,
         );
-        let geo = Geometry {
-            outline: section.iter().map(|v| DVec3::new(v.x, 0.0, v.y)).collect(),
-            section,
-            wall,
-            dummies,
-            repulsive: Vec::new(),
-        };
         let vel = DVec3::new(spec.velocity_x, 0.0, spec.velocity);
-        Self::assemble(case, spec, geo, pos, vel)
+        Self::assemble(case, spec, Geometry { section, ..geo }, pos, vel)
     }
 
     /// The point's place in the section's plane, relative to the reference point.
@@ -68,13 +42,156 @@ impl Body<D3> {
         Vector::new(x.x - self.pos.x, x.z - self.pos.z)
     }
 
-    /// True if `x` is inside the body.
-    pub fn contains(&self, x: DVec3) -> bool {
-        contains(&self.section, self.in_section(x))
+    /// How far `x` lies beyond the end faces along y (m; negative between them).
+    fn beyond_ends(&self, x: DVec3) -> f64 {
+        (x.y - self.pos.y).abs() - self.half_length
     }
 
-    /// Distance from `x` to the body's surface (m).
+    /// True if `x` is inside the body.
+    pub fn contains(&self, x: DVec3) -> bool {
+        self.beyond_ends(x) <= 0.0 && contains(&self.section, self.in_section(x))
+    }
+
+    /// Distance from `x` to the body's surface (m): to the prism of the section between the
+    /// end faces.
     pub fn distance(&self, x: DVec3) -> f64 {
-        distance_to_outline(&self.section, self.in_section(x))
+        let p = self.in_section(x);
+        let across = distance_to_outline(&self.section, p);
+        let along = self.beyond_ends(x);
+        match (contains(&self.section, p), along <= 0.0) {
+            (true, true) => across.min(-along),
+            (true, false) => along,
+            (false, true) => across,
+            (false, false) => across.hypot(along),
+        }
+    }
+}
+
+/// The section's vertices at y = 0 (m).
+fn lifted(section: &[Vector]) -> Vec<DVec3> {
+    section.iter().map(|v| DVec3::new(v.x, 0.0, v.y)).collect()
+}
+
+/// A section across the periodic `width`: the surface and dummy particles in layers along
+/// y, and the dummies within the kernel support of either end copied across the period, so
+/// that fluid near y = 0 sees those near y = width as its own neighbours (each fluid–dummy
+/// pair is met once, through the nearer copy).
+fn spanning(case: &Case, spec: &BodySpec, section: &[Vector], width: f64) -> Geometry<D3> {
+    let dx = case.numerics.dx;
+    let span = Span {
+        y0: -0.5 * width,
+        length: width,
+    };
+    let dummies = if spec.boundary.has_dummies() {
+        let (mut pos, mut volume) = dummy_volume(section, span, dx, dummy_layers(case));
+        let support = case.numerics.kernel.support() * case.h();
+        for k in 0..pos.len() {
+            let y = pos[k].y;
+            let shift = if y > 0.5 * width - support {
+                -width
+            } else if y < support - 0.5 * width {
+                width
+            } else {
+                continue;
+            };
+            pos.push(pos[k] + DVec3::new(0.0, shift, 0.0));
+            volume.push(volume[k]);
+        }
+        (pos, volume)
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    Geometry {
+        outline: lifted(section),
+        section: Vec::new(),
+        half_length: f64::INFINITY,
+        wall: surface_particles(section, span, dx),
+        dummies,
+        repulsive: Vec::new(),
+    }
+}
+
+/// A section over `length` with both ends closed: the side surface and the two end faces,
+/// and the dummies filling the section near either end ([`closed_dummy_volume`]).
+fn closed(case: &Case, spec: &BodySpec, section: &[Vector], length: f64) -> Geometry<D3> {
+    let dx = case.numerics.dx;
+    let span = Span {
+        y0: -0.5 * length,
+        length,
+    };
+    let (mut pos, mut normal, mut ds) = surface_particles(section, span, dx);
+    let (p, n, d) = end_particles(section, span, dx);
+    pos.extend(p);
+    normal.extend(n);
+    ds.extend(d);
+    let dummies = if spec.boundary.has_dummies() {
+        closed_dummy_volume(section, span, dx, dummy_layers(case))
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    Geometry {
+        outline: lifted(section),
+        section: Vec::new(),
+        half_length: 0.5 * length,
+        wall: (pos, normal, ds),
+        dummies,
+        repulsive: Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The box of `dambreak-3d`: 0.161 × 0.403 × 0.161 m standing on the floor, centred at
+    /// (0.744, 0.5).
+    fn the_box() -> Body<D3> {
+        let (case, _) = crate::case::load("dambreak-3d", &[], None, None).unwrap();
+        Body::extruded(&case, case.body.as_ref().unwrap())
+    }
+
+    #[test]
+    fn a_finite_extrusion_is_closed_at_both_ends() {
+        let b = the_box();
+        assert_eq!(b.pos, DVec3::new(0.744, 0.5, 0.0));
+        assert!((b.half_length - 0.2015).abs() < 1e-15);
+        // The sides times the length and the two end faces (5 × 5 cells of dx exactly).
+        let area: f64 = b.ds.iter().sum();
+        let exact = 4.0 * 0.161 * 0.403 + 2.0 * 0.161 * 0.161;
+        assert!((area - exact).abs() < 1e-12, "{area} vs {exact}");
+        let ends = b.normal.iter().filter(|n| n.y != 0.0).count();
+        assert_eq!(ends, 2 * 25);
+        // The dummies lie inside, and every fluid point within the support of an end face
+        // finds them: the layers near the ends hold the whole section.
+        assert!(b.dummies.pos.iter().all(|&x| b.contains(x)));
+        let centre_of_end = DVec3::new(0.744, 0.5 + 0.2015 - 0.5 * 0.031, 0.08);
+        assert!(
+            b.dummies
+                .pos
+                .iter()
+                .any(|x| (*x - centre_of_end).length() < 0.02)
+        );
+    }
+
+    #[test]
+    fn the_distance_is_the_prism_s() {
+        let b = the_box();
+        let end = 0.5 + 0.2015;
+        assert!(b.contains(DVec3::new(0.744, 0.5, 0.08)));
+        assert!(!b.contains(DVec3::new(0.744, end + 0.01, 0.08)));
+        let cases = [
+            (DVec3::new(0.744, 0.5, 0.08), 0.08),
+            (DVec3::new(0.744, end + 0.05, 0.08), 0.05),
+            (DVec3::new(0.744 + 0.0805 + 0.03, end + 0.04, 0.08), 0.05),
+            (DVec3::new(0.744 + 0.0805 + 0.03, 0.5, 0.08), 0.03),
+            (DVec3::new(0.744, end - 0.01, 0.08), 0.01),
+        ];
+        for (x, d) in cases {
+            assert!(
+                (b.distance(x) - d).abs() < 1e-12,
+                "{x}: {} vs {d}",
+                b.distance(x)
+            );
+        }
     }
 }

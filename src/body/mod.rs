@@ -32,6 +32,9 @@ pub struct Body<S: Space = D2> {
     /// The section in the (x, z) plane relative to the reference point (m): the outline in
     /// 2D, the extruded section in 3D.
     pub section: Vec<Vector>,
+    /// 3D: half the body's length along y (m), infinite for a section across the periodic
+    /// width; infinite in 2D.
+    pub half_length: f64,
     /// Wall-particle positions relative to the reference point (m).
     pub local: Vec<S::Vector>,
     /// Outward unit normals of the wall particles.
@@ -93,6 +96,8 @@ pub(crate) struct Geometry<S: Space> {
     pub outline: Vec<S::Vector>,
     /// The section in (x, z) (m): the outline itself in 2D.
     pub section: Vec<Vector>,
+    /// 3D: half the length along y (m); infinite across a periodic width and in 2D.
+    pub half_length: f64,
     /// Wall-particle positions, outward normals and surface elements (m; m²; m in 2D).
     pub wall: (Vec<S::Vector>, Vec<S::Vector>, Vec<f64>),
     /// Dummy positions and volumes (m; m³, m² in 2D).
@@ -141,6 +146,7 @@ impl<S: Space> Body<S> {
         Self {
             outline: geo.outline,
             section: geo.section,
+            half_length: geo.half_length,
             local,
             normal,
             ds,
@@ -202,6 +208,7 @@ impl Body<D2> {
         };
         let geo = Geometry {
             section: outline.clone(),
+            half_length: f64::INFINITY,
             outline,
             wall: (local, normal, ds),
             dummies,

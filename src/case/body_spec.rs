@@ -107,6 +107,14 @@ pub struct BodySpec {
     /// Initial x of the reference point (m). Default: the middle of the tank.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub x: Option<f64>,
+    /// 3D: initial y of the reference point, the middle of the body's length (m). Default:
+    /// the middle of the tank's width.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub y: Option<f64>,
+    /// 3D: the body's length along y (m), its section extruded over it with both ends
+    /// closed. Absent: the section spans the tank's periodic width (`tank.periodic_y`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub length: Option<f64>,
     /// Initial height of the reference point (the wedge's keel) above the undisturbed free
     /// surface (m); negative: below it.
     #[serde(default = "default_keel_height")]

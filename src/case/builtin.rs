@@ -58,6 +58,11 @@ pub const CASES: &[(&str, &str, &str)] = &[
         include_str!("../../cases/hydrostatic.toml"),
     ),
     (
+        "dambreak-3d",
+        "SPHERIC Test 2: 3D dam break against a box, water levels and pressures (3D)",
+        include_str!("../../cases/dambreak-3d.toml"),
+    ),
+    (
         "hydrostatic-3d",
         "water at rest in a box (3D), from the method.md §5 hydrostatic state",
         include_str!("../../cases/hydrostatic-3d.toml"),

@@ -4,10 +4,12 @@ pub mod body_spec;
 pub mod builtin;
 pub mod geometry;
 pub mod overrides;
+pub mod probe_spec;
 pub mod schema;
 pub mod validate;
 
 pub use body_spec::*;
+pub use probe_spec::*;
 pub use schema::*;
 pub use validate::{Problem, Validation};
 

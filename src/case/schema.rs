@@ -2,6 +2,7 @@
 //! documents them and the built-in cases in `cases/` show them in use.
 
 use super::body_spec::BodySpec;
+use super::probe_spec::{Gauges, Sensors};
 use crate::boundary::Slip;
 use crate::density::DensityReinit;
 use crate::kernel::KernelKind;
@@ -60,58 +61,9 @@ pub struct Case {
     /// Pressure sensors at fixed points (method.md §9); absent without.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sensors: Option<Sensors>,
-}
-
-/// Pressure sensors (`[sensors]`): the kernel-normalised pressure at fixed points
-/// (method.md (9.5)), e.g. on the wall a dam break hits, sampled after the first step at or
-/// past every multiple of `sample_every`; written to `pressure.csv` and compared with a
-/// measured record in `pressure_<name>.png` (and, with `impact_window` and `plateau_window`,
-/// zoomed on them in `pressure_<name>_impact.png`).
-#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct Sensors {
-    /// Sensor positions [x, z] (m), inside the tank or on its walls.
-    pub points: Vec<[f64; 2]>,
-    /// One name per point, used in column names (`p<name>`).
-    pub names: Vec<String>,
-    /// Sampling interval (s).
-    #[serde(default = "default_sensor_every")]
-    pub sample_every: f64,
-    /// The length H of the scales t √(g/H) and p/(ρ0 g H) (m).
-    pub scale_height: f64,
-    /// Σ_j W V_j below which a sensor reads dry, 0 Pa (–): about 1 where the kernel is full
-    /// (inside the fluid, or on a mirror wall with its images), less at a free surface.
-    #[serde(default = "half")]
-    pub min_kernel_sum: f64,
-    /// A measured record ([`crate::reference`]): columns `t_sqrt_g_over_H` and
-    /// `p<name>_over_rho_g_H`.
+    /// Water-level gauges along vertical lines (method.md (9.6)); absent without.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub reference: Option<String>,
-    /// A scatter band over repeated experiments ([`crate::reference`]): columns
-    /// `t_sqrt_g_over_H`, `p<name>_p02p5_over_rho_g_H` and `p<name>_p97p5_over_rho_g_H`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub band: Option<String>,
-    /// Width in t √(g/H) of the centred moving average whose largest value the summary
-    /// gives as `peak_averaged`, for the computed series and the measured record alike (–);
-    /// 0: no averaged peak.
-    #[serde(default)]
-    pub peak_window: f64,
-    /// [start, end] in t √(g/H) within which `peak_averaged` is sought (–); absent: the
-    /// whole run.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub impact_window: Option<[f64; 2]>,
-    /// [start, end] in t √(g/H) over which the summary gives the mean pressure `plateau`,
-    /// computed and measured (–); absent: none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub plateau_window: Option<[f64; 2]>,
-}
-
-fn half() -> f64 {
-    0.5
-}
-
-fn default_sensor_every() -> f64 {
-    1e-4
+    pub gauges: Option<Gauges>,
 }
 
 /// How the tank walls are modelled.

@@ -472,6 +472,26 @@ impl<S: Space> SourceSet<S> {
         });
     }
 
+    /// Calls `f(hot fields, r², is_dummy)` for every source within `radius` of `x`, a
+    /// body's dummies flagged: they stand inside the body whether or not fluid is near, so
+    /// a probe that asks whether a point is wet counts the fluid and its images only.
+    pub fn for_each_source_near(
+        &self,
+        x: S::Vector,
+        radius: f64,
+        mut f: impl FnMut(&Hot<S>, f64, bool),
+    ) {
+        let r2max = radius * radius;
+        let (spos, hot, order) = (&self.spos, &self.hot, self.grid.order());
+        let first_dummy = self.n_fluid + self.n_images;
+        self.grid.for_each_candidate(x, |slot| {
+            let r2 = (x - spos[slot]).length_squared();
+            if r2 < r2max {
+                f(&hot[slot], r2, order[slot] as usize >= first_dummy);
+            }
+        });
+    }
+
     /// Calls `f(position, fluid index, hot fields)` for every fluid particle (images left
     /// out) within `radius` of `x`: the particle's state as the set holds it
     /// ([`SourceSet::fluid_state`]).

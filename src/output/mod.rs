@@ -7,6 +7,7 @@ mod body_plots;
 mod body_summary;
 pub mod channel;
 pub mod front;
+pub mod gauges;
 pub mod plot;
 pub mod probe;
 pub mod sensors;
@@ -208,6 +209,9 @@ pub struct Summary {
     /// Pressure-sensor figures (`[sensors]`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sensors: Option<Vec<sensors::SensorSummary>>,
+    /// Water-level gauge figures (`[gauges]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gauges: Option<Vec<gauges::GaugeSummary>>,
 }
 
 /// Plots X* against T* (method.md §9) of several finished dam-break runs in one PNG, and V*

@@ -7,10 +7,9 @@ use super::plot::{Plot, Series, Style};
 use super::probe::Probe;
 use super::{Summary, write_atomic};
 use crate::analysis::signal::{centred_moving_average, peak};
-use crate::case::{Case, Sensors};
-use crate::dim::Vector;
+use crate::case::{Case, ReferenceUnits, Sensors};
 use crate::reference::Table;
-use crate::sim::Simulation;
+use crate::sim::{SimSpace, Simulation};
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -45,6 +44,13 @@ pub struct SensorSummary {
     /// The measured record's mean over the same window.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reference_plateau: Option<f64>,
+    /// With `sensors.arrival_level`: t √(g/H) of the first sample at or above it, computed
+    /// and measured (–).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub t_star_of_arrival: Option<f64>,
+    /// The measured record's `t_star_of_arrival`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reference_t_star_of_arrival: Option<f64>,
 }
 
 /// The sensors of a case and their samples so far.
@@ -67,21 +73,24 @@ impl SensorProbe {
         })
     }
 
-    fn take(&mut self, sim: &Simulation) {
+    fn take<S: SimSpace>(&mut self, sim: &Simulation<S>) {
         let s = &self.spec;
         let p = s
             .points
             .iter()
-            .map(|x| sim.pressure_at(Vector::new(x[0], x[1]), s.min_kernel_sum))
+            .map(|x| {
+                let x = S::vector_from_slice(x).expect("validated sensor point");
+                sim.pressure_at(x, s.min_kernel_sum)
+            })
             .collect();
         self.samples.push((sim.t, p));
     }
 }
 
-impl Probe for SensorProbe {
+impl<S: SimSpace> Probe<S> for SensorProbe {
     /// A sample after the first step at or past each multiple of `sensors.sample_every`
     /// (the time loop does not land on them: the steps are not shortened).
-    fn sample(&mut self, sim: &Simulation, _dir: &Path, slack: f64) -> Result<()> {
+    fn sample(&mut self, sim: &Simulation<S>, _dir: &Path, slack: f64) -> Result<()> {
         if sim.t >= self.next - slack {
             self.take(sim);
             let every = self.spec.sample_every;
@@ -91,7 +100,7 @@ impl Probe for SensorProbe {
     }
 
     /// `pressure.csv`, the plots and the summary's `sensors`.
-    fn finish(&mut self, sim: &Simulation, dir: &Path, summary: &mut Summary) -> Result<()> {
+    fn finish(&mut self, sim: &Simulation<S>, dir: &Path, summary: &mut Summary) -> Result<()> {
         let s = &self.spec;
         let t_scale = (sim.gravity_magnitude() / s.scale_height).sqrt();
         let p_scale = sim.eos.rho0 * sim.gravity_magnitude() * s.scale_height;
@@ -109,9 +118,12 @@ impl Probe for SensorProbe {
                 .iter()
                 .map(|(t, p)| (t * t_scale, p[k] / p_scale))
                 .collect();
-            let measured = reference
-                .as_ref()
-                .and_then(|r| columns(r, &format!("p{name}_over_rho_g_H"), t_end));
+            let measured = reference.as_ref().and_then(|r| match s.reference_units {
+                ReferenceUnits::Scaled => columns(r, &format!("p{name}_over_rho_g_H"), t_end),
+                ReferenceUnits::Si => {
+                    si_columns(r, &format!("P{name}_Pa"), [t_scale, 1.0 / p_scale], t_end)
+                }
+            });
             let low = band
                 .as_ref()
                 .and_then(|b| columns(b, &format!("p{name}_p02p5_over_rho_g_H"), t_end));
@@ -125,6 +137,7 @@ impl Probe for SensorProbe {
                 .unwrap_or([f64::NEG_INFINITY, f64::INFINITY]);
             let averaged = |v: &[(f64, f64)]| averaged_peak(v, s.peak_window, span);
             let plateau = |v: &[(f64, f64)]| s.plateau_window.and_then(|w| mean_over(v, w));
+            let arrival = |v: &[(f64, f64)]| s.arrival_level.and_then(|l| first_reaching(v, l));
             let summary = SensorSummary {
                 name: name.clone(),
                 peak: p_peak,
@@ -135,6 +148,8 @@ impl Probe for SensorProbe {
                 reference_peak_averaged: measured.as_deref().and_then(averaged),
                 plateau: plateau(&series),
                 reference_plateau: measured.as_deref().and_then(plateau),
+                t_star_of_arrival: arrival(&series),
+                reference_t_star_of_arrival: measured.as_deref().and_then(arrival),
             };
             let mut figure = plot(name, s, &series, &measured, &low, &high);
             figure.write_png(&dir.join(format!("pressure_{name}.png")))?;
@@ -170,11 +185,33 @@ impl SensorProbe {
 
 /// The (t √(g/H), value) pairs of column `name` of `table` up to `t_end`, if it has it.
 fn columns(table: &Table, name: &str, t_end: f64) -> Option<Vec<(f64, f64)>> {
-    let t = table.column("t_sqrt_g_over_H").ok()?;
+    scaled_columns(table, "t_sqrt_g_over_H", name, [1.0, 1.0], t_end)
+}
+
+/// The pairs (t √(g/H), value) of the SI columns `t_s` and `name`, times `scale` =
+/// [√(g/H), 1/(value's scale)], up to `t_end` in t √(g/H), if the table has them.
+pub(super) fn si_columns(
+    table: &Table,
+    name: &str,
+    scale: [f64; 2],
+    t_end: f64,
+) -> Option<Vec<(f64, f64)>> {
+    scaled_columns(table, "t_s", name, scale, t_end)
+}
+
+fn scaled_columns(
+    table: &Table,
+    time: &str,
+    name: &str,
+    [ts, vs]: [f64; 2],
+    t_end: f64,
+) -> Option<Vec<(f64, f64)>> {
+    let t = table.column(time).ok()?;
     let v = table.column(name).ok()?;
     Some(
         t.into_iter()
             .zip(v)
+            .map(|(t, v)| (t * ts, v * vs))
             .take_while(|(t, _)| *t <= t_end)
             .collect(),
     )
@@ -204,6 +241,11 @@ fn mean_over(points: &[(f64, f64)], [a, b]: [f64; 2]) -> Option<f64> {
         .map(|p| p.1)
         .collect();
     (!inside.is_empty()).then(|| inside.iter().sum::<f64>() / inside.len() as f64)
+}
+
+/// The t of the first of the (t, y) `points` with y ≥ `level`.
+fn first_reaching(points: &[(f64, f64)], level: f64) -> Option<f64> {
+    points.iter().find(|p| p.1 >= level).map(|p| p.0)
 }
 
 /// The axis ranges of `pressure_<name>_impact.png`, with both `impact_window` and
@@ -281,6 +323,8 @@ mod tests {
         assert_eq!(averaged_peak(&p, 0.0, [0.0, 9.0]), None);
         assert_eq!(mean_over(&p, [6.0, 9.0]), Some(1.0));
         assert_eq!(mean_over(&p, [20.0, 30.0]), None);
+        assert_eq!(first_reaching(&p, 1.0), Some(5.0));
+        assert_eq!(first_reaching(&p, 11.0), None);
     }
 
     #[test]
@@ -301,6 +345,8 @@ mod tests {
             reference_peak_averaged: Some((1.9, 2.6)),
             plateau: None,
             reference_plateau: None,
+            t_star_of_arrival: None,
+            reference_t_star_of_arrival: None,
         };
         let s = sensors("impact_window = [2.0, 3.5]\nplateau_window = [3.5, 5.5]");
         // The band's 2.0 is the largest: p/(ρ0 g H) from −0.4 to 3, not up to the raw 35.

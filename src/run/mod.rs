@@ -5,6 +5,7 @@ use crate::case::Case;
 use crate::output::body::BodyProbe;
 use crate::output::channel::ChannelProbe;
 use crate::output::front::FrontProbe;
+use crate::output::gauges::GaugeProbe;
 use crate::output::probe::Probe;
 use crate::output::sensors::SensorProbe;
 use crate::output::{self, FrontRow, SeriesRow, Summary, csv_text, write_atomic};
@@ -36,6 +37,8 @@ struct LoopState {
     body: Option<BodyProbe>,
     #[serde(default)]
     sensors: Option<SensorProbe>,
+    #[serde(default)]
+    gauges: Option<GaugeProbe>,
     pvd: Vec<(f64, String)>,
     next_out: f64,
     next_vtk: f64,
@@ -51,9 +54,7 @@ impl LoopState {
         if let Some(b) = &mut self.body {
             v.push(b);
         }
-        if let Some(s) = &mut self.sensors {
-            v.push(s);
-        }
+        v.extend(point_probes(&mut self.sensors, &mut self.gauges));
         v
     }
 
@@ -67,6 +68,21 @@ impl LoopState {
             .flatten()
             .fold(t_end, f64::min)
     }
+}
+
+/// The probes that run in every space: the sensors and the gauges.
+fn point_probes<'a, S: SimSpace>(
+    sensors: &'a mut Option<SensorProbe>,
+    gauges: &'a mut Option<GaugeProbe>,
+) -> Vec<&'a mut dyn Probe<S>> {
+    let mut v: Vec<&mut dyn Probe<S>> = Vec::new();
+    if let Some(s) = sensors {
+        v.push(s);
+    }
+    if let Some(g) = gauges {
+        v.push(g);
+    }
+    v
 }
 
 /// A checkpoint: program version, the hash of the resolved case it belongs to, the wall
@@ -186,11 +202,11 @@ impl RunSpace for D2 {
     }
 }
 
-/// The 3D cases have none of the 2D probes yet (validation refuses `[dambreak]`,
-/// `[channel]`, `[body]` and `[sensors]` in 3D): series, snapshots and the field plot.
+/// The 3D cases have the sensors and the gauges; the front, channel and body probes are
+/// the plane's so far (validation refuses `[dambreak]` and `[channel]` in 3D).
 impl RunSpace for D3 {
-    fn probes(_st: &mut LoopState) -> Vec<&mut dyn Probe<D3>> {
-        Vec::new()
+    fn probes(st: &mut LoopState) -> Vec<&mut dyn Probe<D3>> {
+        point_probes(&mut st.sensors, &mut st.gauges)
     }
 }
 
@@ -283,6 +299,7 @@ fn start<S: RunSpace>(
         channel: ChannelProbe::new(case)?,
         body: BodyProbe::new(case),
         sensors: SensorProbe::new(case),
+        gauges: GaugeProbe::new(case),
         pvd: Vec::new(),
         next_out: case.time.output_every,
         next_vtk: 0.0,

@@ -91,8 +91,8 @@ impl SimSpace for D2 {
 }
 
 /// 3D runs on the scalar reference passes ([`crate::physics::reference`]) until the lane
-/// passes are written over `Hot<D3>`; its bodies are sections extruded across the periodic
-/// width ([`Body::spanning`]) with dummy particles; validation refuses repulsive walls in 3D.
+/// passes are written over `Hot<D3>`; its bodies are sections extruded along y
+/// ([`Body::extruded`]) with dummy particles; validation refuses repulsive walls in 3D.
 impl SimSpace for D3 {
     fn plan(_imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Plan {
         Plan::of(FusedImpl::Scalar, switch, viscous)
@@ -107,7 +107,7 @@ impl SimSpace for D3 {
     }
 
     fn new_body(case: &Case, spec: &BodySpec) -> Body<D3> {
-        Body::spanning(case, spec)
+        Body::extruded(case, spec)
     }
 
     fn inside_body(b: &Body<D3>, x: glam::DVec3) -> bool {

@@ -153,12 +153,12 @@ pub(super) fn check_body(c: &mut Checker, case: &Case) {
     }
     for v in outline {
         let (x, z) = (v.x + x0, v.y + zs + b.keel_height);
-        if !(x > 0.0 && x < len && z > 0.0 && z < hgt) {
+        if !((0.0..=len).contains(&x) && (0.0..=hgt).contains(&z)) {
             c.err(
                 "body",
                 format!("vertex at ({x:.4}, {z:.4}) m"),
                 format!(
-                    "must start inside the tank (0, {len}) × (0, {hgt}) m: move body.x / body.keel_height or enlarge the tank"
+                    "must start inside the tank [0, {len}] × [0, {hgt}] m (on a wall at most): move body.x / body.keel_height or enlarge the tank"
                 ),
             );
             break;

@@ -44,6 +44,13 @@ fn check_plane(c: &mut Checker, case: &Case) {
             c.err(format!("fluid.blocks[{i}].y"), format!("{y:?}"), only_3d);
         }
     }
+    if let Some(b) = &case.body {
+        for (key, v) in [("body.y", b.y), ("body.length", b.length)] {
+            if let Some(v) = v {
+                c.err(key, v, only_3d);
+            }
+        }
+    }
 }
 
 /// A 3D case: the tank's width, the blocks' y-ranges, the periodic width, the particle
@@ -133,9 +140,6 @@ fn check_solid(c: &mut Checker, case: &Case) {
     if let Some(b) = &case.body {
         check_body_3d(c, case, b);
     }
-    if case.sensors.is_some() {
-        c.err("sensors", "[sensors]", not_yet);
-    }
     if case.dambreak.is_some() {
         c.err("dambreak", "[dambreak]", not_yet);
     }
@@ -144,16 +148,46 @@ fn check_solid(c: &mut Checker, case: &Case) {
     }
 }
 
-/// A 3D body is, for now, a section extruded across the whole width ([`Body::spanning`]
-/// (crate::body::Body)): the tank must be periodic along y, and the body held by dummy
-/// particles with its pressure read by the kernel.
+/// A 3D body is a section extruded along y ([`Body::extruded`](crate::body::Body)): over
+/// `body.length` with closed ends, inside the tank's width, or without it across the whole
+/// periodic width; held by dummy particles with its pressure read by the kernel.
 fn check_body_3d(c: &mut Checker, case: &Case, b: &BodySpec) {
-    if !case.tank.periodic_y {
-        c.err(
-            "tank.periodic_y",
-            false,
-            "must be true with a [body] in 3D: a 3D body is, for now, its section extruded across the whole periodic width",
-        );
+    let width = case.tank.width.unwrap_or(f64::NAN);
+    match b.length {
+        None if !case.tank.periodic_y => c.err(
+            "body.length",
+            "(absent)",
+            "is required in 3D unless tank.periodic_y = true: the body's length along y (m); without it the section spans the periodic width",
+        ),
+        None => {
+            if let Some(y) = b.y {
+                c.err(
+                    "body.y",
+                    y,
+                    "needs body.length: a section across the periodic width has no y of its own",
+                );
+            }
+        }
+        Some(length) => {
+            let dx = case.numerics.dx;
+            if c.positive("body.length", length, "m") && length < dx {
+                c.err(
+                    "body.length",
+                    length,
+                    format!("is shorter than one particle spacing dx = {dx} m"),
+                );
+            }
+            let y = b.y.unwrap_or(0.5 * width);
+            if !(y - 0.5 * length >= 0.0 && y + 0.5 * length <= width) {
+                c.err(
+                    "body.y",
+                    y,
+                    format!(
+                        "puts the body's length {length} m outside the tank: y ± length/2 must lie in [0, {width}] (m)"
+                    ),
+                );
+            }
+        }
     }
     if b.boundary != BodyBoundary::Dummy {
         c.err(

@@ -3,12 +3,14 @@
 
 mod body;
 mod dimension;
+mod probes;
 mod rheology;
 
 use super::schema::{Case, WallModel};
 use crate::physics::params::Dissipation;
 use body::check_body;
 use dimension::check_dimension;
+use probes::{check_gauges, check_sensors};
 use rheology::check_rheology;
 use std::fmt;
 
@@ -514,63 +516,10 @@ pub fn validate(case: &Case) -> Validation {
         }
     }
     if let Some(s) = &case.sensors {
-        if s.points.is_empty() || s.points.len() != s.names.len() {
-            c.err(
-                "sensors.names",
-                format!("{} names for {} points", s.names.len(), s.points.len()),
-                "one name per point, at least one point",
-            );
-        }
-        let (len, hgt) = (case.tank.length, case.tank.height);
-        for (k, p) in s.points.iter().enumerate() {
-            c.within(
-                &format!("sensors.points[{k}][0]"),
-                p[0],
-                (0.0, len),
-                &format!("must lie in the tank, 0 ≤ x ≤ tank.length = {len} m"),
-            );
-            c.within(
-                &format!("sensors.points[{k}][1]"),
-                p[1],
-                (0.0, hgt),
-                &format!("must lie in the tank, 0 ≤ z ≤ tank.height = {hgt} m"),
-            );
-        }
-        c.positive("sensors.sample_every", s.sample_every, "s");
-        c.positive("sensors.scale_height", s.scale_height, "m");
-        c.within(
-            "sensors.min_kernel_sum",
-            s.min_kernel_sum,
-            (0.0, 1.0),
-            "must lie in [0, 1] (–)",
-        );
-        c.non_negative(
-            "sensors.peak_window",
-            s.peak_window,
-            "– (t √(g/H)); 0: none",
-        );
-        for (key, w) in [
-            ("sensors.plateau_window", s.plateau_window),
-            ("sensors.impact_window", s.impact_window),
-        ] {
-            if let Some([a, b]) = w
-                && !(a >= 0.0 && b > a && b.is_finite())
-            {
-                c.err(
-                    key,
-                    format!("[{a}, {b}]"),
-                    "[start, end] in t √(g/H) with 0 ≤ start < end (–)",
-                );
-            }
-        }
-        for (key, name) in [
-            ("sensors.reference", &s.reference),
-            ("sensors.band", &s.band),
-        ] {
-            if let Some(name) = name {
-                c.reference(key, name);
-            }
-        }
+        check_sensors(&mut c, case, s);
+    }
+    if let Some(g) = &case.gauges {
+        check_gauges(&mut c, case, g);
     }
     v
 }
