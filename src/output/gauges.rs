@@ -3,8 +3,8 @@
 //! against the measured record, and the summary's `gauges` with the RMS error.
 
 use super::plot::{Plot, Series, Style};
-use super::probe::Probe;
-use super::sensors::si_columns;
+use super::probe::{Probe, sample_due};
+use super::sensors::{columns, si_columns};
 use super::{Summary, write_atomic};
 use crate::analysis::signal::peak;
 use crate::case::{Case, Gauges, ReferenceUnits};
@@ -116,10 +116,8 @@ impl GaugeProbe {
 impl<S: SimSpace> Probe<S> for GaugeProbe {
     /// A sample after the first step at or past each multiple of `gauges.sample_every`.
     fn sample(&mut self, sim: &Simulation<S>, _dir: &Path, slack: f64) -> Result<()> {
-        if sim.t >= self.next - slack {
+        if sample_due(&mut self.next, sim.t, self.spec.sample_every, slack) {
             self.take(sim);
-            let every = self.spec.sample_every;
-            self.next = ((sim.t + slack) / every).floor() * every + every;
         }
         Ok(())
     }
@@ -139,7 +137,7 @@ impl<S: SimSpace> Probe<S> for GaugeProbe {
                 .map(|(t, h)| (t * t_scale, h[k] / g.scale_height))
                 .collect();
             let measured = reference.as_ref().and_then(|r| match g.reference_units {
-                ReferenceUnits::Scaled => scaled(r, &format!("h{name}_over_H"), t_end),
+                ReferenceUnits::Scaled => columns(r, &format!("h{name}_over_H"), t_end),
                 ReferenceUnits::Si => si_columns(
                     r,
                     &format!("H{name}_m"),
@@ -159,13 +157,6 @@ impl<S: SimSpace> Probe<S> for GaugeProbe {
         summary.gauges = Some(out);
         Ok(())
     }
-}
-
-/// The (t √(g/H), h/H) pairs of the scaled columns of `table` up to `t_end`.
-fn scaled(table: &Table, name: &str, t_end: f64) -> Option<Vec<(f64, f64)>> {
-    let t = table.column("t_sqrt_g_over_H").ok()?;
-    let v = table.column(name).ok()?;
-    Some(t.into_iter().zip(v).take_while(|p| p.0 <= t_end).collect())
 }
 
 /// RMS of `computed` − `measured` over the computed points within the measured span, the

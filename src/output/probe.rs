@@ -30,3 +30,14 @@ pub trait Probe<S: SimSpace = D2> {
     /// its fields of `summary`.
     fn finish(&mut self, sim: &Simulation<S>, dir: &Path, summary: &mut Summary) -> Result<()>;
 }
+
+/// Whether a sample of a probe sampled every `every` (s) is due at time `t`: after the first
+/// step at or past each multiple (the loop does not land on them; `slack`: its time
+/// tolerance, s). When it is, `next` moves to the following multiple.
+pub fn sample_due(next: &mut f64, t: f64, every: f64, slack: f64) -> bool {
+    let due = t >= *next - slack;
+    if due {
+        *next = ((t + slack) / every).floor() * every + every;
+    }
+    due
+}

@@ -4,7 +4,7 @@
 //! plateau windows zoomed), and the summary's `sensors`.
 
 use super::plot::{Plot, Series, Style};
-use super::probe::Probe;
+use super::probe::{Probe, sample_due};
 use super::{Summary, write_atomic};
 use crate::analysis::signal::{centred_moving_average, peak};
 use crate::case::{Case, ReferenceUnits, Sensors};
@@ -91,10 +91,8 @@ impl<S: SimSpace> Probe<S> for SensorProbe {
     /// A sample after the first step at or past each multiple of `sensors.sample_every`
     /// (the time loop does not land on them: the steps are not shortened).
     fn sample(&mut self, sim: &Simulation<S>, _dir: &Path, slack: f64) -> Result<()> {
-        if sim.t >= self.next - slack {
+        if sample_due(&mut self.next, sim.t, self.spec.sample_every, slack) {
             self.take(sim);
-            let every = self.spec.sample_every;
-            self.next = ((sim.t + slack) / every).floor() * every + every;
         }
         Ok(())
     }
@@ -184,7 +182,7 @@ impl SensorProbe {
 }
 
 /// The (t √(g/H), value) pairs of column `name` of `table` up to `t_end`, if it has it.
-fn columns(table: &Table, name: &str, t_end: f64) -> Option<Vec<(f64, f64)>> {
+pub(super) fn columns(table: &Table, name: &str, t_end: f64) -> Option<Vec<(f64, f64)>> {
     scaled_columns(table, "t_sqrt_g_over_H", name, [1.0, 1.0], t_end)
 }
 
