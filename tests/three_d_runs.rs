@@ -353,7 +353,7 @@ fn extruded_wedge_gives_the_2d_force_per_metre() {
 /// the measured record's (0.394 s,
 /// `reference/spheric_test2_kleefsman2005_pressures_0to2s_fullrate.csv`): the issue asks
 /// 0.02 s at the validation spacings (docs/validation.md: +20 ms at dx = 0.0322 m); at this
-/// spacing the thin front arrives 26 ms late, and the bound here is 0.03 s, the coarse
+/// spacing the thin front arrives 28 ms late, and the bound here is 0.03 s, the coarse
 /// spacing's, so that the check fails when the front or the sensors change. The water has
 /// reached gauge H2 (measured from 0.36 s) but not H1 behind the box (from 0.92 s).
 #[test]
