@@ -125,15 +125,17 @@ pub fn end_particles(
     (pos, normal, ds)
 }
 
-/// Dummy particles of a finite extrusion over `span`, closed at both ends: the layers along
-/// y within `layers` · dx of an end hold the whole section ([`section_fill`]), so that the
-/// fluid beyond an end face finds the dummies its kernel needs; the layers between them the
-/// band of [`dummy_volume`]. Volumes: area times the layer's width (m³).
+/// Dummy particles of a finite extrusion over `span`, closed at the ends `closed` says
+/// (start y0, end y0 + length): the layers along y within `layers` · dx of a closed end
+/// hold the whole section ([`section_fill`]), so that the fluid beyond an end face finds
+/// the dummies its kernel needs; the other layers the band of [`dummy_volume`]. Volumes:
+/// area times the layer's width (m³).
 pub fn closed_dummy_volume(
     outline: &[Vector],
     span: Span,
     dx: f64,
     layers: usize,
+    closed: [bool; 2],
 ) -> (Vec<DVec3>, Vec<f64>) {
     let band = dummy_particles(outline, dx, layers);
     let fill = section_fill(outline, dx);
@@ -141,7 +143,8 @@ pub fn closed_dummy_volume(
     let reach = layers as f64 * dx;
     let (mut pos, mut volume) = (Vec::new(), Vec::new());
     for &y in &ys {
-        let near_end = y - span.y0 < reach || span.y0 + span.length - y < reach;
+        let near_end =
+            closed[0] && y - span.y0 < reach || closed[1] && span.y0 + span.length - y < reach;
         let (p2, a2) = if near_end { &fill } else { &band };
         for (p, a) in p2.iter().zip(a2) {
             pos.push(lift(*p, y));
@@ -223,7 +226,7 @@ mod tests {
             y0: 0.0,
             length: 0.2,
         };
-        let (pos, vol) = closed_dummy_volume(&w, span, dx, layers);
+        let (pos, vol) = closed_dummy_volume(&w, span, dx, layers, [true, true]);
         let (fill, cell) = section_fill(&w, dx);
         let (_, band) = dummy_particles(&w, dx, layers);
         // 20 layers: 3 at either end hold the whole section, the 14 between the band.

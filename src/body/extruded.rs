@@ -21,6 +21,7 @@ impl Body<D3> {
         let width = case.tank.width.expect("a 3D case has a width");
         let section = body_outline(spec);
         let (y, geo) = match spec.length {
+            Some(length) if spec.on_symmetry_plane() => (0.0, halved(case, spec, &section, length)),
             Some(length) => (
                 spec.y.unwrap_or(0.5 * width),
                 closed(case, spec, &section, length),
@@ -108,6 +109,7 @@ fn spanning(case: &Case, spec: &BodySpec, section: &[Vector], width: f64) -> Geo
         wall: surface_particles(section, span, dx),
         dummies,
         repulsive: Vec::new(),
+        symmetric: false,
     }
 }
 
@@ -125,7 +127,7 @@ fn closed(case: &Case, spec: &BodySpec, section: &[Vector], length: f64) -> Geom
     normal.extend(n);
     ds.extend(d);
     let dummies = if spec.boundary.has_dummies() {
-        closed_dummy_volume(section, span, dx, dummy_layers(case))
+        closed_dummy_volume(section, span, dx, dummy_layers(case), [true, true])
     } else {
         (Vec::new(), Vec::new())
     };
@@ -136,6 +138,54 @@ fn closed(case: &Case, spec: &BodySpec, section: &[Vector], length: f64) -> Geom
         wall: (pos, normal, ds),
         dummies,
         repulsive: Vec::new(),
+        symmetric: false,
+    }
+}
+
+/// The half at y ≥ 0 of a section over `length` centred on the symmetry plane y = 0: the
+/// side surface and the far end face, the dummies of [`closed_dummy_volume`] over the half
+/// (the band at the plane, where the body goes on, the whole section at the far end)
+/// and, for those within the kernel support of the plane, their mirror copies at −y, so
+/// that fluid near the plane finds the dummies of the other half as a whole body would
+/// give them (the mirror walls image the fluid, not the body). Each fluid–dummy pair across
+/// the plane is met once, through the copy, as in [`spanning`].
+fn halved(case: &Case, spec: &BodySpec, section: &[Vector], length: f64) -> Geometry<D3> {
+    let dx = case.numerics.dx;
+    let span = Span {
+        y0: 0.0,
+        length: 0.5 * length,
+    };
+    let (mut pos, mut normal, mut ds) = surface_particles(section, span, dx);
+    let (p, n, d) = end_particles(section, span, dx);
+    for ((p, n), d) in p.into_iter().zip(n).zip(d) {
+        if n.y > 0.0 {
+            pos.push(p);
+            normal.push(n);
+            ds.push(d);
+        }
+    }
+    let dummies = if spec.boundary.has_dummies() {
+        let layers = dummy_layers(case);
+        let (mut pos, mut volume) = closed_dummy_volume(section, span, dx, layers, [false, true]);
+        let support = case.numerics.kernel.support() * case.h();
+        for k in 0..pos.len() {
+            if pos[k].y < support {
+                pos.push(DVec3::new(pos[k].x, -pos[k].y, pos[k].z));
+                volume.push(volume[k]);
+            }
+        }
+        (pos, volume)
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    Geometry {
+        outline: lifted(section),
+        section: Vec::new(),
+        half_length: 0.5 * length,
+        wall: (pos, normal, ds),
+        dummies,
+        repulsive: Vec::new(),
+        symmetric: true,
     }
 }
 
@@ -171,6 +221,38 @@ mod tests {
                 .iter()
                 .any(|x| (*x - centre_of_end).length() < 0.02)
         );
+    }
+
+    #[test]
+    fn a_body_on_the_symmetry_plane_is_its_half() {
+        let (case, _) =
+            crate::case::load("wedge-3d", &["numerics.dx=0.02".into()], None, None).unwrap();
+        let spec = case.body.as_ref().unwrap();
+        let b = Body::extruded(&case, spec);
+        assert!(b.symmetric && b.pos.y == 0.0 && b.half_length == 0.5);
+        // The side over half the length and one end face: no face on the plane.
+        assert!(b.local.iter().all(|x| x.y > 0.0 && x.y <= 0.5));
+        let ends: Vec<_> = b.normal.iter().filter(|n| n.y != 0.0).collect();
+        assert!(!ends.is_empty() && ends.iter().all(|n| n.y == 1.0));
+        let side: f64 = (0..b.ds.len())
+            .filter(|&k| b.normal[k].y == 0.0)
+            .map(|k| b.ds[k])
+            .sum();
+        let perimeter = 2.0 * (0.25 / 30f64.to_radians().cos() + 0.1) + 0.5;
+        assert!((side - 0.5 * perimeter).abs() < 1e-9 * perimeter, "{side}");
+        // Mirror copies of the dummies near the plane, within the kernel support of it.
+        let support = case.numerics.kernel.support() * case.h();
+        let copies: Vec<_> = b.dummies.pos.iter().filter(|x| x.y < 0.0).collect();
+        assert!(!copies.is_empty() && copies.iter().all(|x| x.y > -support));
+        let near = b
+            .dummies
+            .pos
+            .iter()
+            .filter(|x| x.y > 0.0 && x.y < support)
+            .count();
+        assert_eq!(copies.len(), near);
+        // The mass the half's force moves is half the model's.
+        assert_eq!(b.mass, 0.5 * spec.mass);
     }
 
     #[test]

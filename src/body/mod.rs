@@ -20,6 +20,7 @@ use crate::space::{Coords, D2, Space};
 use rayon::prelude::*;
 
 mod extruded;
+mod loads;
 
 /// A rigid body and its state, in the space `S`: its motion, the dummies' extrapolated
 /// pressure and the repulsion are written for any space, its geometry and sensing for the
@@ -61,6 +62,13 @@ pub struct Body<S: Space = D2> {
     /// Reaction to what the body exerts on the fluid (the repulsion and the dummies' pair
     /// forces), −Σ m_i a_i, of the last evaluation (N/m in 2D, N in 3D).
     pub force_interaction: S::Vector,
+    /// The dummies' part of `force_interaction`, per dummy (N/m in 2D, N in 3D; empty
+    /// without dummies): what a measuring section and the moment sum.
+    pub dummy_force: Vec<S::Vector>,
+    /// 3D: the tank's mirror face y = 0 cuts the body at its mid-length (a symmetry plane):
+    /// the particles are the half at y ≥ 0 and the dummies within the kernel support of
+    /// the plane have mirror copies; the whole body's force is twice the half's.
+    pub symmetric: bool,
     /// Wall pressure p_M of the last evaluation (Pa; P0 where no fluid was sampled).
     pub wall_p: Vec<f64>,
     /// How p_M is read.
@@ -104,6 +112,8 @@ pub(crate) struct Geometry<S: Space> {
     pub dummies: (Vec<S::Vector>, Vec<f64>),
     /// Repulsive particles (m).
     pub repulsive: Vec<S::Vector>,
+    /// 3D: cut at mid-length by the symmetry plane y = 0 ([`Body::symmetric`]).
+    pub symmetric: bool,
 }
 
 impl<S: Space> Body<S> {
@@ -152,7 +162,12 @@ impl<S: Space> Body<S> {
             ds,
             pos,
             vel,
-            mass: spec.mass,
+            // A symmetry plane halves the particles and the mass the half's force moves.
+            mass: if geo.symmetric {
+                0.5 * spec.mass
+            } else {
+                spec.mass
+            },
             motion: spec.motion,
             method: spec.force_method,
             boundary: spec.boundary,
@@ -160,6 +175,8 @@ impl<S: Space> Body<S> {
             dummy_local,
             force_pressure: S::Vector::ZERO,
             force_interaction: S::Vector::ZERO,
+            dummy_force: Vec::new(),
+            symmetric: geo.symmetric,
             wall_p: vec![case.fluid.p0; n],
             reading: spec.pressure_reading,
             min_kernel_sum: spec.pressure_min_kernel_sum,
@@ -213,6 +230,7 @@ impl Body<D2> {
             wall: (local, normal, ds),
             dummies,
             repulsive,
+            symmetric: false,
         };
         Self::assemble(
             case,

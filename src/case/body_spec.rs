@@ -108,7 +108,9 @@ pub struct BodySpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub x: Option<f64>,
     /// 3D: initial y of the reference point, the middle of the body's length (m). Default:
-    /// the middle of the tank's width.
+    /// the middle of the tank's width. With `body.length`, y = 0 puts the mid-length on the
+    /// tank's mirror face y = 0, a symmetry plane: half the body is simulated
+    /// ([`BodySpec::on_symmetry_plane`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub y: Option<f64>,
     /// 3D: the body's length along y (m), its section extruded over it with both ends
@@ -251,4 +253,13 @@ fn default_similarity_bin() -> f64 {
 }
 fn default_cp_times() -> Vec<f64> {
     vec![0.01085, 0.0223, 0.0267]
+}
+
+impl BodySpec {
+    /// 3D: true if the body is centred on the tank's face y = 0 (`body.y = 0` with
+    /// `body.length`): validation admits that only where the face is a mirror wall, which
+    /// makes it a symmetry plane through the body's mid-length.
+    pub fn on_symmetry_plane(&self) -> bool {
+        self.length.is_some() && self.y == Some(0.0)
+    }
 }

@@ -63,6 +63,11 @@ pub const CASES: &[(&str, &str, &str)] = &[
         include_str!("../../cases/dambreak-3d.toml"),
     ),
     (
+        "wedge-3d",
+        "the 30° drop-test wedge at its real length, 1 m and 241 kg, dropped at 6.15 m/s (3D)",
+        include_str!("../../cases/wedge-3d.toml"),
+    ),
+    (
         "hydrostatic-3d",
         "water at rest in a box (3D), from the method.md §5 hydrostatic state",
         include_str!("../../cases/hydrostatic-3d.toml"),

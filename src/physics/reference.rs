@@ -334,12 +334,14 @@ pub fn fused<K: Kernel, S: Space>(
         });
 }
 
-/// Force of a body's dummy particles on the fluid, summed as the reaction on the body (N per
-/// metre): −Σ_w Σ_i m_i a_{i←w}, with a_{i←w} the pair term of pass 2 (pressure, artificial
-/// viscosity and, with physical viscosity, the viscous stress) that fluid particle i got
-/// from dummy w (method.md (6.4)). Each dummy sums its fluid neighbours in cell order and
-/// the dummies are summed in their own order, so the result does not depend on the number
-/// of threads.
+/// Force of a body's dummy particles on the fluid, as the reaction on the body (N per metre
+/// in 2D, N in 3D): per dummy w, −Σ_i m_i a_{i←w} into `per_dummy`, with a_{i←w} the pair
+/// term of pass 2 (pressure, artificial viscosity and, with physical viscosity, the viscous
+/// stress) that fluid particle i got from dummy w (method.md (6.4)); returned summed over
+/// the dummies. Each dummy sums its fluid neighbours in cell order and the dummies are
+/// summed in their own order, so the result does not depend on the number of threads. The
+/// per-dummy reactions give the force on part of the body (a measuring section) and the
+/// moment (method.md (6.7)).
 #[allow(clippy::too_many_arguments)]
 pub fn dummy_reaction<K: Kernel, S: Space>(
     kernel: &K,
@@ -350,9 +352,10 @@ pub fn dummy_reaction<K: Kernel, S: Space>(
     fluid: &Derivatives<S>,
     dummies: &Dummies<S>,
     floor: f64,
+    per_dummy: &mut Vec<S::Vector>,
 ) -> S::Vector {
     let radius = kernel.radius();
-    let per_dummy: Vec<S::Vector> = (0..dummies.len())
+    (0..dummies.len())
         .into_par_iter()
         .map(|k| {
             let s = dummies.source(k, eos, floor);
@@ -369,7 +372,7 @@ pub fn dummy_reaction<K: Kernel, S: Space>(
             });
             f
         })
-        .collect();
+        .collect_into_vec(per_dummy);
     per_dummy.iter().fold(S::Vector::ZERO, |acc, &f| acc + f)
 }
 

@@ -281,8 +281,9 @@ impl<S: SimSpace> Evaluator<'_, S> {
         let (kind, h) = (self.case.numerics.kernel, self.case.h());
         if !b.dummies.is_empty() {
             let (src, eos, fluid) = (&*self.sources, self.eos, &*d);
+            let per_dummy = &mut b.dummy_force;
             b.force_interaction += with_kernel!(S, kind, h, k => {
-                dummy_reaction(&k, src, eos, c, mp, fluid, &b.dummies, c.wall_floor)
+                dummy_reaction(&k, src, eos, c, mp, fluid, &b.dummies, c.wall_floor, per_dummy)
             });
         }
         with_kernel!(S, kind, h, k => S::sense(b, &k, self.sources, self.eos));

@@ -3,6 +3,7 @@
 //! 3D cases do not have yet (docs/dimensions.md).
 
 use super::Checker;
+use crate::boundary::Slip;
 use crate::case::body_spec::{BodyBoundary, BodySpec, PressureReading};
 use crate::case::schema::{Case, WallModel};
 
@@ -178,12 +179,35 @@ fn check_body_3d(c: &mut Checker, case: &Case, b: &BodySpec) {
                 );
             }
             let y = b.y.unwrap_or(0.5 * width);
-            if !(y - 0.5 * length >= 0.0 && y + 0.5 * length <= width) {
+            if b.on_symmetry_plane() {
+                // The mirror face y = 0 is the symmetry plane through the mid-length.
+                if case.tank.periodic_y {
+                    c.err(
+                        "body.y",
+                        y,
+                        "= 0 centres the body on the symmetry plane y = 0, which needs a mirror wall there: not with tank.periodic_y = true",
+                    );
+                } else if case.tank.slip != Slip::FreeSlip {
+                    c.err(
+                        "tank.slip",
+                        "\"no-slip\"",
+                        "must be \"free-slip\" with body.y = 0: the face y = 0 is then the body's symmetry plane, whose images keep the velocity along it",
+                    );
+                } else if 0.5 * length > width {
+                    c.err(
+                        "body.length",
+                        length,
+                        format!(
+                            "puts the half beyond the symmetry plane y = 0 outside the tank: length/2 must be at most tank.width = {width} m"
+                        ),
+                    );
+                }
+            } else if !(y - 0.5 * length >= 0.0 && y + 0.5 * length <= width) {
                 c.err(
                     "body.y",
                     y,
                     format!(
-                        "puts the body's length {length} m outside the tank: y ± length/2 must lie in [0, {width}] (m)"
+                        "puts the body's length {length} m outside the tank: y ± length/2 must lie in [0, {width}] (m), or y = 0 on the symmetry plane"
                     ),
                 );
             }
