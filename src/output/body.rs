@@ -104,6 +104,15 @@ impl Probe for BodyProbe {
     }
 }
 
+/// The body's `cp_times` up to `t_end`, sorted, each once (none without a body).
+pub(super) fn cp_times(case: &Case) -> Option<Vec<f64>> {
+    let mut t: Vec<f64> = case.body.as_ref()?.cp_times.clone();
+    t.retain(|&t| t <= case.time.t_end);
+    t.sort_by(f64::total_cmp);
+    t.dedup();
+    Some(t)
+}
+
 /// A time as it appears in file names: `0.0223` → `t0.0223`.
 pub fn time_tag(t: f64) -> String {
     let s = format!("{t:.6}");
@@ -115,17 +124,9 @@ impl BodyProbe {
     /// The probe of a case with a body.
     pub fn new(case: &Case) -> Option<Self> {
         let b = case.body.as_ref()?;
-        let mut cp_times: Vec<f64> = b
-            .cp_times
-            .iter()
-            .copied()
-            .filter(|&t| t <= case.time.t_end)
-            .collect();
-        cp_times.sort_by(f64::total_cmp);
-        cp_times.dedup();
         Some(Self {
             rows: Vec::new(),
-            cp_times,
+            cp_times: cp_times(case)?,
             next_cp: 0,
             field_time: b.field_time.filter(|&t| t <= case.time.t_end),
             profiles: Vec::new(),
@@ -216,7 +217,7 @@ impl BodyProbe {
         )?;
         let profile = rows.iter().map(|r| [r.zf, r.cp]).collect();
         self.profiles.push((sim.t, profile));
-        cp_plots(sim, t, &rows, z_d, v, dir)
+        cp_plots(&sim.case, t, &rows, z_d, v, dir)
     }
 
     /// Writes `body.csv` and the plots, and returns the summary figures.
@@ -236,35 +237,18 @@ impl BodyProbe {
             cp_max: self.profiles.iter().map(largest_cp).collect(),
             ..Default::default()
         };
-        // Contact: the first row with z_D ≥ 0, interpolated linearly from the one before.
-        if let Some(k) = rows.iter().position(|r| r.penetration >= 0.0) {
-            let (t, v) = if k == 0 {
-                (rows[0].t, -rows[0].vz)
-            } else {
-                let (a, b) = (&rows[k - 1], &rows[k]);
-                let w = -a.penetration / (b.penetration - a.penetration);
-                (a.t + w * (b.t - a.t), -(a.vz + w * (b.vz - a.vz)))
-            };
+        let zd: Vec<f64> = rows.iter().map(|r| r.penetration).collect();
+        let vz: Vec<f64> = rows.iter().map(|r| r.vz).collect();
+        if let Some((t, v)) = contact(&t, &zd, &vz) {
             s.impact_time = Some(t);
             s.impact_speed = Some(v);
         }
-        let (mut peak, mut peak_t, mut fx_max) = (0.0f64, 0.0, 0.0f64);
-        for r in rows {
-            if r.fz > peak {
-                peak = r.fz;
-                peak_t = r.t;
-            }
-            fx_max = fx_max.max(r.fx.abs());
-        }
+        let fx_max = rows.iter().fold(0.0f64, |m, r| m.max(r.fx.abs()));
+        let (peak, peak_t) = peak_of(&t, &fz);
         s.peak_fz = peak;
         s.peak_fz_time = peak_t;
-        let (peak_f, peak_ft) = rows.iter().fold((0.0f64, 0.0), |a, r| {
-            if r.fz_filtered > a.0 {
-                (r.fz_filtered, r.t)
-            } else {
-                a
-            }
-        });
+        let filtered: Vec<f64> = rows.iter().map(|r| r.fz_filtered).collect();
+        let (peak_f, peak_ft) = peak_of(&t, &filtered);
         s.peak_fz_filtered = peak_f;
         s.peak_fz_filtered_time = peak_ft;
         s.peak_fz_section = peak * section;
@@ -335,34 +319,14 @@ impl BodyProbe {
             }
         }
         let refs = References::load(spec)?;
-        if let (Some(t0), Some((te, fe))) = (s.impact_time, &refs.force) {
-            let (k, fmax) = fe
-                .iter()
-                .enumerate()
-                .fold(
-                    (0, f64::NEG_INFINITY),
-                    |a, (k, &f)| if f > a.1 { (k, f) } else { a },
-                );
-            s.peak_time_error = Some(peak_ft - (te[k] + t0));
-            s.peak_force_error = Some(peak_f * section - fmax);
-        }
-        if let (Some(t0), Some((tv, vv))) = (s.impact_time, &refs.velocity) {
-            let ts: Vec<f64> = rows.iter().map(|r| r.t).collect();
+        if let Some(t0) = s.impact_time {
+            (s.peak_time_error, s.peak_force_error) =
+                refs.peak_errors(t0, peak_ft, peak_f * section).unzip();
             let vs: Vec<f64> = rows.iter().map(|r| -r.vz).collect();
-            let err = tv
-                .iter()
-                .zip(vv)
-                .filter(|(t, _)| **t <= 0.020 + 1e-12)
-                .filter_map(|(t, v)| interpolate(&ts, &vs, t + t0).map(|vs| (vs - v).abs()))
-                .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
-            s.velocity_max_error_20ms = err;
+            s.velocity_max_error_20ms = refs.speed_error_20ms(&t, &vs, t0);
             if let Some((tf, vf)) = implied_speed(&refs, spec, &s, sim.gravity_magnitude()) {
-                s.velocity_from_measured_force_max_error_20ms = tv
-                    .iter()
-                    .zip(vv)
-                    .filter(|(t, _)| **t <= 0.020 + 1e-12)
-                    .filter_map(|(t, v)| interpolate(&tf, &vf, *t).map(|vs| (vs - v).abs()))
-                    .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))));
+                s.velocity_from_measured_force_max_error_20ms =
+                    refs.speed_error_20ms(&tf, &vf, 0.0);
             }
         }
         self.plots(sim, &s, theory.as_ref(), &refs, dir)?;
@@ -521,16 +485,63 @@ fn implied_speed(
     Some((t.clone(), v))
 }
 
+/// Contact of the keel with the undisturbed surface: the first sample with z_D ≥ 0,
+/// interpolated linearly from the one before, as (time (s), downward speed (m/s)).
+pub(super) fn contact(t: &[f64], zd: &[f64], vz: &[f64]) -> Option<(f64, f64)> {
+    let k = zd.iter().position(|&z| z >= 0.0)?;
+    Some(if k == 0 {
+        (t[0], -vz[0])
+    } else {
+        let w = -zd[k - 1] / (zd[k] - zd[k - 1]);
+        (
+            t[k - 1] + w * (t[k] - t[k - 1]),
+            -(vz[k - 1] + w * (vz[k] - vz[k - 1])),
+        )
+    })
+}
+
+/// The largest positive value of `f` and its time, the first of equal ones ((0, 0) if none
+/// is positive).
+pub(super) fn peak_of(t: &[f64], f: &[f64]) -> (f64, f64) {
+    t.iter().zip(f).fold(
+        (0.0f64, 0.0),
+        |a, (&t, &f)| if f > a.0 { (f, t) } else { a },
+    )
+}
+
 /// Reference curves named by the `[body]` table ([`crate::reference`]).
 #[derive(Default)]
-struct References {
-    force: Option<(Vec<f64>, Vec<f64>)>,
-    force_numerical: Option<(Vec<f64>, Vec<f64>)>,
-    velocity: Option<(Vec<f64>, Vec<f64>)>,
+pub(super) struct References {
+    pub force: Option<(Vec<f64>, Vec<f64>)>,
+    pub force_numerical: Option<(Vec<f64>, Vec<f64>)>,
+    pub velocity: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl References {
-    fn load(spec: &crate::case::BodySpec) -> Result<Self> {
+    /// The drop test's measured peak against the computed section force's (filtered)
+    /// `peak` (N) at `peak_t` (s), contact at `t0` (s): (time error (s), force error (N)).
+    pub fn peak_errors(&self, t0: f64, peak_t: f64, peak: f64) -> Option<(f64, f64)> {
+        let (te, fe) = self.force.as_ref()?;
+        let (k, fmax) =
+            fe.iter().enumerate().fold(
+                (0, f64::NEG_INFINITY),
+                |a, (k, &f)| if f > a.1 { (k, f) } else { a },
+            );
+        Some((peak_t - (te[k] + t0), peak - fmax))
+    }
+
+    /// max |V − V_measured| (m/s) over the measured speeds until 20 ms after contact, V the
+    /// downward speed `v` at times `t` (s) with contact at `t0` (s).
+    pub fn speed_error_20ms(&self, t: &[f64], v: &[f64], t0: f64) -> Option<f64> {
+        let (tv, vv) = self.velocity.as_ref()?;
+        tv.iter()
+            .zip(vv)
+            .filter(|(t, _)| **t <= 0.020 + 1e-12)
+            .filter_map(|(tm, vm)| interpolate(t, v, tm + t0).map(|vs| (vs - vm).abs()))
+            .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))))
+    }
+
+    pub fn load(spec: &crate::case::BodySpec) -> Result<Self> {
         let mut r = Self::default();
         if let Some(f) = &spec.force_reference {
             let t = Table::load(f)?;

@@ -5,7 +5,7 @@
 use super::body::{CpRow, time_tag};
 use super::plot::{Plot, Series, Style};
 use crate::analysis::wedge::{WedgeEntry, similarity_peak};
-use crate::case::{BodyMotion, BodyShape};
+use crate::case::{BodyMotion, BodyShape, Case};
 use crate::sim::Simulation;
 use anyhow::Result;
 use std::path::Path;
@@ -14,14 +14,13 @@ use std::path::Path;
 /// the current speed while its wetted half-width is below the knuckles, and for a
 /// constant-speed wedge the exact similarity solution's peak where it is tabulated.
 pub(super) fn cp_plots(
-    sim: &Simulation,
+    case: &Case,
     t: f64,
     rows: &[CpRow],
     z_d: f64,
     v: f64,
     dir: &Path,
 ) -> Result<()> {
-    let case = &sim.case;
     let spec = case.body.as_ref().expect("a body case");
     let tag = time_tag(t);
     let theory = (spec.shape == BodyShape::Wedge && z_d > 0.0 && v > 0.0)

@@ -10,11 +10,12 @@ pub struct BodySummary {
     pub impact_time: Option<f64>,
     /// Downward speed at contact (m/s).
     pub impact_speed: Option<f64>,
-    /// Largest vertical force (N/m) and its time (s).
+    /// Largest vertical force (N/m in 2D; N on the whole body in 3D).
     pub peak_fz: f64,
     /// Time of the largest vertical force (s).
     pub peak_fz_time: f64,
-    /// Largest vertical force on the measuring section (N).
+    /// Largest vertical force on the measuring section (N): in 2D the largest fz times
+    /// `body.section_length`, in 3D the largest of the section's own force (6.8).
     pub peak_fz_section: f64,
     /// The force's particle noise: the RMS of fz minus its centred moving average over
     /// `body.noise_window`, from contact on, over the peak fz (–;
@@ -29,6 +30,13 @@ pub struct BodySummary {
     /// separates (that change is physics a 2 ms average cannot follow) (–).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub noise_before_knuckles: Option<[f64; 2]>,
+    /// 3D: the largest `fz_section_filtered`, the measuring section's force averaged over
+    /// `body.filter_window` (N), what the drop-test comparison uses there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_fz_section_filtered: Option<f64>,
+    /// 3D: its time (s).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_fz_section_filtered_time: Option<f64>,
     /// Largest `fz_filtered` (N/m).
     pub peak_fz_filtered: f64,
     /// Time of the largest `fz_filtered` (s).

@@ -3,6 +3,7 @@
 //! half-written file.
 
 pub mod body;
+pub mod body_3d;
 mod body_plots;
 mod body_summary;
 pub mod channel;

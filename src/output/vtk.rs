@@ -83,7 +83,45 @@ pub fn write_vtu<S: SimSpace>(sim: &Simulation<S>, path: &Path) -> Result<()> {
             shear.push(0.0);
         }
     }
-    let piece = UnstructuredGridPiece {
+    let piece = vertices(
+        points,
+        vec![
+            Attribute::vectors("velocity").with_data(vel),
+            Attribute::scalars("pressure", 1).with_data(p),
+            Attribute::scalars("density", 1).with_data(rho),
+            Attribute::scalars("kind", 1).with_data(kind),
+            Attribute::scalars("id", 1).with_data(id),
+            Attribute::scalars("viscosity", 1).with_data(mu),
+            Attribute::scalars("shear_rate", 1).with_data(shear),
+        ],
+    );
+    write_piece(
+        path,
+        &format!("rheosph {} t={}", sim.case.name, sim.t),
+        piece,
+    )
+}
+
+/// Writes surface points (a body's wall particles) with their outward `normals` and the
+/// scalar `fields` to `path` (a `.vtu`): what ParaView colours a body's surface with.
+pub fn write_surface_vtu(
+    path: &Path,
+    title: &str,
+    points: &[[f64; 3]],
+    normals: &[[f64; 3]],
+    fields: &[(&str, &[f64])],
+) -> Result<()> {
+    let mut point = vec![Attribute::vectors("normal").with_data(normals.concat())];
+    for (name, v) in fields {
+        point.push(Attribute::scalars(*name, 1).with_data(v.to_vec()));
+    }
+    write_piece(path, title, vertices(points.concat(), point))
+}
+
+/// Points (x, y, z, x, y, z, …) as vertex cells with the point data `point`.
+fn vertices(points: Vec<f64>, point: Vec<Attribute>) -> UnstructuredGridPiece {
+    let n = points.len() / 3;
+    UnstructuredGridPiece {
         points: points.into(),
         cells: Cells {
             cell_verts: VertexNumbers::XML {
@@ -93,22 +131,18 @@ pub fn write_vtu<S: SimSpace>(sim: &Simulation<S>, path: &Path) -> Result<()> {
             types: vec![CellType::Vertex; n],
         },
         data: Attributes {
-            point: vec![
-                Attribute::vectors("velocity").with_data(vel),
-                Attribute::scalars("pressure", 1).with_data(p),
-                Attribute::scalars("density", 1).with_data(rho),
-                Attribute::scalars("kind", 1).with_data(kind),
-                Attribute::scalars("id", 1).with_data(id),
-                Attribute::scalars("viscosity", 1).with_data(mu),
-                Attribute::scalars("shear_rate", 1).with_data(shear),
-            ],
+            point,
             cell: vec![],
         },
-    };
+    }
+}
+
+/// Writes one unstructured-grid piece as an LZ4-compressed VTU file.
+fn write_piece(path: &Path, title: &str, piece: UnstructuredGridPiece) -> Result<()> {
     let vtk = Vtk {
         version: Version::new_xml(1, 0),
         byte_order: ByteOrder::LittleEndian,
-        title: format!("rheosph {} t={}", sim.case.name, sim.t),
+        title: title.to_string(),
         file_path: None,
         data: DataSet::inline(piece),
     };

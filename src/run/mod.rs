@@ -3,6 +3,7 @@
 use crate::analysis::front::FrontError;
 use crate::case::Case;
 use crate::output::body::BodyProbe;
+use crate::output::body_3d::SolidBodyProbe;
 use crate::output::channel::ChannelProbe;
 use crate::output::front::FrontProbe;
 use crate::output::gauges::GaugeProbe;
@@ -39,6 +40,8 @@ struct LoopState {
     sensors: Option<SensorProbe>,
     #[serde(default)]
     gauges: Option<GaugeProbe>,
+    #[serde(default)]
+    body_3d: Option<SolidBodyProbe>,
     pvd: Vec<(f64, String)>,
     next_out: f64,
     next_vtk: f64,
@@ -202,11 +205,17 @@ impl RunSpace for D2 {
     }
 }
 
-/// The 3D cases have the sensors and the gauges; the front, channel and body probes are
-/// the plane's so far (validation refuses `[dambreak]` and `[channel]` in 3D).
+/// The 3D cases have the body (its own probe, [`SolidBodyProbe`]), the sensors and the
+/// gauges; the front and channel probes are the plane's (validation refuses `[dambreak]`
+/// and `[channel]` in 3D).
 impl RunSpace for D3 {
     fn probes(st: &mut LoopState) -> Vec<&mut dyn Probe<D3>> {
-        point_probes(&mut st.sensors, &mut st.gauges)
+        let mut v: Vec<&mut dyn Probe<D3>> = Vec::new();
+        if let Some(b) = &mut st.body_3d {
+            v.push(b);
+        }
+        v.extend(point_probes(&mut st.sensors, &mut st.gauges));
+        v
     }
 }
 
@@ -297,7 +306,8 @@ fn start<S: RunSpace>(
         reflections: 0,
         front: FrontProbe::default(),
         channel: ChannelProbe::new(case)?,
-        body: BodyProbe::new(case),
+        body: BodyProbe::new(case).filter(|_| case.dimension == 2),
+        body_3d: SolidBodyProbe::new(case).filter(|_| case.dimension == 3),
         sensors: SensorProbe::new(case),
         gauges: GaugeProbe::new(case),
         pvd: Vec::new(),
