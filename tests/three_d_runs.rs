@@ -175,6 +175,21 @@ fn the_dimension_keys_are_checked() {
             &["body.y", "outside the tank"],
         ),
         (
+            "wedge-3d",
+            &["tank.slip=\"no-slip\""],
+            &["tank.slip", "free-slip", "symmetry plane"],
+        ),
+        (
+            "wedge-3d",
+            &["tank.periodic_y=true"],
+            &["body.y", "symmetry plane", "periodic_y"],
+        ),
+        (
+            "wedge-3d",
+            &["tank.width=0.4"],
+            &["body.length", "length/2", "tank.width = 0.4"],
+        ),
+        (
             "dambreak-3d",
             &["sensors.points.0=[0.8, 0.02]"],
             &["sensors.points[0]", "3 coordinates [x, y, z]"],
@@ -352,9 +367,10 @@ fn extruded_wedge_gives_the_2d_force_per_metre() {
 /// the box, P1's first reading at or above 0.2 ρ0 g H (`sensors.arrival_level`), against
 /// the measured record's (0.394 s,
 /// `reference/spheric_test2_kleefsman2005_pressures_0to2s_fullrate.csv`): the issue asks
-/// 0.02 s at the validation spacings (docs/validation.md: +20 ms at dx = 0.0322 m); at this
-/// spacing the thin front arrives 28 ms late, and the bound here is 0.03 s, the coarse
-/// spacing's, so that the check fails when the front or the sensors change. The water has
+/// 0.02 s at the validation spacings (docs/validation.md: +17 ms at dx = H/17); at this
+/// spacing the thin front arrives 22 ms late (28 ms with the artificial viscosity), and the
+/// bound here is 0.03 s, the coarse spacing's, so that the check fails when the front or
+/// the sensors change. The water has
 /// reached gauge H2 (measured from 0.36 s) but not H1 behind the box (from 0.92 s).
 #[test]
 fn dambreak_3d_first_impact_on_the_box() {
@@ -388,5 +404,32 @@ fn dambreak_3d_first_impact_on_the_box() {
         "H1 wet before the water could pass the box: {}",
         level(0)
     );
+    // The box's loads (body.csv, method.md (6.4)): the front pushes it towards −x once it
+    // hits the face; before, the water has not reached it. The surface pressure at 0.45 s.
+    let text = std::fs::read_to_string(dir.join("body.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (ct, cx) = (col("t"), col("fx"));
+    assert!(
+        head.contains(&"fz_section") && head.contains(&"my"),
+        "{head:?}"
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let fx_in = |a: f64, b: f64| {
+        rows.iter()
+            .filter(move |r| r[ct] >= a && r[ct] <= b)
+            .map(|r| r[cx])
+    };
+    let before = fx_in(0.0, 0.38).fold(0.0f64, |m, f| m.max(f.abs()));
+    let after = fx_in(t, 0.5).fold(0.0f64, f64::min);
+    println!("box: |fx| ≤ {before:.1} N before 0.38 s, down to {after:.1} N after the impact");
+    assert!(
+        before < 1.0 && after < -50.0,
+        "fx {before} N before, {after} N after"
+    );
+    assert!(dir.join("surface_t0.45.vtu").exists());
     let _ = std::fs::remove_dir_all(dir);
 }
