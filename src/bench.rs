@@ -5,7 +5,8 @@
 
 use crate::case::{self, Case};
 use crate::kernel::KernelKind;
-use crate::sim::{FusedImpl, Simulation, StageTimes};
+use crate::sim::{FusedImpl, SimSpace, Simulation, StageTimes};
+use crate::space::{D2, D3};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::Path;
@@ -125,6 +126,26 @@ pub fn mud_case(particles: f64, viscous: bool) -> Result<Case> {
     Ok(c)
 }
 
+/// SPHERIC Test 2 (`dambreak-3d`, docs/dimensions.md) with about `particles` fluid
+/// particles, at the Wendland h/dx = 1.41 of the DualSPHysics set-up (the case's own
+/// dissipation, dummies and mirror walls).
+pub fn dambreak_3d_case(particles: f64) -> Result<Case> {
+    let mut c = builtin("dambreak-3d")?;
+    let volume: f64 = c
+        .fluid
+        .blocks
+        .iter()
+        .map(|b| {
+            let y = b.y.unwrap_or([0.0, c.tank.width.unwrap_or(1.0)]);
+            (b.x[1] - b.x[0]) * (y[1] - y[0]) * (b.z[1] - b.z[0])
+        })
+        .sum();
+    c.numerics.dx = (volume / particles).cbrt();
+    c.numerics.kernel = KernelKind::WendlandC2;
+    c.numerics.h_over_dx = 1.41;
+    Ok(c)
+}
+
 /// The set-ups of `rheosph bench` (`quick`: about 50 k particles each, so that the whole
 /// run stays under a minute here).
 pub fn cases(quick: bool) -> Result<Vec<BenchCase>> {
@@ -182,6 +203,17 @@ pub fn cases(quick: bool) -> Result<Vec<BenchCase>> {
     add(format!("wedge-kernel-reading-{}", k(big)), kernel);
     add(format!("mud-hb-{}", k(big)), mud_case(big, true)?);
     add(format!("mud-hb-inviscid-{}", k(big)), mud_case(big, false)?);
+    let sizes_3d: &[f64] = if quick {
+        &[51_200.0]
+    } else {
+        &[204_800.0, 1_000_000.0]
+    };
+    for &n in sizes_3d {
+        add(
+            format!("dambreak3d-wendland-{}", k(n)),
+            dambreak_3d_case(n)?,
+        );
+    }
     Ok(v)
 }
 
@@ -214,12 +246,31 @@ pub fn measure(
     vtu_dir: Option<&Path>,
     pass: FusedImpl,
 ) -> Result<BenchRow> {
+    if bc.case.dimension == 3 {
+        measure_in::<D3>(bc, threads, warmup, steps, repeats, quick, vtu_dir, pass)
+    } else {
+        measure_in::<D2>(bc, threads, warmup, steps, repeats, quick, vtu_dir, pass)
+    }
+}
+
+/// [`measure`] in the space `S` of the case.
+#[allow(clippy::too_many_arguments)]
+fn measure_in<S: SimSpace>(
+    bc: &BenchCase,
+    threads: usize,
+    warmup: u64,
+    steps: Option<u64>,
+    repeats: usize,
+    quick: bool,
+    vtu_dir: Option<&Path>,
+    pass: FusedImpl,
+) -> Result<BenchRow> {
     let case = &bc.case;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
     pool.install(|| {
-        let mut sim = <Simulation>::new(case);
+        let mut sim = Simulation::<S>::new(case);
         sim.set_passes(pass);
         let n = sim.fluid.len();
         let steps = steps.unwrap_or_else(|| default_steps(n, quick));
@@ -442,8 +493,12 @@ mod tests {
     #[test]
     fn set_ups_have_the_sizes_they_are_named_for() {
         for bc in cases(false).unwrap() {
-            let sim = <Simulation>::new(&bc.case);
-            let n = sim.fluid.len() as f64;
+            let eos = bc.case.eos();
+            let n = if bc.case.dimension == 3 {
+                crate::case::geometry::fill_fluid::<D3>(&bc.case, &eos).len()
+            } else {
+                crate::case::geometry::fill_fluid::<D2>(&bc.case, &eos).len()
+            } as f64;
             let named: f64 = bc
                 .label
                 .rsplit('-')

@@ -86,6 +86,10 @@ pub trait RealVector:
     fn zero() -> Self;
     /// a · b, summed over the components in order.
     fn dot(self, b: Self) -> Self::Real;
+    /// The vector of components `f(0), f(1), …` (a lane vector from per-lane fields).
+    fn from_fn(f: impl FnMut(usize) -> Self::Real) -> Self;
+    /// Component `d`.
+    fn get(self, d: usize) -> Self::Real;
 }
 
 /// A second-order tensor over a [`Real`], element (r, c) = ∂u_r/∂x_c for a velocity
@@ -99,6 +103,8 @@ pub trait RealTensor: Copy + Neg<Output = Self> + AddAssign {
     fn outer(a: Self::Vector, b: Self::Vector) -> Self;
     /// Every element times `s`, as `s · m_rc`.
     fn scaled_by(self, s: <Self::Vector as RealVector>::Real) -> Self;
+    /// Element (r, c).
+    fn get(&self, r: usize, c: usize) -> <Self::Vector as RealVector>::Real;
 }
 
 /// A symmetric second-order tensor over a [`Real`] (the viscous stress τ/ρ²), each
@@ -141,6 +147,17 @@ impl<T: Real> Vec2<T> {
     #[inline(always)]
     pub fn dot(self, b: Self) -> T {
         self.x * b.x + self.y * b.y
+    }
+    /// The vector (f(0), f(1)).
+    #[inline(always)]
+    pub fn from_fn(mut f: impl FnMut(usize) -> T) -> Self {
+        let x = f(0);
+        Self::new(x, f(1))
+    }
+    /// Component `d` (0: x, 1: y).
+    #[inline(always)]
+    pub fn get(self, d: usize) -> T {
+        if d == 0 { self.x } else { self.y }
     }
 }
 
@@ -339,6 +356,14 @@ macro_rules! real_traits {
             fn dot(self, b: Self) -> T {
                 $vec::dot(self, b)
             }
+            #[inline(always)]
+            fn from_fn(f: impl FnMut(usize) -> T) -> Self {
+                $vec::from_fn(f)
+            }
+            #[inline(always)]
+            fn get(self, d: usize) -> T {
+                $vec::get(self, d)
+            }
         }
 
         impl<T: Real> RealTensor for $mat<T> {
@@ -354,6 +379,10 @@ macro_rules! real_traits {
             #[inline(always)]
             fn scaled_by(self, s: T) -> Self {
                 $mat::scaled_by(self, s)
+            }
+            #[inline(always)]
+            fn get(&self, r: usize, c: usize) -> T {
+                self.m[r][c]
             }
         }
 

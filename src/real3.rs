@@ -45,6 +45,18 @@ impl<T: Real> Vec3<T> {
     fn array(self) -> [T; 3] {
         [self.x, self.y, self.z]
     }
+    /// The vector (f(0), f(1), f(2)).
+    #[inline(always)]
+    pub fn from_fn(mut f: impl FnMut(usize) -> T) -> Self {
+        let x = f(0);
+        let y = f(1);
+        Self::new(x, y, f(2))
+    }
+    /// Component `d` (0: x, 1: y, 2: z).
+    #[inline(always)]
+    pub fn get(self, d: usize) -> T {
+        self.array()[d]
+    }
 }
 
 impl From<glam::DVec3> for Vec3<f64> {

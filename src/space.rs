@@ -76,6 +76,7 @@ pub trait CoordsTensor:
     + Serialize
     + DeserializeOwned
     + Add<Output = Self>
+    + AddAssign
     + Mul<f64, Output = Self>
     + 'static
 {
@@ -87,6 +88,10 @@ pub trait CoordsTensor:
     fn trace(&self) -> f64;
     /// The double contraction A : A = Σ_ab A_ab².
     fn double_dot_self(&self) -> f64;
+    /// The tensor of elements (r, c) = `f(r, c)`.
+    fn from_fn(f: impl FnMut(usize, usize) -> f64) -> Self;
+    /// Element (r, c).
+    fn get(&self, r: usize, c: usize) -> f64;
 }
 
 /// A number of space dimensions and the types and constants that depend on it.
@@ -232,6 +237,16 @@ impl CoordsTensor for glam::DMat2 {
     fn double_dot_self(&self) -> f64 {
         self.x_axis.length_squared() + self.y_axis.length_squared()
     }
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize, usize) -> f64) -> Self {
+        let mut col = |c| glam::DVec2::new(f(0, c), f(1, c));
+        let x = col(0);
+        glam::DMat2::from_cols(x, col(1))
+    }
+    #[inline(always)]
+    fn get(&self, r: usize, c: usize) -> f64 {
+        self.col(c)[r]
+    }
 }
 
 /// Space: x and y horizontal, z the vertical (glam's `z`).
@@ -315,6 +330,17 @@ impl CoordsTensor for glam::DMat3 {
     #[inline(always)]
     fn double_dot_self(&self) -> f64 {
         self.x_axis.length_squared() + self.y_axis.length_squared() + self.z_axis.length_squared()
+    }
+    #[inline(always)]
+    fn from_fn(mut f: impl FnMut(usize, usize) -> f64) -> Self {
+        let mut col = |c| glam::DVec3::new(f(0, c), f(1, c), f(2, c));
+        let x = col(0);
+        let y = col(1);
+        glam::DMat3::from_cols(x, y, col(2))
+    }
+    #[inline(always)]
+    fn get(&self, r: usize, c: usize) -> f64 {
+        self.col(c)[r]
     }
 }
 

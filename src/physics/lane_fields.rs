@@ -5,12 +5,13 @@
 use super::lanes::{Batch, F64s, LANES};
 use super::viscous::ViscousSide;
 use crate::neighbors::{Hot, ViscHot};
-use crate::real::{Sym2, Vec2};
+use crate::real::{RealVector, Sym2, Vec2};
+use crate::space::{D2, Space};
 
-/// The [`Hot`] fields of the neighbours `nb.slot[j .. j + LANES]`.
-pub struct NeighbourLanes {
+/// The [`Hot`] fields of the neighbours `nb.slot[j .. j + LANES]` in the space `S`.
+pub struct NeighbourLanes<S: Space = D2> {
     /// Velocity (m/s).
-    pub u: Vec2<F64s>,
+    pub u: S::Vec<F64s>,
     /// Density (kg/m³).
     pub rho: F64s,
     /// Mass (kg/m).
@@ -26,17 +27,17 @@ pub struct NeighbourLanes {
     pub floor: F64s,
 }
 
-impl NeighbourLanes {
+impl<S: Space> NeighbourLanes<S> {
     /// Gathers the lanes `j .. j + LANES` of `nb` from the hot line `hot`, whose images and
     /// dummies have the pressure-sum floor `wall_floor`.
     #[inline(always)]
-    pub fn gather(hot: &[Hot], nb: &Batch, j: usize, wall_floor: f64) -> Self {
-        let h: [&Hot; LANES] = std::array::from_fn(|l| &hot[nb.slot[j + l] as usize]);
+    pub fn gather(hot: &[Hot<S>], nb: &Batch, j: usize, wall_floor: f64) -> Self {
+        let h: [&Hot<S>; LANES] = std::array::from_fn(|l| &hot[nb.slot[j + l] as usize]);
         let rho = F64s::from_fn(|l| h[l].rho);
         let m = F64s::from_fn(|l| h[l].m);
         let c = F64s::from_fn(|l| h[l].c_signed());
         Self {
-            u: Vec2::new(F64s::from_fn(|l| h[l].vel.x), F64s::from_fn(|l| h[l].vel.y)),
+            u: S::Vec::<F64s>::from_fn(|d| F64s::from_fn(|l| h[l].vel[d])),
             rho,
             m,
             // Hot::vol, Hot::c and Hot::p_sum_floor lane-wise.

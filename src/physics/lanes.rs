@@ -8,7 +8,8 @@
 //! operations in the same order (no fused multiply–add), so they give bit-identical results.
 
 use crate::dim::Vector;
-use crate::real::Real;
+use crate::real::{Real, RealVector};
+use crate::space::{Coords, D2, D3, Space};
 use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 
 /// Pair lanes evaluated together.
@@ -168,15 +169,17 @@ fn exp_lanes(x: F64s) -> F64s {
 pub const BATCH: usize = 128;
 
 /// One batch of a particle's neighbours within the support: the slot and the offset
-/// r_ij = x_i − x_j, padded to whole lanes with the set's null source (no mass, no volume:
+/// r_ij = x_i − x_j (its z only in 3D), padded to whole lanes with the set's null source (no mass, no volume:
 /// it contributes exactly zero) at a harmless distance inside the support.
 pub struct Batch {
     /// Sorted slot of each neighbour.
     pub slot: [u32; BATCH],
     /// x of r_ij (m).
     pub rx: [f64; BATCH],
-    /// y of r_ij (m).
+    /// y of r_ij (m): the vertical in the plane.
     pub ry: [f64; BATCH],
+    /// z of r_ij (m), 3D only.
+    pub rz: [f64; BATCH],
     /// |r_ij|² (m²).
     pub r2: [f64; BATCH],
     /// Neighbours held.
@@ -189,6 +192,7 @@ impl Default for Batch {
             slot: [0; BATCH],
             rx: [0.0; BATCH],
             ry: [0.0; BATCH],
+            rz: [0.0; BATCH],
             r2: [0.0; BATCH],
             n: 0,
         }
@@ -196,13 +200,17 @@ impl Default for Batch {
 }
 
 impl Batch {
-    /// Appends the neighbour in `slot` at offset `rij` (r² = `r2`); the batch must have room.
+    /// Appends the neighbour in `slot` at offset `rij` of the space `S` (r² = `r2`); the
+    /// batch must have room.
     #[inline(always)]
-    pub fn push(&mut self, slot: usize, rij: Vector, r2: f64) {
+    pub fn push<S: Space>(&mut self, slot: usize, rij: S::Vector, r2: f64) {
         let n = self.n;
         self.slot[n] = slot as u32;
-        self.rx[n] = rij.x;
-        self.ry[n] = rij.y;
+        self.rx[n] = rij[0];
+        self.ry[n] = rij[1];
+        if S::DIM == 3 {
+            self.rz[n] = rij[2];
+        }
         self.r2[n] = r2;
         self.n = n + 1;
     }
@@ -216,20 +224,19 @@ impl Batch {
             self.slot[end] = null;
             self.rx[end] = pad_r2.sqrt();
             self.ry[end] = 0.0;
+            self.rz[end] = 0.0;
             self.r2[end] = pad_r2;
             end += 1;
         }
         end
     }
 
-    /// (r_ij, r²) of the lanes `j .. j + LANES`.
+    /// (r_ij, r²) of the lanes `j .. j + LANES`, r_ij in the space `S`.
     #[inline(always)]
-    pub fn offsets(&self, j: usize) -> (crate::real::Vec2<F64s>, F64s) {
+    pub fn offsets<S: Space>(&self, j: usize) -> (S::Vec<F64s>, F64s) {
         let lane = |v: &[f64; BATCH]| F64s(v[j..j + LANES].try_into().expect("j + LANES ≤ BATCH"));
-        (
-            crate::real::Vec2::new(lane(&self.rx), lane(&self.ry)),
-            lane(&self.r2),
-        )
+        let axes = [&self.rx, &self.ry, &self.rz];
+        (S::Vec::<F64s>::from_fn(|d| lane(axes[d])), lane(&self.r2))
     }
 }
 
@@ -248,7 +255,14 @@ pub fn uses_avx2() -> bool {
 /// Pushes the candidates `t .. min(t + SCAN, end)` that lie inside the support (r² <
 /// `r2max`, r² > 0) onto the batch, in order; returns the lanes at r² = 0 as bits.
 #[inline(always)]
-fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: &mut Batch) -> u32 {
+pub fn scan_group<S: Space>(
+    x: S::Vector,
+    spos: &[S::Vector],
+    t: usize,
+    end: usize,
+    r2max: f64,
+    nb: &mut Batch,
+) -> u32 {
     let mut zero = 0;
     for l in 0..SCAN.min(end - t) {
         let slot = t + l;
@@ -258,7 +272,7 @@ fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: 
             continue;
         }
         if r2 > 0.0 {
-            nb.push(slot, rij, r2);
+            nb.push::<S>(slot, rij, r2);
         } else {
             zero |= 1 << l;
         }
@@ -267,7 +281,7 @@ fn scan_group(x: Vector, spos: &[Vector], t: usize, end: usize, r2max: f64, nb: 
 }
 
 /// [`scan_group_avx2`] where `SIMD`, [`scan_group`] otherwise (the same batch either way),
-/// on the padded sorted positions
+/// on the plane's padded sorted positions
 /// ([`crate::neighbors::SourceSet::sorted_positions_padded`]).
 ///
 /// # Safety
@@ -288,7 +302,29 @@ pub unsafe fn scan_group_any<const SIMD: bool>(
         // sources.
         return unsafe { scan_group_avx2(x, spos_padded, t, end, r2max, nb) };
     }
-    scan_group(x, spos_padded, t, end, r2max, nb)
+    scan_group::<D2>(x, spos_padded, t, end, r2max, nb)
+}
+
+/// [`scan_group_any`] in space: [`scan_group_avx2_3d`] where `SIMD`, [`scan_group`]
+/// otherwise.
+///
+/// # Safety
+/// As [`scan_group_any`].
+#[inline(always)]
+pub unsafe fn scan_group_any_3d<const SIMD: bool>(
+    x: glam::DVec3,
+    spos_padded: &[glam::DVec3],
+    t: usize,
+    end: usize,
+    r2max: f64,
+    nb: &mut Batch,
+) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    if SIMD {
+        // SAFETY: as the caller guarantees.
+        return unsafe { scan_group_avx2_3d(x, spos_padded, t, end, r2max, nb) };
+    }
+    scan_group::<D3>(x, spos_padded, t, end, r2max, nb)
 }
 
 /// For the lane mask `m` (bit l: lane l is kept), the 32-bit lane indices that move the
@@ -316,10 +352,52 @@ const fn compress_tables() -> ([[i32; 8]; 16], [[i32; 8]; 16]) {
 
 static COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16]) = compress_tables();
 
-/// [`scan_group`] in AVX2: the four distances at once, the kept lanes moved to the front
-/// of each vector by a table lookup and stored whole (the batch has room: the caller
-/// flushes before fewer than [`SCAN`] entries are left). The same IEEE operations as
-/// [`scan_group`] (x·x + y·y, no fused multiply–add), so the same batch.
+/// Pushes the lanes `hit` (bit l: candidate t + l is kept) of the offsets `r` (x, y and,
+/// in 3D, z) and `r2` onto the batch, moved to the front of each vector by a table lookup
+/// and stored whole (the batch has room: the caller flushes before fewer than [`SCAN`]
+/// entries are left).
+///
+/// # Safety
+/// The processor must have AVX2 and `nb.n ≤ BATCH − SCAN`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn push_hits<const D: usize>(
+    nb: &mut Batch,
+    t: usize,
+    hit: u32,
+    r: [std::arch::x86_64::__m256d; D],
+    r2: std::arch::x86_64::__m256d,
+) {
+    use std::arch::x86_64::*;
+    // SAFETY: as the caller guarantees.
+    unsafe {
+        let n = nb.n;
+        let perm = _mm256_loadu_si256(COMPRESS.0[hit as usize].as_ptr() as *const __m256i);
+        let pack =
+            |v: __m256d| _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm));
+        _mm256_storeu_pd(nb.rx.as_mut_ptr().add(n), pack(r[0]));
+        _mm256_storeu_pd(nb.ry.as_mut_ptr().add(n), pack(r[1]));
+        if D == 3 {
+            _mm256_storeu_pd(nb.rz.as_mut_ptr().add(n), pack(r[D - 1]));
+        }
+        _mm256_storeu_pd(nb.r2.as_mut_ptr().add(n), pack(r2));
+        let perm32 = _mm256_loadu_si256(COMPRESS.1[hit as usize].as_ptr() as *const __m256i);
+        let slots = _mm256_add_epi32(
+            _mm256_set1_epi32(t as i32),
+            _mm256_setr_epi32(0, 1, 2, 3, 0, 0, 0, 0),
+        );
+        let packed = _mm256_permutevar8x32_epi32(slots, perm32);
+        _mm_storeu_si128(
+            nb.slot.as_mut_ptr().add(n) as *mut __m128i,
+            _mm256_castsi256_si128(packed),
+        );
+        nb.n = n + hit.count_ones() as usize;
+    }
+}
+
+/// [`scan_group`] in AVX2: the four distances at once, the kept lanes pushed by
+/// [`push_hits`]. The same IEEE operations as [`scan_group`] (x·x + y·y, no fused
+/// multiply–add), so the same batch.
 ///
 /// # Safety
 /// The processor must have AVX2, `spos` must hold SCAN entries after `end`, and
@@ -352,24 +430,59 @@ unsafe fn scan_group_avx2(
         let pos = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd())) as u32;
         let hit = lt & pos & valid;
         if hit != 0 {
-            let n = nb.n;
-            let perm = _mm256_loadu_si256(COMPRESS.0[hit as usize].as_ptr() as *const __m256i);
-            let pack =
-                |v: __m256d| _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), perm));
-            _mm256_storeu_pd(nb.rx.as_mut_ptr().add(n), pack(rx));
-            _mm256_storeu_pd(nb.ry.as_mut_ptr().add(n), pack(ry));
-            _mm256_storeu_pd(nb.r2.as_mut_ptr().add(n), pack(r2));
-            let perm32 = _mm256_loadu_si256(COMPRESS.1[hit as usize].as_ptr() as *const __m256i);
-            let slots = _mm256_add_epi32(
-                _mm256_set1_epi32(t as i32),
-                _mm256_setr_epi32(0, 1, 2, 3, 0, 0, 0, 0),
-            );
-            let packed = _mm256_permutevar8x32_epi32(slots, perm32);
-            _mm_storeu_si128(
-                nb.slot.as_mut_ptr().add(n) as *mut __m128i,
-                _mm256_castsi256_si128(packed),
-            );
-            nb.n = n + hit.count_ones() as usize;
+            push_hits(nb, t, hit, [rx, ry], r2);
+        }
+        lt & !pos & valid
+    }
+}
+
+/// [`scan_group_avx2`] in space: the four positions (twelve coordinates) in three loads,
+/// each axis gathered by two blends and one permutation; r² = x·x + y·y + z·z in
+/// [`scan_group`]'s order, so the same batch.
+///
+/// # Safety
+/// As [`scan_group_avx2`].
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn scan_group_avx2_3d(
+    x: glam::DVec3,
+    spos: &[glam::DVec3],
+    t: usize,
+    end: usize,
+    r2max: f64,
+    nb: &mut Batch,
+) -> u32 {
+    use std::arch::x86_64::*;
+    debug_assert!(t + SCAN <= spos.len() && nb.n <= BATCH - SCAN);
+    // SAFETY: as the caller guarantees.
+    unsafe {
+        let p = spos.as_ptr().add(t) as *const f64;
+        // p0 = (x0 y0 z0 x1), p1 = (y1 z1 x2 y2), p2 = (z2 x3 y3 z3).
+        let p0 = _mm256_loadu_pd(p);
+        let p1 = _mm256_loadu_pd(p.add(4));
+        let p2 = _mm256_loadu_pd(p.add(8));
+        // (x0 x3 x2 x1) → (x0 x1 x2 x3).
+        let xs = _mm256_blend_pd::<0b0010>(_mm256_blend_pd::<0b0100>(p0, p1), p2);
+        let xs = _mm256_permute4x64_pd::<0b01_10_11_00>(xs);
+        // (y1 y0 y3 y2) → (y0 y1 y2 y3).
+        let ys = _mm256_blend_pd::<0b0100>(_mm256_blend_pd::<0b1001>(p0, p1), p2);
+        let ys = _mm256_permute4x64_pd::<0b10_11_00_01>(ys);
+        // (z2 z1 z0 z3) → (z0 z1 z2 z3).
+        let zs = _mm256_blend_pd::<0b1001>(_mm256_blend_pd::<0b0010>(p0, p1), p2);
+        let zs = _mm256_permute4x64_pd::<0b11_00_01_10>(zs);
+        let rx = _mm256_sub_pd(_mm256_set1_pd(x.x), xs);
+        let ry = _mm256_sub_pd(_mm256_set1_pd(x.y), ys);
+        let rz = _mm256_sub_pd(_mm256_set1_pd(x.z), zs);
+        let r2 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry)),
+            _mm256_mul_pd(rz, rz),
+        );
+        let valid = (1u32 << (end - t).min(SCAN)) - 1;
+        let lt = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_set1_pd(r2max))) as u32;
+        let pos = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd())) as u32;
+        let hit = lt & pos & valid;
+        if hit != 0 {
+            push_hits(nb, t, hit, [rx, ry, rz], r2);
         }
         lt & !pos & valid
     }
@@ -393,6 +506,76 @@ mod tests {
             "worst relative error {worst:e}"
         );
         assert_eq!(F64s::splat(0.0).exp().0[0], 1.0);
+    }
+
+    /// An AVX2 scan with r²_max = 0.8, AVX2 known to be present.
+    #[cfg(target_arch = "x86_64")]
+    type AvxScan<V> = fn(V, &[V], usize, usize, &mut Batch) -> u32;
+
+    /// The AVX2 scan gives the scalar scan's batch bit for bit, in the plane and in space:
+    /// the same kept candidates in the same order, the same offsets and r², the same lanes
+    /// at r² = 0.
+    #[cfg(target_arch = "x86_64")]
+    fn scans_agree<S: Space>(avx2: AvxScan<S::Vector>) {
+        if !uses_avx2() {
+            return;
+        }
+        // A pseudo-random cloud around x, a point on top of it, and SCAN of padding.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let x = S::Vector::splat(0.25);
+        let mut spos: Vec<S::Vector> = (0..61)
+            .map(|_| {
+                let mut v = S::Vector::ZERO;
+                for d in 0..S::DIM {
+                    v[d] = 0.25 + next();
+                }
+                v
+            })
+            .collect();
+        spos[17] = x;
+        let end = spos.len();
+        spos.extend(std::iter::repeat_n(S::Vector::ZERO, SCAN));
+        let (mut a, mut b) = (Batch::default(), Batch::default());
+        let (mut za, mut zb) = (Vec::new(), Vec::new());
+        let mut t = 0;
+        while t < end {
+            if a.n > BATCH - SCAN {
+                (a.n, b.n) = (0, 0);
+            }
+            za.push(scan_group::<S>(x, &spos, t, end, 0.8, &mut a));
+            // `spos` holds SCAN entries after `end`.
+            zb.push(avx2(x, &spos, t, end, &mut b));
+            assert_eq!(a.n, b.n, "{}D: batch lengths at candidate {t}", S::DIM);
+            for q in 0..a.n {
+                assert_eq!(a.slot[q], b.slot[q]);
+                assert_eq!(a.r2[q].to_bits(), b.r2[q].to_bits());
+                assert_eq!(a.rx[q].to_bits(), b.rx[q].to_bits());
+                assert_eq!(a.ry[q].to_bits(), b.ry[q].to_bits());
+                if S::DIM == 3 {
+                    assert_eq!(a.rz[q].to_bits(), b.rz[q].to_bits());
+                }
+            }
+            t += SCAN;
+        }
+        assert_eq!(za, zb);
+        assert!(
+            za.iter().any(|&z| z != 0),
+            "the point on top of x is reported"
+        );
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn avx2_scan_is_the_scalar_scan_in_2d_and_3d() {
+        // SAFETY (both): `scans_agree` returns before the scan where AVX2 is missing.
+        scans_agree::<D2>(|x, s, t, e, nb| unsafe { scan_group_avx2(x, s, t, e, 0.8, nb) });
+        scans_agree::<D3>(|x, s, t, e, nb| unsafe { scan_group_avx2_3d(x, s, t, e, 0.8, nb) });
     }
 
     #[test]

@@ -7,6 +7,7 @@
 //! - the terms: [`continuity`], [`xsph`], [`density_diffusion`], [`velocity_gradient`],
 //!   [`artificial_viscosity`], [`momentum`], [`viscous`];
 //! - the neighbour fields in lanes: [`lane_fields`]; the fluid index of a slot: `slots`;
+//!   what the lane passes need of a space: [`lane_space`];
 //! - the passes: [`reference`] (scalar, the reference the others are tested against),
 //!   [`symmetric`] (lanes, each pair once: the default) and [`viscous_pass`] (the viscous
 //!   term in lanes, each pair once).
@@ -15,6 +16,7 @@ pub mod artificial_viscosity;
 pub mod continuity;
 pub mod density_diffusion;
 pub mod lane_fields;
+pub mod lane_space;
 pub mod lanes;
 pub mod momentum;
 pub mod pair;
@@ -24,7 +26,7 @@ pub mod riemann;
 pub mod shifting;
 mod slots;
 pub mod symmetric;
-mod symmetric_shares;
+pub mod symmetric_shares;
 pub mod velocity_gradient;
 pub mod viscous;
 pub mod viscous_pass;

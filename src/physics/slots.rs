@@ -3,13 +3,14 @@
 //! partner's share to it.
 
 use crate::neighbors::SourceSet;
+use crate::space::Space;
 
 /// Marks a sorted slot that is not a fluid particle (an image or a dummy).
 pub(super) const NOT_FLUID: u32 = u32::MAX;
 
 /// Checks that `src` was built for a fluid of `nf` particles: the fluid indices it maps
 /// slots to are written to without bounds checks by the passes of each pair once.
-pub(super) fn assert_built_for(src: &SourceSet, nf: usize) {
+pub(super) fn assert_built_for<S: Space>(src: &SourceSet<S>, nf: usize) {
     assert_eq!(
         src.len() - src.n_images() - src.n_dummies(),
         nf,

@@ -31,32 +31,40 @@ use super::artificial_viscosity::PiCoefficients;
 use super::continuity::Continuity;
 use super::density_diffusion::DensityDiffusion;
 use super::lane_fields::NeighbourLanes;
-use super::lanes::{BATCH, Batch, F64s, LANES, SCAN, scan_group_any, uses_avx2};
+use super::lane_space::LaneSpace;
+use super::lanes::{BATCH, Batch, F64s, LANES, SCAN, uses_avx2};
 use super::momentum::Momentum;
 use super::pair::PairTerm;
 use super::params::{MomentumParams, PairConstants};
 use super::riemann::{self, RiemannDensity};
 use super::slots::{FluidOfSlot, NOT_FLUID, assert_built_for};
-use super::symmetric_shares::{
-    J_A_X, J_A_Y, J_DRHO, J_FIELDS, J_G00, J_G01, J_G10, J_G11, J_XS_X, J_XS_Y, Out, Shares,
-    j_fields,
-};
+use super::symmetric_shares::{J_DRHO, Out, ShareFields, coords_from, j_a, j_g, j_xs, tensor_from};
 use super::velocity_gradient::VelocityGradient;
 use super::xsph::Xsph;
 use crate::boundary::RepulsiveWall;
-use crate::dim::{Tensor, Vector};
 use crate::kernel::Kernel;
 use crate::neighbors::{Hot, SourceSet};
 use crate::particles::Derivatives;
-use crate::real::{Mat2, Real, Vec2};
+use crate::real::{Real, RealTensor, RealVector};
 use crate::scatter::Scatter;
+use crate::space::{Coords, CoordsTensor};
 use rayon::prelude::*;
+
+/// The lane vector and tensor of the space `S`.
+type V<S> = <S as crate::space::Space>::Vec<F64s>;
+type M<S> = <V<S> as RealVector>::Tensor;
+
+/// The vector `v` in every lane.
+#[inline(always)]
+fn splat<S: LaneSpace>(v: S::Vector) -> V<S> {
+    V::<S>::from_fn(|d| F64s::splat(v[d]))
+}
 
 /// The particle whose pairs are evaluated (the first of each pair).
 #[derive(Clone, Copy)]
-struct Own {
-    x: Vector,
-    u: Vector,
+struct Own<S: LaneSpace> {
+    x: S::Vector,
+    u: S::Vector,
     rho: f64,
     p_rho2: f64,
     /// Pressure p = (p/ρ²) ρ² (Pa), for the Riemann density term.
@@ -70,20 +78,20 @@ struct Own {
 /// Lane sums of the first particle of the pairs (δ-SPH diffusion is folded into `drho`
 /// pair by pair).
 #[derive(Clone, Copy)]
-struct Sums {
+struct Sums<S: LaneSpace> {
     drho: F64s,
-    xs: Vec2<F64s>,
-    a: Vec2<F64s>,
-    grad_u: Mat2<F64s>,
+    xs: V<S>,
+    a: V<S>,
+    grad_u: M<S>,
 }
 
-impl Default for Sums {
+impl<S: LaneSpace> Default for Sums<S> {
     fn default() -> Self {
         Self {
             drho: F64s::default(),
-            xs: Vec2::zero(),
-            a: Vec2::zero(),
-            grad_u: Mat2::zero(),
+            xs: V::<S>::zero(),
+            a: V::<S>::zero(),
+            grad_u: M::<S>::zero(),
         }
     }
 }
@@ -91,7 +99,9 @@ impl Default for Sums {
 /// The method.md §2 pair terms of one set of lanes, for both particles: the first's into the
 /// lane sums, the second's into `shares`.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn lanes<
+    S: LaneSpace,
     K: Kernel,
     const DIFFUSE: bool,
     const AV: bool,
@@ -99,19 +109,20 @@ fn lanes<
     const GRAD_U: bool,
 >(
     k: &K,
-    c: &PairConstants,
-    me: &Own,
-    hot: &[Hot],
-    (nb, shares): (&Batch, &mut Shares),
+    c: &PairConstants<S>,
+    me: &Own<S>,
+    hot: &[Hot<S>],
+    (nb, shares): (&Batch, &mut S::Shares),
     j: usize,
-    sums: &mut Sums,
+    sums: &mut Sums<S>,
 ) {
     let s = F64s::splat;
-    let (r, r2) = nb.offsets(j);
-    let nj = NeighbourLanes::gather(hot, nb, j, c.wall_floor);
+    let dim = S::DIM;
+    let (r, r2) = nb.offsets::<S>(j);
+    let nj = NeighbourLanes::<S>::gather(hot, nb, j, c.wall_floor);
     let (w, f) = k.w_and_f_inside(r2);
     let g = r * f;
-    let u_ij = Vec2::splat(me.u) - nj.u;
+    let u_ij = splat::<S>(me.u) - nj.u;
     let (m_i, vol_i) = (s(me.m), s(me.vol));
     let continuity = Continuity::pair(u_ij, g);
     let (mut di, mut dj) = (continuity.share(nj.m), continuity.partner_share(m_i));
@@ -121,7 +132,7 @@ fn lanes<
     let xs_j = xsph.partner_share(m_i);
     let inv_r2e = s(1.0) / (r2 + s(c.eta2));
     if DIFFUSE {
-        let hydro = Vec2::splat(c.hydro);
+        let hydro = splat::<S>(c.hydro);
         let d = DensityDiffusion::pair(s(c.delta_hc), s(me.rho) - nj.rho, hydro, r, g, inv_r2e);
         di += d.share(nj.vol);
         dj += d.partner_share(vol_i);
@@ -129,17 +140,22 @@ fn lanes<
     let c_mean = s(0.5) * (s(me.c) + nj.c);
     if RIEMANN {
         let p_j = nj.p_rho2 * nj.rho * nj.rho;
-        let d = RiemannDensity::pair(s(me.p), p_j, Vec2::splat(c.rho0_g), r, g, c_mean);
+        let d = RiemannDensity::pair(s(me.p), p_j, splat::<S>(c.rho0_g), r, g, c_mean);
         di += d.share(nj.vol);
         dj += d.partner_share(vol_i);
     }
     sums.drho += di;
-    let mut o = [[0.0; LANES]; J_FIELDS];
+    let t = shares.fields_mut();
+    let mut put = |field: usize, v: F64s| t[field][j..j + LANES].copy_from_slice(&v.0);
     if GRAD_U {
         let grad_u = VelocityGradient::pair(u_ij, g);
         sums.grad_u += grad_u.share(nj.vol);
-        let gj = grad_u.partner_share(vol_i).m;
-        (o[J_G00], o[J_G10], o[J_G01], o[J_G11]) = (gj[0][0].0, gj[1][0].0, gj[0][1].0, gj[1][1].0);
+        let gj = grad_u.partner_share(vol_i);
+        for col in 0..dim {
+            for row in 0..dim {
+                put(j_g(dim, row, col), gj.get(row, col));
+            }
+        }
     }
     // Artificial viscosity (k_i = k_j = 1), or the Riemann dissipation.
     let pi = if RIEMANN {
@@ -161,10 +177,10 @@ fn lanes<
     let momentum = Momentum::pair(s(me.p_rho2), nj.p_rho2, nj.floor.max(s(me.floor)), pi, g);
     sums.a += momentum.share(nj.m);
     let a_j = momentum.partner_share(m_i);
-    (o[J_DRHO], o[J_XS_X], o[J_XS_Y], o[J_A_X], o[J_A_Y]) =
-        (dj.0, xs_j.x.0, xs_j.y.0, a_j.x.0, a_j.y.0);
-    for (field, v) in o.iter().enumerate().take(j_fields(GRAD_U)) {
-        shares.0[field][j..j + LANES].copy_from_slice(v);
+    put(J_DRHO, dj);
+    for d in 0..dim {
+        put(j_xs(d), xs_j.get(d));
+        put(j_a(dim, d), a_j.get(d));
     }
 }
 
@@ -173,6 +189,7 @@ fn lanes<
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn flush<
+    S: LaneSpace,
     K: Kernel,
     const DIFFUSE: bool,
     const AV: bool,
@@ -180,38 +197,39 @@ fn flush<
     const GRAD_U: bool,
 >(
     k: &K,
-    c: &PairConstants,
-    me: &Own,
-    hot: &[Hot],
+    c: &PairConstants<S>,
+    me: &Own<S>,
+    hot: &[Hot<S>],
     pad_r2: f64,
-    (nb, shares): (&mut Batch, &mut Shares),
-    sums: &mut Sums,
-    out: &Out,
+    (nb, shares): (&mut Batch, &mut S::Shares),
+    sums: &mut Sums<S>,
+    out: &Out<S>,
     fluid_of_slot: &FluidOfSlot,
 ) {
+    let dim = S::DIM;
     let n = nb.n;
     let end = nb.pad_to_lanes(hot.len() as u32 - 1, pad_r2);
     let mut j = 0;
     while j < end {
-        lanes::<K, DIFFUSE, AV, RIEMANN, GRAD_U>(k, c, me, hot, (nb, shares), j, sums);
+        lanes::<S, K, DIFFUSE, AV, RIEMANN, GRAD_U>(k, c, me, hot, (nb, shares), j, sums);
         j += LANES;
     }
+    let t = shares.fields();
+    #[allow(clippy::needless_range_loop)]
     for q in 0..n {
         let fj = fluid_of_slot.get(nb.slot[q] as usize);
         if fj != NOT_FLUID {
-            let t = &shares.0;
             // SAFETY: fj is a fluid index of a particle in this strip or the next, which
             // no strip of the same colour touches.
             unsafe {
                 out.add(
                     fj as usize,
                     t[J_DRHO][q],
-                    Vector::new(t[J_XS_X][q], t[J_XS_Y][q]),
-                    Vector::new(t[J_A_X][q], t[J_A_Y][q]),
+                    coords_from::<S>(|d| t[j_xs(d)][q]),
+                    coords_from::<S>(|d| t[j_a(dim, d)][q]),
                 );
                 if GRAD_U {
-                    let g = [t[J_G00][q], t[J_G10][q], t[J_G01][q], t[J_G11][q]];
-                    out.add_grad(fj as usize, g);
+                    out.add_grad(fj as usize, tensor_from::<S>(|r, c| t[j_g(dim, r, c)][q]));
                 }
             };
         }
@@ -227,6 +245,7 @@ fn flush<
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
 fn flush_avx2<
+    S: LaneSpace,
     K: Kernel,
     const DIFFUSE: bool,
     const AV: bool,
@@ -234,16 +253,26 @@ fn flush_avx2<
     const GRAD_U: bool,
 >(
     k: &K,
-    c: &PairConstants,
-    me: &Own,
-    hot: &[Hot],
+    c: &PairConstants<S>,
+    me: &Own<S>,
+    hot: &[Hot<S>],
     pad_r2: f64,
-    batch: (&mut Batch, &mut Shares),
-    sums: &mut Sums,
-    out: &Out,
+    batch: (&mut Batch, &mut S::Shares),
+    sums: &mut Sums<S>,
+    out: &Out<S>,
     fluid_of_slot: &FluidOfSlot,
 ) {
-    flush::<K, DIFFUSE, AV, RIEMANN, GRAD_U>(k, c, me, hot, pad_r2, batch, sums, out, fluid_of_slot)
+    flush::<S, K, DIFFUSE, AV, RIEMANN, GRAD_U>(
+        k,
+        c,
+        me,
+        hot,
+        pad_r2,
+        batch,
+        sums,
+        out,
+        fluid_of_slot,
+    )
 }
 
 /// [`flush_avx2`] where `SIMD` and `GRAD_U`, [`flush`] (inlined) otherwise.
@@ -253,6 +282,7 @@ fn flush_avx2<
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 unsafe fn flush_any<
+    S: LaneSpace,
     K: Kernel,
     const DIFFUSE: bool,
     const AV: bool,
@@ -261,13 +291,13 @@ unsafe fn flush_any<
     const SIMD: bool,
 >(
     k: &K,
-    c: &PairConstants,
-    me: &Own,
-    hot: &[Hot],
+    c: &PairConstants<S>,
+    me: &Own<S>,
+    hot: &[Hot<S>],
     pad_r2: f64,
-    batch: (&mut Batch, &mut Shares),
-    sums: &mut Sums,
-    out: &Out,
+    batch: (&mut Batch, &mut S::Shares),
+    sums: &mut Sums<S>,
+    out: &Out<S>,
     fluid_of_slot: &FluidOfSlot,
 ) {
     // Without ∇u the batch evaluation stays inlined in the AVX2 strip (a call of its own
@@ -276,7 +306,7 @@ unsafe fn flush_any<
     if SIMD && GRAD_U {
         // SAFETY: as the caller guarantees.
         return unsafe {
-            flush_avx2::<K, DIFFUSE, AV, RIEMANN, GRAD_U>(
+            flush_avx2::<S, K, DIFFUSE, AV, RIEMANN, GRAD_U>(
                 k,
                 c,
                 me,
@@ -289,13 +319,24 @@ unsafe fn flush_any<
             )
         };
     }
-    flush::<K, DIFFUSE, AV, RIEMANN, GRAD_U>(k, c, me, hot, pad_r2, batch, sums, out, fluid_of_slot)
+    flush::<S, K, DIFFUSE, AV, RIEMANN, GRAD_U>(
+        k,
+        c,
+        me,
+        hot,
+        pad_r2,
+        batch,
+        sums,
+        out,
+        fluid_of_slot,
+    )
 }
 
-/// All pairs whose first particle lies in strip `strip` (cell rows
-/// `strip·reach .. (strip + 1)·reach`).
+/// All pairs whose first particle lies in strip `strip` (in the plane the cell rows
+/// `strip·reach .. (strip + 1)·reach`, in space the planes).
 #[inline(always)]
 fn strip<
+    S: LaneSpace,
     K: Kernel,
     const DIFFUSE: bool,
     const AV: bool,
@@ -304,12 +345,12 @@ fn strip<
     const GRAD_U: bool,
 >(
     k: &K,
-    c: &PairConstants,
-    src: &SourceSet,
+    c: &PairConstants<S>,
+    src: &SourceSet<S>,
     n_fluid: usize,
     strip: usize,
-    out: &Out,
-    (nb, shares): &mut (Batch, Shares),
+    out: &Out<S>,
+    (nb, shares): &mut (Batch, S::Shares),
 ) {
     let grid = &src.grid;
     let spos = src.sorted_positions();
@@ -321,10 +362,10 @@ fn strip<
     let pad_r2 = 0.25 * r2max;
     let w0 = k.w(0.0);
     let fluid_of_slot = FluidOfSlot { order, n_fluid };
-    for (s, stencil) in grid.strip_slots(strip) {
+    for (s, stencil) in S::strip_slots(grid, strip) {
         let fi = fluid_of_slot.get(s);
         let hs = &hot[s];
-        let me = Own {
+        let me = Own::<S> {
             x: spos[s],
             u: hs.vel,
             rho: hs.rho,
@@ -335,11 +376,11 @@ fn strip<
             vol: hs.vol(),
             floor: hs.p_sum_floor(c.wall_floor),
         };
-        let mut sums = Sums::default();
-        let mut xs_zero = Vec2::zero();
+        let mut sums = Sums::<S>::default();
+        let mut xs_zero = <S::Vec<f64> as RealVector>::zero();
         nb.n = 0;
-        for dz in 0..stencil.rows() {
-            let run = stencil.run(grid, s, dz);
+        for dz in 0..S::runs(&stencil) {
+            let run = S::run(&stencil, grid, s, dz);
             // Groups of SCAN candidates; the batch is flushed at the same points
             // by both scans, so the lanes (and the sums) are the same.
             let mut t = run.start;
@@ -348,7 +389,7 @@ fn strip<
                     let batch = (&mut *nb, &mut *shares);
                     // SAFETY: SIMD_SCAN is only set in the AVX2 copy.
                     unsafe {
-                        flush_any::<K, DIFFUSE, AV, RIEMANN, GRAD_U, SIMD_SCAN>(
+                        flush_any::<S, K, DIFFUSE, AV, RIEMANN, GRAD_U, SIMD_SCAN>(
                             k,
                             c,
                             &me,
@@ -363,9 +404,8 @@ fn strip<
                 }
                 // SAFETY: SIMD_SCAN is only set in the AVX2 copy; the batch has
                 // room for SCAN more (flushed above).
-                let zero = unsafe {
-                    scan_group_any::<SIMD_SCAN>(me.x, spos_padded, t, run.end, r2max, nb)
-                };
+                let zero =
+                    unsafe { S::scan::<SIMD_SCAN>(me.x, spos_padded, t, run.end, r2max, nb) };
                 if zero != 0 {
                     for l in 0..SCAN {
                         if zero & (1 << l) == 0 {
@@ -377,13 +417,13 @@ fn strip<
                         let slot = t + l;
                         let ht = &hot[slot];
                         let inv_rho_mean = 1.0 / (0.5 * (me.rho + ht.rho));
-                        let xsph = Xsph::pair(Vec2::from(me.u - ht.vel), w0, inv_rho_mean);
+                        let xsph = Xsph::pair(S::real(me.u - ht.vel), w0, inv_rho_mean);
                         xs_zero += xsph.share(ht.m);
                         let fj = fluid_of_slot.get(slot);
                         if fj != NOT_FLUID {
-                            let xs_j = xsph.partner_share(me.m).into();
+                            let xs_j = S::coords(xsph.partner_share(me.m));
                             // SAFETY: as in `flush`.
-                            unsafe { out.add(fj as usize, 0.0, xs_j, Vector::ZERO) };
+                            unsafe { out.add(fj as usize, 0.0, xs_j, S::Vector::ZERO) };
                         }
                     }
                 }
@@ -394,7 +434,7 @@ fn strip<
             let batch = (&mut *nb, &mut *shares);
             // SAFETY: SIMD_SCAN is only set in the AVX2 copy.
             unsafe {
-                flush_any::<K, DIFFUSE, AV, RIEMANN, GRAD_U, SIMD_SCAN>(
+                flush_any::<S, K, DIFFUSE, AV, RIEMANN, GRAD_U, SIMD_SCAN>(
                     k,
                     c,
                     &me,
@@ -408,13 +448,12 @@ fn strip<
             };
         }
         if fi != NOT_FLUID {
-            let xs = Vector::new(sums.xs.x.sum(), sums.xs.y.sum()) + Vector::from(xs_zero);
-            let a = Vector::new(sums.a.x.sum(), sums.a.y.sum());
+            let xs = coords_from::<S>(|d| sums.xs.get(d).sum()) + S::coords(xs_zero);
+            let a = coords_from::<S>(|d| sums.a.get(d).sum());
             // SAFETY: fi is a fluid particle of this strip.
             unsafe { out.add(fi as usize, sums.drho.sum(), xs, a) };
             if GRAD_U {
-                let g = sums.grad_u.m;
-                let g = [g[0][0].sum(), g[1][0].sum(), g[0][1].sum(), g[1][1].sum()];
+                let g = tensor_from::<S>(|r, c| sums.grad_u.get(r, c).sum());
                 // SAFETY: as above; `grad` is set with GRAD_U.
                 unsafe { out.add_grad(fi as usize, g) };
             }
@@ -425,78 +464,80 @@ fn strip<
 /// [`strip`] with the diffusion and artificial-viscosity terms chosen at compile time.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn strip_any<K: Kernel, const SIMD_SCAN: bool, const GRAD_U: bool>(
+fn strip_any<S: LaneSpace, K: Kernel, const SIMD_SCAN: bool, const GRAD_U: bool>(
     k: &K,
-    c: &PairConstants,
-    src: &SourceSet,
+    c: &PairConstants<S>,
+    src: &SourceSet<S>,
     n_fluid: usize,
     s: usize,
-    out: &Out,
-    nb: &mut (Batch, Shares),
+    out: &Out<S>,
+    nb: &mut (Batch, S::Shares),
 ) {
     let (src, n) = (src, n_fluid);
     if c.riemann {
-        return strip::<K, false, false, true, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb);
+        return strip::<S, K, false, false, true, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb);
     }
     match (c.diffuse, c.use_av) {
-        (true, true) => strip::<K, true, true, false, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb),
+        (true, true) => {
+            strip::<S, K, true, true, false, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb)
+        }
         (true, false) => {
-            strip::<K, true, false, false, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb)
+            strip::<S, K, true, false, false, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb)
         }
         (false, true) => {
-            strip::<K, false, true, false, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb)
+            strip::<S, K, false, true, false, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb)
         }
         (false, false) => {
-            strip::<K, false, false, false, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb)
+            strip::<S, K, false, false, false, SIMD_SCAN, GRAD_U>(k, c, src, n, s, out, nb)
         }
     }
 }
 
-/// [`strip_any`] compiled for AVX2, with the AVX2 candidate scan.
+/// [`strip_any`] compiled for AVX2, with the AVX2 candidate scan where the space has one.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[allow(clippy::too_many_arguments)]
-fn strip_avx2<K: Kernel, const GRAD_U: bool>(
+fn strip_avx2<S: LaneSpace, K: Kernel, const GRAD_U: bool>(
     k: &K,
-    c: &PairConstants,
-    src: &SourceSet,
+    c: &PairConstants<S>,
+    src: &SourceSet<S>,
     n_fluid: usize,
     s: usize,
-    out: &Out,
-    nb: &mut (Batch, Shares),
+    out: &Out<S>,
+    nb: &mut (Batch, S::Shares),
 ) {
-    strip_any::<K, true, GRAD_U>(k, c, src, n_fluid, s, out, nb)
+    strip_any::<S, K, true, GRAD_U>(k, c, src, n_fluid, s, out, nb)
 }
 
 /// The fused pass with each pair evaluated once (same preconditions and outputs as
 /// [`super::reference::fused`], but for ∇u, written only with `grad_u`); `avx2` picks the
 /// AVX2 copy (only honoured where the processor has it).
 #[allow(clippy::too_many_arguments)]
-pub fn fused_symmetric<K: Kernel>(
+pub fn fused_symmetric<S: LaneSpace, K: Kernel>(
     k: &K,
-    src: &SourceSet,
-    c: &PairConstants,
-    mp: &MomentumParams,
-    walls: Option<&RepulsiveWall>,
-    fluid: &mut Derivatives,
+    src: &SourceSet<S>,
+    c: &PairConstants<S>,
+    mp: &MomentumParams<S>,
+    walls: Option<&RepulsiveWall<S>>,
+    fluid: &mut Derivatives<S>,
     avx2: bool,
     grad_u: bool,
 ) {
     if grad_u {
-        run::<K, true>(k, src, c, mp, walls, fluid, avx2)
+        run::<S, K, true>(k, src, c, mp, walls, fluid, avx2)
     } else {
-        run::<K, false>(k, src, c, mp, walls, fluid, avx2)
+        run::<S, K, false>(k, src, c, mp, walls, fluid, avx2)
     }
 }
 
 /// [`fused_symmetric`] with ∇u chosen at compile time.
-fn run<K: Kernel, const GRAD_U: bool>(
+fn run<S: LaneSpace, K: Kernel, const GRAD_U: bool>(
     k: &K,
-    src: &SourceSet,
-    c: &PairConstants,
-    mp: &MomentumParams,
-    walls: Option<&RepulsiveWall>,
-    fluid: &mut Derivatives,
+    src: &SourceSet<S>,
+    c: &PairConstants<S>,
+    mp: &MomentumParams<S>,
+    walls: Option<&RepulsiveWall<S>>,
+    fluid: &mut Derivatives<S>,
     avx2: bool,
 ) {
     assert!(
@@ -511,36 +552,36 @@ fn run<K: Kernel, const GRAD_U: bool>(
     );
     assert_built_for(src, nf);
     fluid.drho.par_iter_mut().for_each(|x| *x = 0.0);
-    fluid.drdt.par_iter_mut().for_each(|x| *x = Vector::ZERO);
-    fluid.acc.par_iter_mut().for_each(|x| *x = Vector::ZERO);
+    fluid.drdt.par_iter_mut().for_each(|x| *x = S::Vector::ZERO);
+    fluid.acc.par_iter_mut().for_each(|x| *x = S::Vector::ZERO);
     let grad = if GRAD_U {
         assert_eq!(fluid.vel_grad.len(), nf, "∇u asked for but not held");
         fluid
             .vel_grad
             .par_iter_mut()
-            .for_each(|x| *x = Tensor::ZERO);
+            .for_each(|x| *x = S::Tensor::ZERO);
         Scatter::new(fluid.vel_grad)
     } else {
         Scatter::new(&mut [])
     };
     // drdt holds the XSPH sum until the end.
-    let out = Out {
+    let out = Out::<S> {
         drho: Scatter::new(fluid.drho),
         xs: Scatter::new(fluid.drdt),
         acc: Scatter::new(fluid.acc),
         grad,
     };
     src.grid
-        .for_each_strip_coloured(|nb: &mut (Batch, Shares), s| {
+        .for_each_strip_coloured(|nb: &mut (Batch, S::Shares), s| {
             #[cfg(target_arch = "x86_64")]
             if avx2 {
                 // SAFETY: `avx2` is only true where the processor has AVX2.
-                unsafe { strip_avx2::<K, GRAD_U>(k, c, src, nf, s, &out, nb) }
+                unsafe { strip_avx2::<S, K, GRAD_U>(k, c, src, nf, s, &out, nb) }
             } else {
-                strip_any::<K, false, GRAD_U>(k, c, src, nf, s, &out, nb)
+                strip_any::<S, K, false, GRAD_U>(k, c, src, nf, s, &out, nb)
             }
             #[cfg(not(target_arch = "x86_64"))]
-            strip_any::<K, false, GRAD_U>(k, c, src, nf, s, &out, nb);
+            strip_any::<S, K, false, GRAD_U>(k, c, src, nf, s, &out, nb);
         });
     // The position from the set (the fluid's array may hold dr/dt: [`Fluid::lend_state`]).
     let vel = &fluid.vel;

@@ -2,55 +2,88 @@
 //! arrays they are added to ([`super::symmetric`]).
 
 use super::lanes::BATCH;
-use crate::dim::{Tensor, Vector};
 use crate::scatter::Scatter;
+use crate::space::{Coords, CoordsTensor, Space};
 
-/// The second particle's terms of a batch, one array per field: the first five always,
-/// the four of ∇u with `GRAD_U`.
-pub(super) const J_FIELDS: usize = 9;
+/// The second particle's terms of a batch, one array per field in a space of `dim`
+/// dimensions: Dρ/Dt, then the XSPH sum's and the acceleration's components, then, with
+/// ∇u, its elements column by column.
 pub(super) const J_DRHO: usize = 0;
-pub(super) const J_XS_X: usize = 1;
-pub(super) const J_XS_Y: usize = 2;
-pub(super) const J_A_X: usize = 3;
-pub(super) const J_A_Y: usize = 4;
-pub(super) const J_G00: usize = 5;
-pub(super) const J_G10: usize = 6;
-pub(super) const J_G01: usize = 7;
-pub(super) const J_G11: usize = 8;
 
-/// The fields of [`Shares`] in use.
-pub(super) const fn j_fields(grad_u: bool) -> usize {
-    if grad_u { J_FIELDS } else { J_G00 }
+/// The field of component `d` of the XSPH sum.
+#[inline(always)]
+pub(super) const fn j_xs(d: usize) -> usize {
+    1 + d
 }
 
-/// The second particles' terms of one batch of forward neighbours ([`super::lanes::Batch`]), one array
-/// per field, filled by the symmetric pass's lane evaluation and added to the fluid when its
-/// batch is flushed.
-pub(super) struct Shares(pub(super) [[f64; BATCH]; J_FIELDS]);
+/// The field of component `d` of the acceleration.
+#[inline(always)]
+pub(super) const fn j_a(dim: usize, d: usize) -> usize {
+    1 + dim + d
+}
 
-impl Default for Shares {
+/// The field of element (r, c) of ∇u.
+#[inline(always)]
+pub(super) const fn j_g(dim: usize, r: usize, c: usize) -> usize {
+    1 + 2 * dim + c * dim + r
+}
+
+/// The fields in use: the first 1 + 2 dim always, the dim² of ∇u with `grad_u`.
+#[inline(always)]
+pub(super) const fn j_fields(dim: usize, grad_u: bool) -> usize {
+    if grad_u {
+        1 + 2 * dim + dim * dim
+    } else {
+        1 + 2 * dim
+    }
+}
+
+/// The second particles' terms of one batch of forward neighbours ([`super::lanes::Batch`]),
+/// `N` arrays of one field each ([`j_fields`] with ∇u: 9 in the plane, 16 in space), filled
+/// by the symmetric pass's lane evaluation and added to the fluid when its batch is flushed.
+pub struct Shares<const N: usize>(pub(super) [[f64; BATCH]; N]);
+
+impl<const N: usize> Default for Shares<N> {
     fn default() -> Self {
-        Self([[0.0; BATCH]; J_FIELDS])
+        Self([[0.0; BATCH]; N])
+    }
+}
+
+/// The fields of a [`Shares`] of any size.
+pub trait ShareFields: Default + Send {
+    /// The arrays, one per field.
+    fn fields(&self) -> &[[f64; BATCH]];
+    /// The arrays, one per field, to fill.
+    fn fields_mut(&mut self) -> &mut [[f64; BATCH]];
+}
+
+impl<const N: usize> ShareFields for Shares<N> {
+    #[inline(always)]
+    fn fields(&self) -> &[[f64; BATCH]] {
+        &self.0
+    }
+    #[inline(always)]
+    fn fields_mut(&mut self) -> &mut [[f64; BATCH]] {
+        &mut self.0
     }
 }
 
 /// The fluid's output arrays of the fused pass.
-#[derive(Clone, Copy)]
-pub(super) struct Out {
+pub(super) struct Out<S: Space> {
     pub(super) drho: Scatter<f64>,
-    pub(super) xs: Scatter<Vector>,
-    pub(super) acc: Scatter<Vector>,
+    pub(super) xs: Scatter<S::Vector>,
+    pub(super) acc: Scatter<S::Vector>,
     /// ∇u (empty without `GRAD_U`).
-    pub(super) grad: Scatter<Tensor>,
+    pub(super) grad: Scatter<S::Tensor>,
 }
 
-impl Out {
+impl<S: Space> Out<S> {
     /// Adds one particle's terms.
     ///
     /// # Safety
     /// As [`Scatter::add`].
     #[inline(always)]
-    pub(super) unsafe fn add(&self, i: usize, drho: f64, xs: Vector, a: Vector) {
+    pub(super) unsafe fn add(&self, i: usize, drho: f64, xs: S::Vector, a: S::Vector) {
         // SAFETY: as the caller guarantees.
         unsafe {
             self.drho.add(i, drho);
@@ -59,14 +92,29 @@ impl Out {
         }
     }
 
-    /// Adds one particle's ∇u term (components 00, 10, 01, 11).
+    /// Adds one particle's ∇u term.
     ///
     /// # Safety
     /// As [`Scatter::add`] (so ∇u must be held).
     #[inline(always)]
-    pub(super) unsafe fn add_grad(&self, i: usize, g: [f64; 4]) {
-        let g = Tensor::from_cols(Vector::new(g[0], g[1]), Vector::new(g[2], g[3]));
+    pub(super) unsafe fn add_grad(&self, i: usize, g: S::Tensor) {
         // SAFETY: as the caller guarantees.
         unsafe { self.grad.add(i, g) };
     }
+}
+
+/// The stored vector of components `f(0), f(1), …`.
+#[inline(always)]
+pub(super) fn coords_from<S: Space>(mut f: impl FnMut(usize) -> f64) -> S::Vector {
+    let mut v = S::Vector::ZERO;
+    for d in 0..S::DIM {
+        v[d] = f(d);
+    }
+    v
+}
+
+/// The stored tensor of elements (r, c) = `f(r, c)`.
+#[inline(always)]
+pub(super) fn tensor_from<S: Space>(f: impl FnMut(usize, usize) -> f64) -> S::Tensor {
+    S::Tensor::from_fn(f)
 }

@@ -34,6 +34,7 @@ use crate::particles::Derivatives;
 use crate::real::{Real, Sym2, Vec2};
 use crate::rheology::{PairMean, StressForm};
 use crate::scatter::Scatter;
+use crate::space::D2;
 
 /// [`StressForm`] as a compile-time constant.
 const TAU: u8 = 0;
@@ -104,7 +105,7 @@ fn pair_values<K: Kernel, const FORM: u8, const HARMONIC: bool>(
     j: usize,
 ) -> Viscous<Vec2<F64s>> {
     let s = F64s::splat;
-    let (r, r2) = nb.offsets(j);
+    let (r, r2) = nb.offsets::<D2>(j);
     let (_, f) = k.w_and_f_inside(r2);
     let g = r * f;
     let u_ij = Vec2::splat(me.u) - sj.u;

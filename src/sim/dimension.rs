@@ -1,6 +1,6 @@
 //! What a simulation does differently in the plane and in space: the evaluation plan (the
-//! lane passes exist in 2D only so far), the viscous state's copy to the sources, the body
-//! and the repulsive walls (2D only so far). Everything else of a step is written once over
+//! viscous term in lanes exists in 2D only so far), the viscous state's copy to the
+//! sources, the body and the repulsive walls (2D only so far). Everything else of a step is written once over
 //! [`Space`](crate::space::Space) (docs/dimensions.md).
 
 use super::evaluation::{Evaluator, FusedImpl, Plan};
@@ -12,11 +12,12 @@ use crate::eos::Tait;
 use crate::kernel::Kernel;
 use crate::neighbors::SourceSet;
 use crate::particles::Derivatives;
+use crate::physics::lane_space::LaneSpace;
 use crate::rheology::{PairMean, StressForm};
 use crate::space::{D2, D3};
 
 /// A space a [`super::Simulation`] runs in.
-pub trait SimSpace: MlsSpace {
+pub trait SimSpace: MlsSpace + LaneSpace {
     /// The passes of a case with the switch in use (`switch`) and the physical viscosity
     /// `viscous`, on the passes `imp`.
     fn plan(imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Plan;
@@ -90,16 +91,23 @@ impl SimSpace for D2 {
     }
 }
 
-/// 3D runs on the scalar reference passes ([`crate::physics::reference`]) until the lane
-/// passes are written over `Hot<D3>`; its bodies are sections extruded along y
-/// ([`Body::extruded`]) with dummy particles; validation refuses repulsive walls in 3D.
+/// 3D runs the symmetric lane pass ([`crate::physics::symmetric`]) where the case has no
+/// physical viscosity, the scalar reference passes ([`crate::physics::reference`])
+/// otherwise, until the viscous term's lanes are written over the 3D viscous line; its
+/// bodies are sections extruded along y ([`Body::extruded`]) with dummy particles;
+/// validation refuses repulsive walls in 3D.
 impl SimSpace for D3 {
-    fn plan(_imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Plan {
-        Plan::of(FusedImpl::Scalar, switch, viscous)
+    fn plan(imp: FusedImpl, switch: bool, viscous: Option<(StressForm, PairMean)>) -> Plan {
+        let imp = if viscous.is_some() {
+            FusedImpl::Scalar
+        } else {
+            imp
+        };
+        Plan::of(imp, switch, viscous)
     }
 
-    fn lane_passes<K: Kernel>(_k: &K, _ev: &mut Evaluator<'_, D3>, _d: &mut Derivatives<'_, D3>) {
-        unreachable!("the 3D plan has no lane passes")
+    fn lane_passes<K: Kernel>(k: &K, ev: &mut Evaluator<'_, D3>, d: &mut Derivatives<'_, D3>) {
+        ev.symmetric_pass(k, d)
     }
 
     fn refresh_viscous(src: &mut SourceSet<D3>, d: &Derivatives<D3>, images: &Images<D3>) {

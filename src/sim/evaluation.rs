@@ -290,6 +290,25 @@ impl<S: SimSpace> Evaluator<'_, S> {
     }
 }
 
+impl<S: SimSpace> Evaluator<'_, S> {
+    /// The symmetric lane pass of a [`Plan::Lanes`] plan ([`fused_symmetric`]): no switch,
+    /// no physical viscosity.
+    pub(super) fn symmetric_pass<K: Kernel>(&mut self, k: &K, d: &mut Derivatives<S>) {
+        let Plan::Lanes { avx2 } = self.plan else {
+            unreachable!("the symmetric pass alone is the plan Lanes")
+        };
+        let EvaluationParams {
+            momentum: mp,
+            constants: c,
+            ..
+        } = self.params;
+        let walls = self.repulsive;
+        timed(&mut self.times.forces, || {
+            fused_symmetric(k, self.sources, &c, &mp, walls, d, avx2, false)
+        })
+    }
+}
+
 impl Evaluator<'_, D2> {
     /// The plane's lane passes of a [`Plan::Lanes`] or [`Plan::LanesViscous`] plan: the
     /// symmetric pass ([`fused_symmetric`]), with ∇u, the viscous state and the viscous
@@ -302,9 +321,7 @@ impl Evaluator<'_, D2> {
         } = self.params;
         let walls = self.repulsive;
         match self.plan {
-            Plan::Lanes { avx2 } => timed(&mut self.times.forces, || {
-                fused_symmetric(k, self.sources, &c, &mp, walls, d, avx2, false)
-            }),
+            Plan::Lanes { .. } => self.symmetric_pass(k, d),
             Plan::LanesViscous { avx2, form } => {
                 // Pass 1 in lanes with ∇u (the fused pass without the viscous term).
                 let mp1 = MomentumParams {

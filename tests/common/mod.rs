@@ -77,11 +77,17 @@ pub fn table(file: &str) -> Table {
 }
 
 /// One force evaluation of `sim` at its current state with the passes `imp`: Du/Dt, Dρ/Dt,
-/// dr/dt and ∇u, each flattened over the particles (vectors x then z, tensors by column).
-pub fn evaluated_fields(sim: &mut Simulation, imp: FusedImpl) -> [Vec<f64>; 4] {
+/// dr/dt and ∇u, each flattened over the particles (vectors by component, x first and the
+/// vertical last, tensors by column).
+pub fn evaluated_fields<S: SimSpace>(sim: &mut Simulation<S>, imp: FusedImpl) -> [Vec<f64>; 4] {
+    use rheosph::space::CoordsTensor;
     sim.set_passes(imp);
     sim.evaluate();
-    let flat = |v: &[rheosph::dim::Vector]| v.iter().flat_map(|x| [x.x, x.y]).collect::<Vec<_>>();
+    let flat = |v: &[S::Vector]| {
+        v.iter()
+            .flat_map(|x| (0..S::DIM).map(move |d| x[d]))
+            .collect::<Vec<_>>()
+    };
     let f = &sim.fluid;
     [
         flat(&f.acc),
@@ -89,7 +95,7 @@ pub fn evaluated_fields(sim: &mut Simulation, imp: FusedImpl) -> [Vec<f64>; 4] {
         flat(&f.drdt),
         sim.velocity_gradients()
             .iter()
-            .flat_map(|g| g.to_cols_array())
+            .flat_map(|g| (0..S::DIM * S::DIM).map(move |k| g.get(k % S::DIM, k / S::DIM)))
             .collect(),
     ]
 }

@@ -1,0 +1,111 @@
+//! The symmetric lane pass in 3D (`physics::symmetric` over `D3`: the slabs of cell planes,
+//! the forward half stencil of `neighbors::stencil3`) against the scalar reference passes,
+//! one evaluation field by field, and its independence of the thread count.
+
+mod common;
+
+use common::{evaluated_fields, pool, rel_diff};
+use rheosph::bench::dambreak_3d_case;
+use rheosph::case::Case;
+use rheosph::kernel::KernelKind;
+use rheosph::physics::lanes::{EXP_LANES_REL_ERROR, uses_avx2};
+use rheosph::sim::{FusedImpl, Simulation};
+use rheosph::space::D3;
+
+/// The derivatives of one evaluation at the state reached after `steps` steps.
+fn derivatives(case: &Case, steps: usize, imp: FusedImpl) -> [Vec<f64>; 4] {
+    let mut sim = Simulation::<D3>::new(case);
+    for _ in 0..steps {
+        sim.step(f64::INFINITY).unwrap();
+    }
+    evaluated_fields(&mut sim, imp)
+}
+
+/// SPHERIC Test 2 at about 6 000 particles (the box held by dummies, mirror walls on five
+/// faces) with each kernel and both dissipations, and the half `wedge-3d` on its symmetry
+/// plane (a moving body's dummies and their mirror copies).
+fn cases() -> Vec<(String, Case)> {
+    let mut v = Vec::new();
+    for kernel in [
+        KernelKind::WendlandC2,
+        KernelKind::Gaussian,
+        KernelKind::CubicSpline,
+    ] {
+        let mut c = dambreak_3d_case(6_000.0).unwrap();
+        c.numerics.kernel = kernel;
+        c.numerics.h_over_dx = 1.3;
+        v.push((format!("dambreak-3d {kernel:?}"), c));
+    }
+    let mut c = dambreak_3d_case(6_000.0).unwrap();
+    c.numerics.dissipation = rheosph::physics::params::Dissipation::Artificial;
+    c.numerics.delta_sph = 0.1;
+    c.numerics.artificial_viscosity = Some(true);
+    v.push(("dambreak-3d artificial".into(), c));
+    let (mut c, _) = rheosph::case::load("wedge-3d", &[], None, None).unwrap();
+    c.numerics.dx = 0.04;
+    // The keel at the free surface: the dummies within the fluid's support from the start.
+    if let Some(b) = c.body.as_mut() {
+        b.keel_height = 0.0;
+    }
+    v.push(("wedge-3d".into(), c));
+    v
+}
+
+/// Tolerance as in `pass_equivalence.rs`: the two passes evaluate the same term functions
+/// in another order of the additions, so each sum agrees to a few ulps of its largest term
+/// (1e-14 of the field's largest value); with the Gaussian the lanes take exp from a
+/// polynomial (relative error below `EXP_LANES_REL_ERROR`).
+#[test]
+fn three_d_lane_pass_matches_the_scalar_pass() {
+    let names = ["acceleration", "drho/dt", "dr/dt", "grad u"];
+    for (label, case) in cases() {
+        let tol = match case.numerics.kernel {
+            KernelKind::Gaussian => 1e-14 + EXP_LANES_REL_ERROR,
+            _ => 1e-14,
+        };
+        let reference = derivatives(&case, 20, FusedImpl::Scalar);
+        let baseline = derivatives(&case, 20, FusedImpl::Baseline);
+        let auto = derivatives(&case, 20, FusedImpl::Auto);
+        for k in 0..names.len() {
+            let d = rel_diff(&reference[k], &baseline[k]);
+            eprintln!("{label}, {}: relative difference {d:.2e}", names[k]);
+            assert!(
+                d < tol,
+                "{label}, {}: relative difference {d:e} (tolerance {tol:e})",
+                names[k]
+            );
+            assert!(
+                reference[k].iter().any(|x| *x != 0.0),
+                "{label}: {} is all zero",
+                names[k]
+            );
+            assert!(
+                baseline[k] == auto[k],
+                "{label}, {}: AVX2 (in use: {}) and baseline copies differ",
+                names[k],
+                uses_avx2()
+            );
+        }
+    }
+}
+
+/// The slabs run in two colours, each in cell order on one thread: one and two threads
+/// give the same bits after 30 steps of the moving dam break.
+#[test]
+fn three_d_lane_pass_does_not_depend_on_the_thread_count() {
+    let case = dambreak_3d_case(6_000.0).unwrap();
+    let run = |threads: usize| {
+        pool(threads).install(|| {
+            let mut sim = Simulation::<D3>::new(&case);
+            for _ in 0..30 {
+                sim.step(f64::INFINITY).unwrap();
+            }
+            (sim.t, sim.fluid.pos.clone(), sim.fluid.rho.clone())
+        })
+    };
+    let (t1, x1, r1) = run(1);
+    let (t2, x2, r2) = run(2);
+    assert_eq!(t1.to_bits(), t2.to_bits(), "times {t1} and {t2}");
+    assert!(x1 == x2, "positions differ between one and two threads");
+    assert!(r1 == r2, "densities differ between one and two threads");
+}
