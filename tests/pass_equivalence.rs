@@ -3,12 +3,12 @@
 
 mod common;
 
-use common::{evaluated_fields, rel_diff};
+use common::{assert_passes_agree, evaluated_fields};
 use rheosph::bench::{dambreak_case, mud_case, wedge_case};
 use rheosph::case::Case;
 use rheosph::dim::Vector;
 use rheosph::kernel::KernelKind;
-use rheosph::physics::lanes::{EXP_LANES_REL_ERROR, uses_avx2};
+use rheosph::physics::lanes::EXP_LANES_REL_ERROR;
 use rheosph::rheology::{PairMean, StressForm};
 use rheosph::sim::{FusedImpl, Simulation};
 
@@ -71,7 +71,6 @@ fn cases() -> Vec<(String, Case)> {
 /// (measured: 1.45e-11 of the largest density rate).
 #[test]
 fn fast_pass_matches_the_scalar_pass() {
-    let names = ["acceleration", "drho/dt", "dr/dt", "grad u"];
     for (label, case) in cases() {
         let tol = match case.numerics.kernel {
             KernelKind::Gaussian => 1e-14 + EXP_LANES_REL_ERROR,
@@ -81,27 +80,7 @@ fn fast_pass_matches_the_scalar_pass() {
         let reference = derivatives(&case, 20, FusedImpl::Scalar);
         let baseline = derivatives(&case, 20, FusedImpl::Baseline);
         let auto = derivatives(&case, 20, FusedImpl::Auto);
-        for k in 0..names.len() {
-            let d = rel_diff(&reference[k], &baseline[k]);
-            eprintln!("{label}, {}: relative difference {d:.2e}", names[k]);
-            assert!(
-                d < tol,
-                "{label}, {}: relative difference {d:e} (tolerance {tol:e})",
-                names[k]
-            );
-            assert!(
-                reference[k].iter().any(|x| *x != 0.0),
-                "{label}: {} is all zero",
-                names[k]
-            );
-            // The AVX2 copy does the same IEEE operations in the same order.
-            assert!(
-                baseline[k] == auto[k],
-                "{label}, {}: AVX2 (in use: {}) and baseline copies differ",
-                names[k],
-                uses_avx2()
-            );
-        }
+        assert_passes_agree(&label, &reference, &baseline, &auto, tol);
     }
 }
 

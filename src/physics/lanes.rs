@@ -352,6 +352,24 @@ const fn compress_tables() -> ([[i32; 8]; 16], [[i32; 8]; 16]) {
 
 static COMPRESS: ([[i32; 8]; 16], [[i32; 8]; 16]) = compress_tables();
 
+/// The lanes of the four r² of candidates `t ..` (those before `end`) inside the support
+/// (0 < r² < `r2max`), and those at r² = 0, as bits.
+///
+/// # Safety
+/// The processor must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn classify(r2: std::arch::x86_64::__m256d, r2max: f64, t: usize, end: usize) -> (u32, u32) {
+    use std::arch::x86_64::*;
+    // SAFETY: as the caller guarantees.
+    unsafe {
+        let valid = (1u32 << (end - t).min(SCAN)) - 1;
+        let lt = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_set1_pd(r2max))) as u32;
+        let pos = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd())) as u32;
+        (lt & pos & valid, lt & !pos & valid)
+    }
+}
+
 /// Pushes the lanes `hit` (bit l: candidate t + l is kept) of the offsets `r` (x, y and,
 /// in 3D, z) and `r2` onto the batch, moved to the front of each vector by a table lookup
 /// and stored whole (the batch has room: the caller flushes before fewer than [`SCAN`]
@@ -425,14 +443,11 @@ unsafe fn scan_group_avx2(
         let rx = _mm256_sub_pd(_mm256_set1_pd(x.x), xs);
         let ry = _mm256_sub_pd(_mm256_set1_pd(x.y), ys);
         let r2 = _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry));
-        let valid = (1u32 << (end - t).min(SCAN)) - 1;
-        let lt = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_set1_pd(r2max))) as u32;
-        let pos = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd())) as u32;
-        let hit = lt & pos & valid;
+        let (hit, zero) = classify(r2, r2max, t, end);
         if hit != 0 {
             push_hits(nb, t, hit, [rx, ry], r2);
         }
-        lt & !pos & valid
+        zero
     }
 }
 
@@ -477,14 +492,11 @@ unsafe fn scan_group_avx2_3d(
             _mm256_add_pd(_mm256_mul_pd(rx, rx), _mm256_mul_pd(ry, ry)),
             _mm256_mul_pd(rz, rz),
         );
-        let valid = (1u32 << (end - t).min(SCAN)) - 1;
-        let lt = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, _mm256_set1_pd(r2max))) as u32;
-        let pos = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(r2, _mm256_setzero_pd())) as u32;
-        let hit = lt & pos & valid;
+        let (hit, zero) = classify(r2, r2max, t, end);
         if hit != 0 {
             push_hits(nb, t, hit, [rx, ry, rz], r2);
         }
-        lt & !pos & valid
+        zero
     }
 }
 

@@ -100,6 +100,40 @@ pub fn evaluated_fields<S: SimSpace>(sim: &mut Simulation<S>, imp: FusedImpl) ->
     ]
 }
 
+/// Asserts that the lane passes' fields (`baseline` and `auto`, from [`evaluated_fields`])
+/// are the scalar `reference`'s within `tol` of each field's largest value ([`rel_diff`]),
+/// that no reference field is all zero, and that the AVX2 and baseline copies agree bit for
+/// bit (they do the same IEEE operations in the same order).
+pub fn assert_passes_agree(
+    label: &str,
+    reference: &[Vec<f64>; 4],
+    baseline: &[Vec<f64>; 4],
+    auto: &[Vec<f64>; 4],
+    tol: f64,
+) {
+    let names = ["acceleration", "drho/dt", "dr/dt", "grad u"];
+    for k in 0..names.len() {
+        let d = rel_diff(&reference[k], &baseline[k]);
+        eprintln!("{label}, {}: relative difference {d:.2e}", names[k]);
+        assert!(
+            d < tol,
+            "{label}, {}: relative difference {d:e} (tolerance {tol:e})",
+            names[k]
+        );
+        assert!(
+            reference[k].iter().any(|x| *x != 0.0),
+            "{label}: {} is all zero",
+            names[k]
+        );
+        assert!(
+            baseline[k] == auto[k],
+            "{label}, {}: AVX2 (in use: {}) and baseline copies differ",
+            names[k],
+            rheosph::physics::lanes::uses_avx2()
+        );
+    }
+}
+
 /// Largest |a − b| over the largest |a|, over all entries.
 pub fn rel_diff(a: &[f64], b: &[f64]) -> f64 {
     let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
