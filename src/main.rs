@@ -246,7 +246,8 @@ fn fronts_cmd(dirs: &[PathBuf], output: &std::path::Path) -> Result<ExitCode> {
 }
 
 /// Refuses to start a fresh run over a finished or resumable one unless `force`; with
-/// `force`, drops the old checkpoint so it cannot be resumed by mistake.
+/// `force`, drops the old checkpoint so it cannot be resumed by mistake. A stopped run's
+/// diagnosis goes with the fresh start.
 fn guard_output(dir: &std::path::Path, force: bool) -> Result<()> {
     let ck = dir.join(rheosph::checkpoint::FILE);
     let status = rheosph::output::read_status(dir);
@@ -267,6 +268,12 @@ fn guard_output(dir: &std::path::Path, force: bool) -> Result<()> {
         }
     } else if ck.exists() {
         std::fs::remove_file(&ck).with_context(|| format!("removing {}", ck.display()))?;
+    }
+    // The diagnosis of a run this one replaces would read as this one's.
+    let diagnosis = dir.join("diagnosis.txt");
+    if diagnosis.exists() {
+        std::fs::remove_file(&diagnosis)
+            .with_context(|| format!("removing {}", diagnosis.display()))?;
     }
     Ok(())
 }
