@@ -18,6 +18,7 @@ pub mod eos;
 pub mod extrusion;
 pub mod integrate;
 pub mod kernel;
+pub mod mesh;
 pub mod neighbors;
 pub mod output;
 pub mod particles;

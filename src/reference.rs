@@ -15,6 +15,7 @@ macro_rules! embedded {
 
 /// The files of `reference/`, by name, with their text.
 pub const EMBEDDED: &[(&str, &str)] = embedded![
+    "boom2024_cone_drop_rigid_halfangle45_H100cm.csv",
     "lobovsky2014_H300_pressure_event5_sensors_1_2_2L_3.csv",
     "lobovsky2014_H300_pressure_sensor2_percentiles.csv",
     "martin_moyce1952_front_n2_2_a2p25in_pysph.csv",

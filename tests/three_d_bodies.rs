@@ -12,22 +12,8 @@ use rheosph::space::D3;
 /// `wedge-3d` shrunk to what CI affords: dx = 30 mm, a 0.3 m long wedge in a 0.9 m long
 /// tank 0.45 m deep, entering at a prescribed 6.15 m/s; `sets` adds the variant's keys.
 fn small_wedge(sets: &[&str]) -> case::Case {
-    let mut all: Vec<String> = [
-        "numerics.dx=0.03",
-        "tank.length=0.9",
-        "tank.height=0.8",
-        "fluid.blocks.0.x=[0.0, 0.9]",
-        "fluid.blocks.0.z=[0.0, 0.45]",
-        "body.length=0.3",
-        "body.keel_height=0.08",
-        "body.motion=\"prescribed\"",
-        "body.velocity=-6.15",
-        "body.cp_times=[]",
-        "time.t_end=0.022",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    let mut all = common::small_wedge_keys();
+    all.push("body.length=0.3".into());
     all.extend(sets.iter().map(|s| s.to_string()));
     case::load("wedge-3d", &all, None, None).unwrap().0
 }

@@ -6,7 +6,7 @@
 
 use super::{Body, Geometry, dummy_layers};
 use crate::case::geometry::body_outline;
-use crate::case::{BodySpec, Case};
+use crate::case::{BodyShape, BodySpec, Case};
 use crate::dim::Vector;
 use crate::extrusion::{Span, closed_dummy_volume, dummy_volume, end_particles, surface_particles};
 use crate::polygon::{contains, distance_to_outline};
@@ -21,6 +21,14 @@ impl Body<D3> {
         let width = case.tank.width.expect("a 3D case has a width");
         let section = body_outline(spec);
         let (y, geo) = match spec.length {
+            _ if spec.shape == BodyShape::Mesh => (
+                if spec.on_symmetry_plane() {
+                    0.0
+                } else {
+                    spec.y.unwrap_or(0.5 * width)
+                },
+                super::meshed::geometry(case, spec),
+            ),
             Some(length) if spec.on_symmetry_plane() => (0.0, halved(case, spec, &section, length)),
             Some(length) => (
                 spec.y.unwrap_or(0.5 * width),
@@ -35,6 +43,11 @@ impl Body<D3> {
             free_surface + spec.keel_height,
         );
         let vel = DVec3::new(spec.velocity_x, 0.0, spec.velocity);
+        let section = if geo.mesh.is_some() {
+            Vec::new()
+        } else {
+            section
+        };
         Self::assemble(case, spec, Geometry { section, ..geo }, pos, vel)
     }
 
@@ -50,12 +63,18 @@ impl Body<D3> {
 
     /// True if `x` is inside the body.
     pub fn contains(&self, x: DVec3) -> bool {
+        if let Some(m) = &self.mesh {
+            return m.contains(x - self.pos);
+        }
         self.beyond_ends(x) <= 0.0 && contains(&self.section, self.in_section(x))
     }
 
-    /// Distance from `x` to the body's surface (m): to the prism of the section between the
-    /// end faces.
+    /// Distance from `x` to the body's surface (m): to the mesh, or to the prism of the
+    /// section between the end faces.
     pub fn distance(&self, x: DVec3) -> f64 {
+        if let Some(m) = &self.mesh {
+            return m.distance(x - self.pos);
+        }
         let p = self.in_section(x);
         let across = distance_to_outline(&self.section, p);
         let along = self.beyond_ends(x);
@@ -106,6 +125,7 @@ fn spanning(case: &Case, spec: &BodySpec, section: &[Vector], width: f64) -> Geo
         outline: lifted(section),
         section: Vec::new(),
         half_length: f64::INFINITY,
+        mesh: None,
         wall: surface_particles(section, span, dx),
         dummies,
         repulsive: Vec::new(),
@@ -135,6 +155,7 @@ fn closed(case: &Case, spec: &BodySpec, section: &[Vector], length: f64) -> Geom
         outline: lifted(section),
         section: Vec::new(),
         half_length: 0.5 * length,
+        mesh: None,
         wall: (pos, normal, ds),
         dummies,
         repulsive: Vec::new(),
@@ -182,6 +203,7 @@ fn halved(case: &Case, spec: &BodySpec, section: &[Vector], length: f64) -> Geom
         outline: lifted(section),
         section: Vec::new(),
         half_length: 0.5 * length,
+        mesh: None,
         wall: (pos, normal, ds),
         dummies,
         repulsive: Vec::new(),

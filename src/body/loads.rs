@@ -87,14 +87,17 @@ impl Body<D3> {
 }
 
 impl Body<D3> {
-    /// Depth of the section's lowest point (the keel) below the undisturbed free surface,
-    /// z_D (m; negative before impact).
+    /// Depth of the body's lowest point (the keel: the section's or the mesh's) below the
+    /// undisturbed free surface, z_D (m; negative before impact).
     pub fn penetration(&self) -> f64 {
-        let low = self
-            .section
-            .iter()
-            .map(|v| v.y)
-            .fold(f64::INFINITY, f64::min);
+        let low = match &self.mesh {
+            Some(m) => m.bounds().0.z,
+            None => self
+                .section
+                .iter()
+                .map(|v| v.y)
+                .fold(f64::INFINITY, f64::min),
+        };
         self.free_surface - (self.pos.z + if low.is_finite() { low } else { 0.0 })
     }
 
@@ -105,8 +108,16 @@ impl Body<D3> {
     }
 
     /// The wall particles of the side surface in the layer along y nearest the mid-length
-    /// (on a symmetry plane, the layer next to it): the section line of the Cp files.
+    /// (on a symmetry plane, the layer next to it): the section line of the Cp files. On a
+    /// mesh, the particles within half a spacing (the root of the mean surface element)
+    /// of the plane y = const through the reference point.
     pub fn section_line(&self) -> Vec<usize> {
+        if self.mesh.is_some() {
+            let band = 0.5 * (self.ds.iter().sum::<f64>() / self.ds.len().max(1) as f64).sqrt();
+            return (0..self.local.len())
+                .filter(|&k| self.local[k].y.abs() < band)
+                .collect();
+        }
         let side = |k: &usize| self.normal[*k].y == 0.0;
         let off = |k: usize| (self.local[k].y).abs();
         let nearest = (0..self.local.len())

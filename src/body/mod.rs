@@ -9,6 +9,7 @@ use crate::case::{BodyBoundary, BodyMotion, BodySpec, Case, ForceMethod, Pressur
 use crate::dim::Vector;
 use crate::eos::Tait;
 use crate::kernel::Kernel;
+use crate::mesh::TriMesh;
 use crate::neighbors::Dummies;
 use crate::neighbors::SourceSet;
 use crate::neighbors::bounding_box;
@@ -18,9 +19,11 @@ use crate::polygon::{
 };
 use crate::space::{Coords, D2, Space};
 use rayon::prelude::*;
+use std::sync::Arc;
 
 mod extruded;
 mod loads;
+mod meshed;
 
 /// A rigid body and its state, in the space `S`: its motion, the dummies' extrapolated
 /// pressure and the repulsion are written for any space, its geometry and sensing for the
@@ -36,6 +39,9 @@ pub struct Body<S: Space = D2> {
     /// 3D: half the body's length along y (m), infinite for a section across the periodic
     /// width; infinite in 2D.
     pub half_length: f64,
+    /// 3D: the closed mesh of a `shape = "mesh"` body relative to the reference point (its
+    /// inside and distance answer for the body's); none otherwise.
+    pub mesh: Option<Arc<TriMesh>>,
     /// Wall-particle positions relative to the reference point (m).
     pub local: Vec<S::Vector>,
     /// Outward unit normals of the wall particles.
@@ -106,6 +112,8 @@ pub(crate) struct Geometry<S: Space> {
     pub section: Vec<Vector>,
     /// 3D: half the length along y (m); infinite across a periodic width and in 2D.
     pub half_length: f64,
+    /// 3D: the mesh of a mesh body.
+    pub mesh: Option<Arc<TriMesh>>,
     /// Wall-particle positions, outward normals and surface elements (m; m²; m in 2D).
     pub wall: (Vec<S::Vector>, Vec<S::Vector>, Vec<f64>),
     /// Dummy positions and volumes (m; m³, m² in 2D).
@@ -157,6 +165,7 @@ impl<S: Space> Body<S> {
             outline: geo.outline,
             section: geo.section,
             half_length: geo.half_length,
+            mesh: geo.mesh,
             local,
             normal,
             ds,
@@ -226,6 +235,7 @@ impl Body<D2> {
         let geo = Geometry {
             section: outline.clone(),
             half_length: f64::INFINITY,
+            mesh: None,
             outline,
             wall: (local, normal, ds),
             dummies,
@@ -284,12 +294,18 @@ impl<S: Space> Body<S> {
         self.local[k] + self.pos
     }
 
-    /// The force that drives the body (N/m in 2D, N in 3D), by `body.force_method`.
+    /// The force that drives the body (N/m in 2D, N in 3D), by `body.force_method`. On a
+    /// symmetry plane without its y component: the two halves' cancel, and the body stays
+    /// on the plane.
     pub fn force(&self) -> S::Vector {
-        match self.method {
+        let mut f = match self.method {
             ForceMethod::Pressure => self.force_pressure,
             ForceMethod::Interaction => self.force_interaction,
+        };
+        if self.symmetric {
+            f[1] = 0.0;
         }
+        f
     }
 
     /// method.md §6: dV/dt = F/M + g for a free body; zero for a prescribed one (m/s²).

@@ -13,6 +13,9 @@ pub enum BodyShape {
     Wedge,
     /// A closed polygon (`vertices`, relative to the reference point).
     Polygon,
+    /// 3D: a closed triangle mesh read from STL (`mesh`, `mesh_scale`), its coordinates
+    /// relative to the reference point (docs/dimensions.md, "Mesh bodies").
+    Mesh,
 }
 
 /// How a body moves.
@@ -104,6 +107,15 @@ pub struct BodySpec {
     /// Polygon vertices relative to the reference point (m), in either orientation.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub vertices: Vec<[f64; 2]>,
+    /// `shape = "mesh"`: the STL file (ASCII or binary; relative to the case file's folder,
+    /// else to the working directory, else one of the meshes built in from `cases/meshes/`
+    /// by file name). The resolved case holds the path it was read from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<String>,
+    /// `shape = "mesh"`: metres per unit of the STL file's coordinates (e.g. 0.001 for a
+    /// file in mm). Default 1.
+    #[serde(default = "default_mesh_scale")]
+    pub mesh_scale: f64,
     /// Initial x of the reference point (m). Default: the middle of the tank.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub x: Option<f64>,
@@ -248,6 +260,9 @@ fn default_filter_window() -> f64 {
 fn default_noise_window() -> f64 {
     2e-3
 }
+fn default_mesh_scale() -> f64 {
+    1.0
+}
 fn default_similarity_bin() -> f64 {
     0.05
 }
@@ -257,9 +272,21 @@ fn default_cp_times() -> Vec<f64> {
 
 impl BodySpec {
     /// 3D: true if the body is centred on the tank's face y = 0 (`body.y = 0` with
-    /// `body.length`): validation admits that only where the face is a mirror wall, which
-    /// makes it a symmetry plane through the body's mid-length.
+    /// `body.length`, or a mesh symmetric about its plane y = 0): validation admits that
+    /// only where the face is a mirror wall, which makes it a symmetry plane through the
+    /// body's mid-length.
     pub fn on_symmetry_plane(&self) -> bool {
-        self.length.is_some() && self.y == Some(0.0)
+        (self.length.is_some() || self.shape == BodyShape::Mesh) && self.y == Some(0.0)
+    }
+
+    /// Makes a relative `mesh` path that names a file in the case file's folder `dir`
+    /// that file's absolute path (the resolved case then runs from any folder).
+    pub fn resolve_mesh_path(&mut self, dir: &std::path::Path) {
+        if let Some(m) = &self.mesh
+            && std::path::Path::new(m).is_relative()
+            && let Ok(p) = dir.join(m).canonicalize()
+        {
+            self.mesh = Some(p.display().to_string());
+        }
     }
 }

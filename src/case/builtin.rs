@@ -68,6 +68,11 @@ pub const CASES: &[(&str, &str, &str)] = &[
         include_str!("../../cases/wedge-3d.toml"),
     ),
     (
+        "cone-drop",
+        "the 45° cone of Boom et al. 2024 dropped from 1 m, a body read from STL (3D)",
+        include_str!("../../cases/cone-drop.toml"),
+    ),
+    (
         "hydrostatic-3d",
         "water at rest in a box (3D), from the method.md §5 hydrostatic state",
         include_str!("../../cases/hydrostatic-3d.toml"),

@@ -175,6 +175,8 @@ pub fn body_outline(spec: &BodySpec) -> Vec<Vector> {
             .iter()
             .map(|p| D2::vector_from_slice(p).expect("vertices are pairs"))
             .collect(),
+        // A mesh has no section in the plane.
+        BodyShape::Mesh => Vec::new(),
     };
     if signed_area(&v) < 0.0 {
         v.reverse();

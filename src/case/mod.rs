@@ -67,6 +67,9 @@ pub struct RawCase {
     pub origin: String,
     /// The TOML table.
     pub table: toml::Table,
+    /// The case file's folder (none for a built-in case): where `body.mesh` is looked
+    /// up first.
+    pub dir: Option<PathBuf>,
 }
 
 /// Loads a built-in case by name or a TOML file by path.
@@ -87,7 +90,11 @@ pub fn load_raw(name_or_path: &str) -> Result<RawCase, CaseError> {
         })?;
         (path.display().to_string(), text)
     };
-    parse_raw(origin, &text)
+    let mut raw = parse_raw(origin, &text)?;
+    if builtin::get(name_or_path).is_none() {
+        raw.dir = Path::new(name_or_path).parent().map(Path::to_path_buf);
+    }
+    Ok(raw)
 }
 
 /// Parses case text (TOML) that came from `origin` (used in messages).
@@ -98,7 +105,11 @@ pub fn parse_raw(origin: String, text: &str) -> Result<RawCase, CaseError> {
             origin: origin.clone(),
             message: e.to_string().trim_end().to_string(),
         })?;
-    Ok(RawCase { origin, table })
+    Ok(RawCase {
+        origin,
+        table,
+        dir: None,
+    })
 }
 
 impl RawCase {
@@ -272,6 +283,9 @@ fn finish_load(
     }
     let mut case = raw.parse()?;
     case.resolve();
+    if let (Some(dir), Some(body)) = (&raw.dir, case.body.as_mut()) {
+        body.resolve_mesh_path(dir);
+    }
     let v = validate::validate(&case);
     if !v.errors.is_empty() {
         return Err(CaseError::Invalid {

@@ -4,6 +4,7 @@
 //! `summary.json`.
 
 use super::body_plots::{cp_plots, write_field};
+pub(super) use super::body_references::References;
 pub use super::body_summary::BodySummary;
 use super::plot::{Plot, Series, Style};
 use super::probe::Probe;
@@ -11,7 +12,6 @@ use super::{Summary, csv_text, write_atomic};
 use crate::analysis::signal::{centred_moving_average, noise_rms, noise_rms_until};
 use crate::analysis::wedge::{WedgeEntry, pooled_peak, similarity_peak, speed_under_force};
 use crate::case::{BodyMotion, BodyShape, Case};
-use crate::reference::{Table, interpolate};
 use crate::sim::Simulation;
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
@@ -318,7 +318,7 @@ impl BodyProbe {
                 ]);
             }
         }
-        let refs = References::load(spec)?;
+        let refs = References::load(spec, sim.gravity_magnitude())?;
         if let Some(t0) = s.impact_time {
             (s.peak_time_error, s.peak_force_error) =
                 refs.peak_errors(t0, peak_ft, peak_f * section).unzip();
@@ -507,54 +507,4 @@ pub(super) fn peak_of(t: &[f64], f: &[f64]) -> (f64, f64) {
         (0.0f64, 0.0),
         |a, (&t, &f)| if f > a.0 { (f, t) } else { a },
     )
-}
-
-/// Reference curves named by the `[body]` table ([`crate::reference`]).
-#[derive(Default)]
-pub(super) struct References {
-    pub force: Option<(Vec<f64>, Vec<f64>)>,
-    pub force_numerical: Option<(Vec<f64>, Vec<f64>)>,
-    pub velocity: Option<(Vec<f64>, Vec<f64>)>,
-}
-
-impl References {
-    /// The drop test's measured peak against the computed section force's (filtered)
-    /// `peak` (N) at `peak_t` (s), contact at `t0` (s): (time error (s), force error (N)).
-    pub fn peak_errors(&self, t0: f64, peak_t: f64, peak: f64) -> Option<(f64, f64)> {
-        let (te, fe) = self.force.as_ref()?;
-        let (k, fmax) =
-            fe.iter().enumerate().fold(
-                (0, f64::NEG_INFINITY),
-                |a, (k, &f)| if f > a.1 { (k, f) } else { a },
-            );
-        Some((peak_t - (te[k] + t0), peak - fmax))
-    }
-
-    /// max |V − V_measured| (m/s) over the measured speeds until 20 ms after contact, V the
-    /// downward speed `v` at times `t` (s) with contact at `t0` (s).
-    pub fn speed_error_20ms(&self, t: &[f64], v: &[f64], t0: f64) -> Option<f64> {
-        let (tv, vv) = self.velocity.as_ref()?;
-        tv.iter()
-            .zip(vv)
-            .filter(|(t, _)| **t <= 0.020 + 1e-12)
-            .filter_map(|(tm, vm)| interpolate(t, v, tm + t0).map(|vs| (vs - vm).abs()))
-            .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))))
-    }
-
-    pub fn load(spec: &crate::case::BodySpec) -> Result<Self> {
-        let mut r = Self::default();
-        if let Some(f) = &spec.force_reference {
-            let t = Table::load(f)?;
-            r.force = Some((t.column("t_s")?, t.column("F3_measured_N")?));
-            r.force_numerical = t
-                .column("F3_ZFA_nonlinear_2D_N")
-                .ok()
-                .map(|c| (t.column("t_s").expect("read above"), c));
-        }
-        if let Some(f) = &spec.velocity_reference {
-            let t = Table::load(f)?;
-            r.velocity = Some((t.column("t_s")?, t.column("V_measured_m_per_s")?));
-        }
-        Ok(r)
-    }
 }

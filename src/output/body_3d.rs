@@ -13,6 +13,7 @@ use super::probe::Probe;
 use super::{Summary, csv_text, write_atomic};
 use crate::analysis::signal::{centred_moving_average, noise_rms};
 use crate::body::Body;
+use crate::case::BodyShape;
 use crate::sim::Simulation;
 use crate::space::D3;
 use anyhow::Result;
@@ -179,6 +180,12 @@ impl SolidBodyProbe {
         s.peak_fz_section = peak_of(&t, &fs).0;
         let (psf, psf_t) = peak_of(&t, &col(&|r| r.fz_section_filtered));
         (s.peak_fz_section_filtered, s.peak_fz_section_filtered_time) = (Some(psf), Some(psf_t));
+        // The measured peak is the section's on an extruded body, the whole body's on a mesh.
+        let (peak, peak_t) = if spec.shape == BodyShape::Mesh {
+            (s.peak_fz_filtered, s.peak_fz_filtered_time)
+        } else {
+            (psf, psf_t)
+        };
         s.fz_noise_rms_over_peak = s
             .impact_time
             .and_then(|t0| noise_rms(&t, &fz, spec.noise_window, t0, s.peak_fz));
@@ -195,9 +202,9 @@ impl SolidBodyProbe {
             .sum();
         s.final_speed = vz.last().map_or(0.0, |v| -v);
         s.max_fluid_inside = self.rows.iter().map(|r| r.fluid_inside).max().unwrap_or(0);
-        let refs = References::load(spec)?;
+        let refs = References::load(spec, sim.gravity_magnitude())?;
         if let Some(t0) = s.impact_time {
-            (s.peak_time_error, s.peak_force_error) = refs.peak_errors(t0, psf_t, psf).unzip();
+            (s.peak_time_error, s.peak_force_error) = refs.peak_errors(t0, peak_t, peak).unzip();
             let speed: Vec<f64> = vz.iter().map(|v| -v).collect();
             s.velocity_max_error_20ms = refs.speed_error_20ms(&t, &speed, t0);
         }
@@ -218,38 +225,54 @@ impl SolidBodyProbe {
         let t0 = s.impact_time.unwrap_or(0.0);
         let pts =
             |f: &dyn Fn(&SolidBodyRow) -> f64| self.rows.iter().map(|r| (r.t, f(r))).collect();
-        let mut fz = Plot {
-            title: format!("{name}: vertical force, 3D (dx = {dx} m)"),
-            x_label: "t, from the start of the simulation (s)".into(),
-            y_label: "F_z (N)".into(),
-            series: vec![
+        let average = format!("{} ms moving average", 1e3 * spec.filter_window);
+        let series = match spec.length {
+            // A mesh body: the whole body's force, as an accelerometer drop measures it.
+            None if spec.shape == BodyShape::Mesh => vec![
+                Series::new("rheosph, whole body", pts(&|r| r.fz), Style::Line),
+                Series::new(
+                    format!("rheosph, whole body, {average}"),
+                    pts(&|r| r.fz_filtered),
+                    Style::Line,
+                ),
+            ],
+            length => vec![
                 Series::new(
                     format!("rheosph, the {section} m section at mid-length (6.8)"),
                     pts(&|r| r.fz_section),
                     Style::Line,
                 ),
                 Series::new(
-                    format!(
-                        "rheosph, the section, {} ms moving average",
-                        1e3 * spec.filter_window
-                    ),
+                    format!("rheosph, the section, {average}"),
                     pts(&|r| r.fz_section_filtered),
                     Style::Line,
                 ),
                 Series::new(
-                    format!(
-                        "rheosph, whole body × {section} m / body length, {} ms average",
-                        1e3 * spec.filter_window
-                    ),
-                    pts(&|r| r.fz_filtered * section / spec.length.unwrap_or(1.0)),
+                    format!("rheosph, whole body × {section} m / body length, {average}"),
+                    pts(&|r| r.fz_filtered * section / length.unwrap_or(1.0)),
                     Style::Line,
                 ),
             ],
         };
+        let mut fz = Plot {
+            title: format!("{name}: vertical force, 3D (dx = {dx} m)"),
+            x_label: "t, from the start of the simulation (s)".into(),
+            y_label: "F_z (N)".into(),
+            series,
+        };
         if let Some((t, f)) = &refs.force {
+            let label = refs.force_label.clone().unwrap_or_else(|| {
+                "experiment, Zhao et al. 1996, the 0.2 m section (eye-digitised ±250 N)".into()
+            });
+            // The measurements over the simulated time only.
+            let end = self.rows.last().map_or(f64::INFINITY, |r| r.t);
             fz.series.push(Series::new(
-                "experiment, Zhao et al. 1996, the 0.2 m section (eye-digitised ±250 N)",
-                t.iter().map(|t| t + t0).zip(f.iter().copied()).collect(),
+                label,
+                t.iter()
+                    .map(|t| t + t0)
+                    .zip(f.iter().copied())
+                    .filter(|(t, _)| *t <= end)
+                    .collect(),
                 Style::Markers,
             ));
         }

@@ -5,6 +5,7 @@
 pub mod body;
 pub mod body_3d;
 mod body_plots;
+mod body_references;
 mod body_summary;
 pub mod channel;
 pub mod front;

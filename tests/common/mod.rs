@@ -242,3 +242,25 @@ pub fn physics_summary(dir: &Path) -> serde_json::Value {
     }
     s
 }
+
+/// The keys that shrink `wedge-3d` to what CI affords (`tests/three_d_bodies.rs`,
+/// `tests/mesh_bodies.rs`): dx = 30 mm, a 0.9 m long tank 0.45 m deep, the wedge entering
+/// at a prescribed 6.15 m/s from 0.08 m above the surface, to t = 22 ms, no Cp files. The
+/// body's length is the caller's.
+pub fn small_wedge_keys() -> Vec<String> {
+    [
+        "numerics.dx=0.03",
+        "tank.length=0.9",
+        "tank.height=0.8",
+        "fluid.blocks.0.x=[0.0, 0.9]",
+        "fluid.blocks.0.z=[0.0, 0.45]",
+        "body.keel_height=0.08",
+        "body.motion=\"prescribed\"",
+        "body.velocity=-6.15",
+        "body.cp_times=[]",
+        "time.t_end=0.022",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}

@@ -49,6 +49,28 @@ pub(super) fn check_body(c: &mut Checker, case: &Case) {
                 }
             }
         }
+        // Read and placed by the 3D checks (`validate::dimension`).
+        BodyShape::Mesh => {
+            if b.mesh.is_none() {
+                c.err(
+                    "body.mesh",
+                    "(absent)",
+                    "is required with body.shape = \"mesh\": the STL file of the body's surface",
+                );
+            }
+            c.positive(
+                "body.mesh_scale",
+                b.mesh_scale,
+                "m per unit of the STL file",
+            );
+        }
+    }
+    if b.shape != BodyShape::Mesh && b.mesh.is_some() {
+        c.err(
+            "body.mesh",
+            format!("{:?}", b.mesh.as_deref().unwrap_or_default()),
+            "is used only with body.shape = \"mesh\"",
+        );
     }
     c.positive("body.mass", b.mass, "kg per metre of length");
     c.finite("body.velocity", b.velocity, "m/s");

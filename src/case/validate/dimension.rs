@@ -4,7 +4,7 @@
 
 use super::Checker;
 use crate::boundary::Slip;
-use crate::case::body_spec::{BodyBoundary, BodySpec, PressureReading};
+use crate::case::body_spec::{BodyBoundary, BodyShape, BodySpec, PressureReading};
 use crate::case::schema::{Case, WallModel};
 
 /// `dimension` and the keys whose form follows it.
@@ -50,6 +50,9 @@ fn check_plane(c: &mut Checker, case: &Case) {
             if let Some(v) = v {
                 c.err(key, v, only_3d);
             }
+        }
+        if b.shape == BodyShape::Mesh {
+            c.err("body.shape", "\"mesh\"", only_3d);
         }
     }
 }
@@ -151,10 +154,12 @@ fn check_solid(c: &mut Checker, case: &Case) {
 
 /// A 3D body is a section extruded along y ([`Body::extruded`](crate::body::Body)): over
 /// `body.length` with closed ends, inside the tank's width, or without it across the whole
-/// periodic width; held by dummy particles with its pressure read by the kernel.
+/// periodic width; or a closed mesh ([`super::mesh`]); held by dummy particles with its
+/// pressure read by the kernel.
 fn check_body_3d(c: &mut Checker, case: &Case, b: &BodySpec) {
     let width = case.tank.width.unwrap_or(f64::NAN);
     match b.length {
+        _ if b.shape == BodyShape::Mesh => super::mesh::check_mesh(c, case, b),
         None if !case.tank.periodic_y => c.err(
             "body.length",
             "(absent)",
@@ -180,28 +185,7 @@ fn check_body_3d(c: &mut Checker, case: &Case, b: &BodySpec) {
             }
             let y = b.y.unwrap_or(0.5 * width);
             if b.on_symmetry_plane() {
-                // The mirror face y = 0 is the symmetry plane through the mid-length.
-                if case.tank.periodic_y {
-                    c.err(
-                        "body.y",
-                        y,
-                        "= 0 centres the body on the symmetry plane y = 0, which needs a mirror wall there: not with tank.periodic_y = true",
-                    );
-                } else if case.tank.slip != Slip::FreeSlip {
-                    c.err(
-                        "tank.slip",
-                        "\"no-slip\"",
-                        "must be \"free-slip\" with body.y = 0: the face y = 0 is then the body's symmetry plane, whose images keep the velocity along it",
-                    );
-                } else if 0.5 * length > width {
-                    c.err(
-                        "body.length",
-                        length,
-                        format!(
-                            "puts the half beyond the symmetry plane y = 0 outside the tank: length/2 must be at most tank.width = {width} m"
-                        ),
-                    );
-                }
+                check_symmetry_plane(c, case, ("body.length", length), 0.5 * length);
             } else if !(y - 0.5 * length >= 0.0 && y + 0.5 * length <= width) {
                 c.err(
                     "body.y",
@@ -225,6 +209,34 @@ fn check_body_3d(c: &mut Checker, case: &Case, b: &BodySpec) {
             "body.pressure_reading",
             "\"rectangle\"",
             "must be \"kernel\" in 3D (the sensor rectangles of method.md (6.1) are 2D only)",
+        );
+    }
+}
+
+/// A body on the symmetry plane y = 0 (`body.y = 0`): the plane must be a free-slip mirror
+/// face, and the half of the body beyond it (`half` m along y, the key and value `what`
+/// name it) must fit in the tank's width.
+pub(super) fn check_symmetry_plane(c: &mut Checker, case: &Case, what: (&str, f64), half: f64) {
+    let width = case.tank.width.unwrap_or(f64::NAN);
+    if case.tank.periodic_y {
+        c.err(
+            "body.y",
+            0.0,
+            "= 0 centres the body on the symmetry plane y = 0, which needs a mirror wall there: not with tank.periodic_y = true",
+        );
+    } else if case.tank.slip != Slip::FreeSlip {
+        c.err(
+            "tank.slip",
+            "\"no-slip\"",
+            "must be \"free-slip\" with body.y = 0: the face y = 0 is then the body's symmetry plane, whose images keep the velocity along it",
+        );
+    } else if half > width {
+        c.err(
+            what.0,
+            what.1,
+            format!(
+                "puts the half beyond the symmetry plane y = 0 outside the tank: its reach along y, {half} m (length/2 of an extruded body), must be at most tank.width = {width} m"
+            ),
         );
     }
 }

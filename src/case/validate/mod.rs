@@ -3,6 +3,7 @@
 
 mod body;
 mod dimension;
+mod mesh;
 mod probes;
 mod rheology;
 
