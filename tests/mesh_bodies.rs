@@ -257,9 +257,17 @@ fn bad_meshes_are_refused_with_the_reason() {
         }
         rheosph(&args)
     };
-    // The good mesh, found beside its case file, passes validation (a zero-length run).
-    let o = check(&good, &["numerics.dx=0.05"]);
+    // The good mesh, found beside its case file, passes validation (a zero-length run),
+    // and the snapshot at t = 0 comes with its plane pictures through the body.
+    let o = check(&good, &["numerics.dx=0.05", "time.vtk_every=1e-9"]);
     assert!(o.status.success(), "{}", stderr(&o));
+    for f in [
+        "plane_00000_p.png",
+        "plane_00000_u.png",
+        "pressure_final.png",
+    ] {
+        assert!(dir.join("out").join(f).is_file(), "{f} missing");
+    }
     let cases: [(String, &[&str], &str, &str); 5] = [
         (
             case_file("none.toml", "no-such.stl"),

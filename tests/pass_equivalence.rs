@@ -8,7 +8,6 @@ use rheosph::bench::{dambreak_case, mud_case, wedge_case};
 use rheosph::case::Case;
 use rheosph::dim::Vector;
 use rheosph::kernel::KernelKind;
-use rheosph::physics::lanes::EXP_LANES_REL_ERROR;
 use rheosph::rheology::{PairMean, StressForm};
 use rheosph::sim::{FusedImpl, Simulation};
 
@@ -63,24 +62,14 @@ fn cases() -> Vec<(String, Case)> {
     v
 }
 
-/// Tolerance: the two passes evaluate the same term functions (`physics::pair`) and differ
-/// in the order of the additions, so each sum agrees to a few ulps of its largest term:
-/// 1e-14 of the field's largest value (measured: 8e-16 with the Wendland and cubic kernels).
-/// For the Gaussian the lane-wise passes take exp from a polynomial (relative error below
-/// `EXP_LANES_REL_ERROR`, 3e-10), so W and F, and each term, differ by up to that much
-/// (measured: 1.45e-11 of the largest density rate).
+/// The lane-wise passes against the scalar pass, to the tolerance of
+/// [`assert_passes_agree`] (measured: 8e-16 with the Wendland and cubic kernels, 1.45e-11
+/// of the largest density rate with the Gaussian's lane exp), after 20 steps: moving fluid,
+/// images on both walls, a body in the wedge.
 #[test]
 fn fast_pass_matches_the_scalar_pass() {
     for (label, case) in cases() {
-        let tol = match case.numerics.kernel {
-            KernelKind::Gaussian => 1e-14 + EXP_LANES_REL_ERROR,
-            _ => 1e-14,
-        };
-        // 20 steps: moving fluid, images on both walls, a body in the wedge.
-        let reference = derivatives(&case, 20, FusedImpl::Scalar);
-        let baseline = derivatives(&case, 20, FusedImpl::Baseline);
-        let auto = derivatives(&case, 20, FusedImpl::Auto);
-        assert_passes_agree(&label, &reference, &baseline, &auto, tol);
+        assert_passes_agree(&label, &case, |imp| derivatives(&case, 20, imp));
     }
 }
 

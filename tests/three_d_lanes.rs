@@ -8,7 +8,6 @@ use common::{assert_passes_agree, evaluated_fields, pool};
 use rheosph::bench::dambreak_3d_case;
 use rheosph::case::Case;
 use rheosph::kernel::KernelKind;
-use rheosph::physics::lanes::EXP_LANES_REL_ERROR;
 use rheosph::sim::{FusedImpl, Simulation};
 use rheosph::space::D3;
 
@@ -51,21 +50,12 @@ fn cases() -> Vec<(String, Case)> {
     v
 }
 
-/// Tolerance as in `pass_equivalence.rs`: the two passes evaluate the same term functions
-/// in another order of the additions, so each sum agrees to a few ulps of its largest term
-/// (1e-14 of the field's largest value); with the Gaussian the lanes take exp from a
-/// polynomial (relative error below `EXP_LANES_REL_ERROR`).
+/// The lane pass against the scalar pass in 3D, to the tolerance of
+/// [`assert_passes_agree`] (as in `pass_equivalence.rs`).
 #[test]
 fn three_d_lane_pass_matches_the_scalar_pass() {
     for (label, case) in cases() {
-        let tol = match case.numerics.kernel {
-            KernelKind::Gaussian => 1e-14 + EXP_LANES_REL_ERROR,
-            _ => 1e-14,
-        };
-        let reference = derivatives(&case, 20, FusedImpl::Scalar);
-        let baseline = derivatives(&case, 20, FusedImpl::Baseline);
-        let auto = derivatives(&case, 20, FusedImpl::Auto);
-        assert_passes_agree(&label, &reference, &baseline, &auto, tol);
+        assert_passes_agree(&label, &case, |imp| derivatives(&case, 20, imp));
     }
 }
 

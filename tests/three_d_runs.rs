@@ -209,6 +209,16 @@ fn the_dimension_keys_are_checked() {
             &["gauges.wet_kernel_sum=1.0"],
             &["gauges.wet_kernel_sum", "strictly between 0 and 1"],
         ),
+        (
+            "dambreak-3d",
+            &["time.plane_y=1.5"],
+            &["time.plane_y", "0 ≤ y ≤ tank.width"],
+        ),
+        (
+            "dambreak",
+            &["time.plane_y=0.1"],
+            &["time.plane_y", "3D key"],
+        ),
     ];
     let mut failures = Vec::new();
     for (name, sets, expect) in cases {

@@ -29,10 +29,12 @@ impl Body<D3> {
                 },
                 super::meshed::geometry(case, spec),
             ),
-            Some(length) if spec.on_symmetry_plane() => (0.0, halved(case, spec, &section, length)),
+            Some(length) if spec.on_symmetry_plane() => {
+                (0.0, finite(case, spec, &section, length, true))
+            }
             Some(length) => (
                 spec.y.unwrap_or(0.5 * width),
-                closed(case, spec, &section, length),
+                finite(case, spec, &section, length, false),
             ),
             None => (0.5 * width, spanning(case, spec, &section, width)),
         };
@@ -133,53 +135,39 @@ fn spanning(case: &Case, spec: &BodySpec, section: &[Vector], width: f64) -> Geo
     }
 }
 
-/// A section over `length` with both ends closed: the side surface and the two end faces,
-/// and the dummies filling the section near either end ([`closed_dummy_volume`]).
-fn closed(case: &Case, spec: &BodySpec, section: &[Vector], length: f64) -> Geometry<D3> {
-    let dx = case.numerics.dx;
-    let span = Span {
-        y0: -0.5 * length,
-        length,
-    };
-    let (mut pos, mut normal, mut ds) = surface_particles(section, span, dx);
-    let (p, n, d) = end_particles(section, span, dx);
-    pos.extend(p);
-    normal.extend(n);
-    ds.extend(d);
-    let dummies = if spec.boundary.has_dummies() {
-        closed_dummy_volume(section, span, dx, dummy_layers(case), [true, true])
-    } else {
-        (Vec::new(), Vec::new())
-    };
-    Geometry {
-        outline: lifted(section),
-        section: Vec::new(),
-        half_length: 0.5 * length,
-        mesh: None,
-        wall: (pos, normal, ds),
-        dummies,
-        repulsive: Vec::new(),
-        symmetric: false,
-    }
-}
-
-/// The half at y ≥ 0 of a section over `length` centred on the symmetry plane y = 0: the
+/// A section over `length` with its ends closed. Whole (`half` false): centred on y = 0,
+/// the side surface and both end faces, and the dummies filling the section near either
+/// end ([`closed_dummy_volume`]). On the symmetry plane (`half`): the half at y ≥ 0, the
 /// side surface and the far end face, the dummies of [`closed_dummy_volume`] over the half
-/// (the band at the plane, where the body goes on, the whole section at the far end)
-/// and, for those within the kernel support of the plane, their mirror copies at −y, so
-/// that fluid near the plane finds the dummies of the other half as a whole body would
-/// give them (the mirror walls image the fluid, not the body). Each fluid–dummy pair across
-/// the plane is met once, through the copy, as in [`spanning`].
-fn halved(case: &Case, spec: &BodySpec, section: &[Vector], length: f64) -> Geometry<D3> {
+/// (the band at the plane, where the body goes on, the whole section at the far end) and,
+/// for those within the kernel support of the plane, their mirror copies at −y, so that
+/// fluid near the plane finds the dummies of the other half as a whole body would give
+/// them (the mirror walls image the fluid, not the body). Each fluid–dummy pair across the
+/// plane is met once, through the copy, as in [`spanning`].
+fn finite(
+    case: &Case,
+    spec: &BodySpec,
+    section: &[Vector],
+    length: f64,
+    half: bool,
+) -> Geometry<D3> {
     let dx = case.numerics.dx;
-    let span = Span {
-        y0: 0.0,
-        length: 0.5 * length,
+    let span = if half {
+        Span {
+            y0: 0.0,
+            length: 0.5 * length,
+        }
+    } else {
+        Span {
+            y0: -0.5 * length,
+            length,
+        }
     };
     let (mut pos, mut normal, mut ds) = surface_particles(section, span, dx);
     let (p, n, d) = end_particles(section, span, dx);
     for ((p, n), d) in p.into_iter().zip(n).zip(d) {
-        if n.y > 0.0 {
+        // On the symmetry plane the near end face is the plane itself.
+        if !half || n.y > 0.0 {
             pos.push(p);
             normal.push(n);
             ds.push(d);
@@ -187,13 +175,9 @@ fn halved(case: &Case, spec: &BodySpec, section: &[Vector], length: f64) -> Geom
     }
     let dummies = if spec.boundary.has_dummies() {
         let layers = dummy_layers(case);
-        let (mut pos, mut volume) = closed_dummy_volume(section, span, dx, layers, [false, true]);
-        let support = case.numerics.kernel.support() * case.h();
-        for k in 0..pos.len() {
-            if pos[k].y < support {
-                pos.push(DVec3::new(pos[k].x, -pos[k].y, pos[k].z));
-                volume.push(volume[k]);
-            }
+        let (mut pos, mut volume) = closed_dummy_volume(section, span, dx, layers, [!half, true]);
+        if half {
+            mirror_copies(case, &mut pos, &mut volume);
         }
         (pos, volume)
     } else {
@@ -207,7 +191,19 @@ fn halved(case: &Case, spec: &BodySpec, section: &[Vector], length: f64) -> Geom
         wall: (pos, normal, ds),
         dummies,
         repulsive: Vec::new(),
-        symmetric: true,
+        symmetric: half,
+    }
+}
+
+/// Appends to the dummies at y > 0 of a body on the symmetry plane the mirror copies at −y
+/// of those within the kernel support of the plane.
+pub(super) fn mirror_copies(case: &Case, pos: &mut Vec<DVec3>, volume: &mut Vec<f64>) {
+    let support = case.numerics.kernel.support() * case.h();
+    for k in 0..pos.len() {
+        if pos[k].y < support {
+            pos.push(DVec3::new(pos[k].x, -pos[k].y, pos[k].z));
+            volume.push(volume[k]);
+        }
     }
 }
 

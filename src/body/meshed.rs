@@ -39,8 +39,7 @@ pub(super) fn geometry(case: &Case, spec: &BodySpec) -> Geometry<D3> {
             }
         }
         // The dummies at y > 0 and mirror copies of those within the kernel support of
-        // the plane, as in `extruded::halved`.
-        let support = case.numerics.kernel.support() * case.h();
+        // the plane, as for an extruded body.
         let (half, vol): (Vec<DVec3>, Vec<f64>) = dummies
             .iter()
             .zip(&volume)
@@ -48,12 +47,7 @@ pub(super) fn geometry(case: &Case, spec: &BodySpec) -> Geometry<D3> {
             .map(|(x, v)| (*x, *v))
             .unzip();
         (dummies, volume) = (half, vol);
-        for k in 0..dummies.len() {
-            if dummies[k].y < support {
-                dummies.push(DVec3::new(dummies[k].x, -dummies[k].y, dummies[k].z));
-                volume.push(volume[k]);
-            }
-        }
+        super::extruded::mirror_copies(case, &mut dummies, &mut volume);
     }
     let (lo, hi) = mesh.bounds();
     Geometry {

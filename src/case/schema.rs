@@ -390,6 +390,11 @@ pub struct TimeSpec {
     /// Interval of VTU snapshots (s); 0 = none.
     #[serde(default)]
     pub vtk_every: f64,
+    /// 3D: the plane y = const of the plane pictures (`plane_*.png`, `pressure_final.png`)
+    /// (m). Default: the lattice row next to the tank's mid-plane, or next to y = 0 when
+    /// the body sits on the symmetry plane.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plane_y: Option<f64>,
 }
 
 fn default_output_every() -> f64 {

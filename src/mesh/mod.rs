@@ -22,6 +22,9 @@ pub struct TriMesh {
     pub vertices: Vec<DVec3>,
     /// Triangles as vertex indices, counter-clockwise seen from outside.
     pub triangles: Vec<[usize; 3]>,
+    /// The smallest box holding the vertices (m), kept for the point queries.
+    lo: DVec3,
+    hi: DVec3,
 }
 
 impl TriMesh {
@@ -52,15 +55,18 @@ impl TriMesh {
         let stl = stl_io::read_stl(&mut cursor).map_err(|e| format!("not an STL file: {e}"))?;
         stl.validate()
             .map_err(|e| format!("not a closed, consistently oriented surface: {e}"))?;
-        let vertices = stl
+        let vertices: Vec<DVec3> = stl
             .vertices
             .iter()
             .map(|v| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64) * scale)
             .collect();
         let triangles = stl.faces.iter().map(|f| f.vertices).collect();
+        let (lo, hi) = box_of(&vertices);
         let mut mesh = Self {
             vertices,
             triangles,
+            lo,
+            hi,
         };
         let volume = mesh.volume();
         if !(volume.is_finite() && volume.abs() > 0.0) {
@@ -119,10 +125,7 @@ impl TriMesh {
 
     /// The smallest box holding the vertices (m).
     pub fn bounds(&self) -> (DVec3, DVec3) {
-        self.vertices.iter().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), v| (lo.min(*v), hi.max(*v)),
-        )
+        (self.lo, self.hi)
     }
 
     /// The largest distance of a vertex from the plane y = 0 to one side against the
@@ -132,6 +135,14 @@ impl TriMesh {
         let (lo, hi) = self.bounds();
         (hi.y + lo.y).abs() / (hi - lo).max_element()
     }
+}
+
+/// The smallest box holding `points`.
+fn box_of(points: &[DVec3]) -> (DVec3, DVec3) {
+    points.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), v| (lo.min(*v), hi.max(*v)),
+    )
 }
 
 #[cfg(test)]

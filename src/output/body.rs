@@ -440,13 +440,7 @@ impl BodyProbe {
             y_label: "−v_z (m/s)".into(),
             series: vec![Series::new("rheosph", pts(&|r| -r.vz), Style::Line)],
         };
-        if let Some((t, v)) = &refs.velocity {
-            vz.series.push(Series::new(
-                "experiment, Zhao et al. 1996 (eye-digitised ±0.05 m/s)",
-                t.iter().map(|t| t + t0).zip(v.iter().copied()).collect(),
-                Style::Markers,
-            ));
-        }
+        vz.series.extend(refs.velocity_series(t0));
         if let Some((t, v)) = implied_speed(refs, spec, s, sim.gravity_magnitude()) {
             vz.series.push(Series::new(
                 format!("rigid {} kg/m body under the measured force", spec.mass),

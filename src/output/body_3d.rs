@@ -118,6 +118,8 @@ impl SolidBodyProbe {
             &normals,
             &[("pressure", &b.wall_p), ("Cp", &cp), ("dS", &b.ds)],
         )?;
+        let stem = format!("plane_{tag}");
+        super::plane::write_plane(sim, dir, &stem, super::plane::View::Body, true)?;
         if !entering {
             return Ok(());
         }
@@ -283,13 +285,7 @@ impl SolidBodyProbe {
             y_label: "−v_z (m/s)".into(),
             series: vec![Series::new("rheosph", pts(&|r| -r.vz), Style::Line)],
         };
-        if let Some((t, v)) = &refs.velocity {
-            vz.series.push(Series::new(
-                "experiment, Zhao et al. 1996 (eye-digitised ±0.05 m/s)",
-                t.iter().map(|t| t + t0).zip(v.iter().copied()).collect(),
-                Style::Markers,
-            ));
-        }
+        vz.series.extend(refs.velocity_series(t0));
         vz.write_png(&dir.join("velocity_vertical.png"))
     }
 }

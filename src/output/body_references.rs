@@ -3,6 +3,7 @@
 //! drop test's section force, or the net water force m g a of accelerometer drops), its
 //! measured peak, and a speed series.
 
+use super::plot::{Series, Style};
 use crate::reference::{Table, interpolate};
 use anyhow::Result;
 
@@ -41,6 +42,17 @@ impl References {
             .filter(|(t, _)| **t <= 0.020 + 1e-12)
             .filter_map(|(tm, vm)| interpolate(t, v, tm + t0).map(|vs| (vs - vm).abs()))
             .fold(None, |m: Option<f64>, e| Some(m.map_or(e, |m| m.max(e))))
+    }
+
+    /// The measured speed as a plot series, its times shifted by the computed contact `t0`
+    /// (s).
+    pub fn velocity_series(&self, t0: f64) -> Option<Series> {
+        let (t, v) = self.velocity.as_ref()?;
+        Some(Series::new(
+            "experiment, Zhao et al. 1996 (eye-digitised ±0.05 m/s)",
+            t.iter().map(|t| t + t0).zip(v.iter().copied()).collect(),
+            Style::Markers,
+        ))
     }
 
     /// The references of `spec`. A force table has either the drop test's columns

@@ -10,6 +10,7 @@ mod body_summary;
 pub mod channel;
 pub mod front;
 pub mod gauges;
+pub mod plane;
 pub mod plot;
 pub mod probe;
 pub mod sensors;

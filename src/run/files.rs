@@ -89,6 +89,10 @@ pub(super) fn write_snapshot<S: SimSpace>(
 ) -> Result<()> {
     let name = format!("particles_{:05}.vtu", pvd.len());
     output::vtk::write_vtu(sim, &dir.join(&name))?;
+    if S::DIM == 3 {
+        let stem = format!("plane_{:05}", pvd.len());
+        output::plane::write_plane(sim, dir, &stem, output::plane::View::Tank, true)?;
+    }
     pvd.push((sim.t, name));
     Ok(())
 }
@@ -158,41 +162,8 @@ pub(super) fn write_diagnosis<S: SimSpace>(
     write_atomic(path, s.as_bytes())
 }
 
-/// `pressure_final.png`: the pressure of the final state over x and z; in 3D of the
-/// particles within dx/2 of the plane y = const through the lattice row next to the tank's
-/// mid-plane (a plane between two rows would catch either at random).
+/// `pressure_final.png`: the pressure of the final state over x and z; in 3D in the plane
+/// of [`output::plane::plane_y`].
 pub(super) fn write_pressure_plot<S: SimSpace>(sim: &Simulation<S>, dir: &Path) -> Result<()> {
-    let case = &sim.case;
-    let dx = case.numerics.dx;
-    let mid = ((0.5 * case.tank.width.unwrap_or(0.0) / dx).floor() + 0.5) * dx;
-    let in_view = |x: S::Vector| S::DIM == 2 || (x[1] - mid).abs() < 0.5 * dx;
-    let p = sim.fluid.pressures(&sim.eos);
-    let (pts, vals): (Vec<(f64, f64)>, Vec<f64>) = sim
-        .fluid
-        .pos
-        .iter()
-        .zip(&p)
-        .filter(|(x, _)| in_view(**x))
-        .map(|(x, &p)| ((x[0], x.vertical()), p))
-        .unzip();
-    let plane = if S::DIM == 3 {
-        format!(", plane y = {mid:.4} m")
-    } else {
-        String::new()
-    };
-    output::plot::particle_field_png(
-        &dir.join("pressure_final.png"),
-        dx,
-        &format!("{} at t = {:.4} s{plane}", case.name, sim.t),
-        "p (Pa)",
-        &pts,
-        &vals,
-        &[],
-        (
-            0.0,
-            case.tank.length,
-            0.0,
-            case.tank.height.min(1.2 * case.fluid_height().max(1e-9)),
-        ),
-    )
+    output::plane::write_plane(sim, dir, "pressure_final", output::plane::View::Tank, false)
 }

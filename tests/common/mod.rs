@@ -100,17 +100,29 @@ pub fn evaluated_fields<S: SimSpace>(sim: &mut Simulation<S>, imp: FusedImpl) ->
     ]
 }
 
-/// Asserts that the lane passes' fields (`baseline` and `auto`, from [`evaluated_fields`])
-/// are the scalar `reference`'s within `tol` of each field's largest value ([`rel_diff`]),
-/// that no reference field is all zero, and that the AVX2 and baseline copies agree bit for
-/// bit (they do the same IEEE operations in the same order).
+/// Asserts that the lane passes' fields (`FusedImpl::Baseline` and `FusedImpl::Auto`, as
+/// `fields` evaluates them, e.g. by [`evaluated_fields`]) are the scalar pass's within the
+/// tolerance of `case`'s kernel ([`rel_diff`] of each field's largest value), that no
+/// reference field is all zero, and that the AVX2 and baseline copies agree bit for bit
+/// (they do the same IEEE operations in the same order). Tolerance: the passes evaluate the
+/// same term functions (`physics::pair`) and differ in the order of the additions, so each
+/// sum agrees to a few ulps of its largest term, 1e-14 of the field's largest value; with
+/// the Gaussian the lanes take exp from a polynomial (relative error below
+/// `EXP_LANES_REL_ERROR`, 3e-10), so W and F, and each term, differ by up to that much.
 pub fn assert_passes_agree(
     label: &str,
-    reference: &[Vec<f64>; 4],
-    baseline: &[Vec<f64>; 4],
-    auto: &[Vec<f64>; 4],
-    tol: f64,
+    case: &case::Case,
+    fields: impl Fn(FusedImpl) -> [Vec<f64>; 4],
 ) {
+    let tol = match case.numerics.kernel {
+        rheosph::kernel::KernelKind::Gaussian => {
+            1e-14 + rheosph::physics::lanes::EXP_LANES_REL_ERROR
+        }
+        _ => 1e-14,
+    };
+    let reference = fields(FusedImpl::Scalar);
+    let baseline = fields(FusedImpl::Baseline);
+    let auto = fields(FusedImpl::Auto);
     let names = ["acceleration", "drho/dt", "dr/dt", "grad u"];
     for k in 0..names.len() {
         let d = rel_diff(&reference[k], &baseline[k]);

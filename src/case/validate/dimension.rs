@@ -40,6 +40,9 @@ fn check_plane(c: &mut Checker, case: &Case) {
     if case.tank.periodic_y {
         c.err("tank.periodic_y", true, only_3d);
     }
+    if let Some(y) = case.time.plane_y {
+        c.err("time.plane_y", y, only_3d);
+    }
     for (i, blk) in case.fluid.blocks.iter().enumerate() {
         if let Some(y) = blk.y {
             c.err(format!("fluid.blocks[{i}].y"), format!("{y:?}"), only_3d);
@@ -72,6 +75,15 @@ fn check_solid(c: &mut Checker, case: &Case) {
     };
     if !c.positive("tank.width", width, "m") {
         return;
+    }
+    if let Some(y) = case.time.plane_y
+        && !(y.is_finite() && (0.0..=width).contains(&y))
+    {
+        c.err(
+            "time.plane_y",
+            y,
+            format!("must lie in the tank: 0 ≤ y ≤ tank.width = {width} (m)"),
+        );
     }
     for (i, blk) in case.fluid.blocks.iter().enumerate() {
         let Some(y) = blk.y else { continue };
