@@ -6,7 +6,7 @@
 mod common;
 
 use common::{pool, rheosph, stderr, temp_dir};
-use rheosph::case::{self, ForceMethod};
+use rheosph::case;
 use rheosph::sim::Simulation;
 use rheosph::space::D3;
 use std::path::Path;
@@ -97,22 +97,9 @@ fn small_wedge(mesh: Option<&str>, sets: &[String]) -> case::Case {
 }
 
 /// Whole-body fz by the interaction force (N) every millisecond from contact (t = 13 ms)
-/// to 22 ms.
+/// to 22 ms ([`common::entry_loads`]).
 fn fz(case: &case::Case) -> Vec<f64> {
-    let mut sim = Simulation::<D3>::new(case);
-    (13..=22)
-        .map(|ms| {
-            let t = ms as f64 * 1e-3;
-            while sim.t < t - 1e-12 {
-                sim.step(t).expect("the wedge entry stays stable");
-            }
-            sim.body
-                .as_ref()
-                .unwrap()
-                .whole_force(ForceMethod::Interaction)
-                .z
-        })
-        .collect()
+    common::entry_loads(case).iter().map(|l| l[0]).collect()
 }
 
 /// The half wedge on the symmetry plane at spacing `dx` (m), as a mesh and extruded:

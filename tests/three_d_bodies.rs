@@ -5,9 +5,7 @@
 mod common;
 
 use common::pool;
-use rheosph::case::{self, ForceMethod};
-use rheosph::sim::Simulation;
-use rheosph::space::D3;
+use rheosph::case;
 
 /// `wedge-3d` shrunk to what CI affords: dx = 30 mm, a 0.3 m long wedge in a 0.9 m long
 /// tank 0.45 m deep, entering at a prescribed 6.15 m/s; `sets` adds the variant's keys.
@@ -16,25 +14,6 @@ fn small_wedge(sets: &[&str]) -> case::Case {
     all.push("body.length=0.3".into());
     all.extend(sets.iter().map(|s| s.to_string()));
     case::load("wedge-3d", &all, None, None).unwrap().0
-}
-
-/// (whole-body fz, section fz) by the interaction force (N) every millisecond from contact
-/// (t = 13 ms) to `t_end`.
-fn loads(case: &case::Case) -> Vec<[f64; 2]> {
-    let mut sim = Simulation::<D3>::new(case);
-    (13..=22)
-        .map(|ms| {
-            let t = ms as f64 * 1e-3;
-            while sim.t < t - 1e-12 {
-                sim.step(t).expect("the wedge entry stays stable");
-            }
-            let b = sim.body.as_ref().unwrap();
-            [
-                b.whole_force(ForceMethod::Interaction).z,
-                b.section_force(ForceMethod::Interaction, 0.2).z,
-            ]
-        })
-        .collect()
 }
 
 /// The half on the symmetry plane (free-slip mirror face y = 0, width 0.45 m) gives the
@@ -50,7 +29,7 @@ fn a_symmetry_plane_gives_the_whole_body_s_loads() {
         "fluid.blocks.0.y=[0.0, 0.9]",
         "body.y=0.45",
     ]);
-    let (h, w) = pool(2).install(|| (loads(&half), loads(&whole)));
+    let (h, w) = pool(2).install(|| (common::entry_loads(&half), common::entry_loads(&whole)));
     let scale = w.last().unwrap()[0];
     assert!(scale > 1000.0, "the wedge is in the water: {scale} N");
     let mut worst = [0.0f64; 2];

@@ -276,3 +276,22 @@ pub fn small_wedge_keys() -> Vec<String> {
     .map(|s| s.to_string())
     .collect()
 }
+
+/// (whole-body fz, section fz) by the interaction force (N) every millisecond from contact
+/// (t = 13 ms) to `t_end`.
+pub fn entry_loads(case: &case::Case) -> Vec<[f64; 2]> {
+    let mut sim = Simulation::<rheosph::space::D3>::new(case);
+    (13..=22)
+        .map(|ms| {
+            let t = ms as f64 * 1e-3;
+            while sim.t < t - 1e-12 {
+                sim.step(t).expect("the wedge entry stays stable");
+            }
+            let b = sim.body.as_ref().unwrap();
+            [
+                b.whole_force(case::ForceMethod::Interaction).z,
+                b.section_force(case::ForceMethod::Interaction, 0.2).z,
+            ]
+        })
+        .collect()
+}
