@@ -34,15 +34,34 @@ pub fn contains(v: &[Vector], x: Vector) -> bool {
 
 /// Distance from `x` to the outline of the closed polygon `v` (m).
 pub fn distance_to_outline(v: &[Vector], x: Vector) -> f64 {
+    (x - closest_on_outline(v, x)).length()
+}
+
+/// The point of the outline of the closed polygon `v` nearest to `x`.
+pub fn closest_on_outline(v: &[Vector], x: Vector) -> Vector {
+    closest_on_outline_where(v, x, |_| true).expect("a polygon has edges")
+}
+
+/// The point of the outline of the closed polygon `v` nearest to `x` among those `accept`
+/// takes: the foot of `x` on each edge (clamped to the edge), the nearest accepted; none if
+/// no foot is.
+pub fn closest_on_outline_where(
+    v: &[Vector],
+    x: Vector,
+    accept: impl Fn(Vector) -> bool,
+) -> Option<Vector> {
     let n = v.len();
     (0..n)
         .map(|i| {
             let (a, b) = (v[i], v[(i + 1) % n]);
             let d = b - a;
             let t = ((x - a).dot(d) / d.length_squared()).clamp(0.0, 1.0);
-            (x - (a + d * t)).length()
+            a + d * t
         })
-        .fold(f64::INFINITY, f64::min)
+        .filter(|&q| accept(q))
+        .map(|q| ((x - q).length(), q))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, q)| q)
 }
 
 /// The counter-clockwise outline `v` moved `d` inwards: each edge shifted along its inward
@@ -140,6 +159,25 @@ mod tests {
             Vector::new(0.1, 0.9),
         ]) {
             assert!((*a - b).length() < 1e-12, "{a:?} vs {b:?}");
+        }
+    }
+
+    #[test]
+    fn the_nearest_outline_point_is_the_foot_on_the_nearest_edge() {
+        let tri = [
+            Vector::new(0.0, 0.0),
+            Vector::new(2.0, 0.0),
+            Vector::new(0.0, 2.0),
+        ];
+        for (x, q) in [
+            (Vector::new(0.5, 0.1), Vector::new(0.5, 0.0)),
+            (Vector::new(0.1, 0.7), Vector::new(0.0, 0.7)),
+            (Vector::new(0.9, 0.9), Vector::new(1.0, 1.0)),
+            (Vector::new(3.0, -1.0), Vector::new(2.0, 0.0)),
+        ] {
+            let c = closest_on_outline(&tri, x);
+            assert!((c - q).length() < 1e-12, "{x:?}: {c:?} vs {q:?}");
+            assert_eq!(distance_to_outline(&tri, x), (x - c).length());
         }
     }
 

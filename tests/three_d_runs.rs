@@ -441,5 +441,10 @@ fn dambreak_3d_first_impact_on_the_box() {
         "fx {before} N before, {after} N after"
     );
     assert!(dir.join("surface_t0.45.vtu").exists());
+    // method.md (6.7): no fluid stays inside the box (2 particles by 0.5 s without the
+    // reflection at this spacing, 161 by 0.6 s at H/21).
+    let inside = col("fluid_inside");
+    let leaked = rows.iter().map(|r| r[inside]).fold(0.0f64, f64::max);
+    assert_eq!(leaked, 0.0, "fluid particles inside the box");
     let _ = std::fs::remove_dir_all(dir);
 }

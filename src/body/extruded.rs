@@ -9,7 +9,7 @@ use crate::case::geometry::body_outline;
 use crate::case::{BodyShape, BodySpec, Case};
 use crate::dim::Vector;
 use crate::extrusion::{Span, closed_dummy_volume, dummy_volume, end_particles, surface_particles};
-use crate::polygon::{contains, distance_to_outline};
+use crate::polygon::{closest_on_outline_where, contains, distance_to_outline};
 use crate::space::D3;
 use glam::DVec3;
 
@@ -85,6 +85,35 @@ impl Body<D3> {
             (true, false) => along,
             (false, true) => across,
             (false, false) => across.hypot(along),
+        }
+    }
+
+    /// The surface point nearest to `x`, a point inside the body, among those `open` takes
+    /// (m): on the mesh, or the nearer of the prism's side (the section's outline at x's y)
+    /// and its nearer end face; none if `open` takes none.
+    pub fn nearest_exit(&self, x: DVec3, open: impl Fn(DVec3) -> bool) -> Option<DVec3> {
+        if let Some(m) = &self.mesh {
+            return m
+                .closest_where(x - self.pos, |q| open(q + self.pos))
+                .map(|q| q + self.pos);
+        }
+        let world = |q: Vector| DVec3::new(q.x + self.pos.x, x.y, q.y + self.pos.z);
+        let side = closest_on_outline_where(&self.section, self.in_section(x), |q| open(world(q)))
+            .map(world);
+        let dy = x.y - self.pos.y;
+        let end = Some(DVec3::new(
+            x.x,
+            self.pos.y + self.half_length.copysign(dy),
+            x.z,
+        ))
+        .filter(|q| q.y.is_finite() && open(*q));
+        match (side, end) {
+            (Some(s), Some(e)) => Some(if (s - x).length() <= (e - x).length() {
+                s
+            } else {
+                e
+            }),
+            (s, e) => s.or(e),
         }
     }
 }
@@ -271,6 +300,33 @@ mod tests {
         assert_eq!(copies.len(), near);
         // The mass the half's force moves is half the model's.
         assert_eq!(b.mass, 0.5 * spec.mass);
+    }
+
+    #[test]
+    fn a_point_inside_exits_through_the_nearer_face() {
+        let b = the_box();
+        let end = 0.5 + 0.2015;
+        let cases = [
+            // Just behind the front face (x = 0.8245), near the top, near an end face.
+            (
+                DVec3::new(0.8245 - 0.004, 0.5, 0.05),
+                DVec3::new(0.8245, 0.5, 0.05),
+            ),
+            (
+                DVec3::new(0.744, 0.6, 0.161 - 0.002),
+                DVec3::new(0.744, 0.6, 0.161),
+            ),
+            (
+                DVec3::new(0.75, end - 0.003, 0.08),
+                DVec3::new(0.75, end, 0.08),
+            ),
+        ];
+        for (x, q) in cases {
+            assert!(b.contains(x));
+            let e = b.nearest_exit(x, |_| true).unwrap();
+            assert!((e - q).length() < 1e-12, "{x}: {e} vs {q}");
+            assert!((b.distance(x) - (e - x).length()).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -15,7 +15,8 @@ use crate::neighbors::SourceSet;
 use crate::neighbors::bounding_box;
 use crate::particles::{Derivatives, Fluid};
 use crate::polygon::{
-    contains, distance_to_outline, dummy_particles, inset_outline, wall_particles,
+    closest_on_outline_where, contains, distance_to_outline, dummy_particles, inset_outline,
+    wall_particles,
 };
 use crate::space::{Coords, D2, Space};
 use rayon::prelude::*;
@@ -60,6 +61,8 @@ pub struct Body<S: Space = D2> {
     pub method: ForceMethod,
     /// Repulsion, dummy particles or both.
     pub boundary: BodyBoundary,
+    /// A fluid particle carried into the body is put back (`body.reflect_crossings`).
+    pub reflect_crossings: bool,
     /// Dummy particles in world coordinates with their extrapolated state (empty without).
     pub dummies: Dummies<S>,
     dummy_local: Vec<S::Vector>,
@@ -180,6 +183,7 @@ impl<S: Space> Body<S> {
             motion: spec.motion,
             method: spec.force_method,
             boundary: spec.boundary,
+            reflect_crossings: spec.reflects_crossings(),
             dummies,
             dummy_local,
             force_pressure: S::Vector::ZERO,
@@ -285,6 +289,12 @@ impl Body<D2> {
     /// Distance from `x` to the body's surface (m).
     pub fn distance(&self, x: Vector) -> f64 {
         distance_to_outline(&self.outline, x - self.pos)
+    }
+
+    /// The surface point nearest to `x` among those `open` takes (m); none if it takes none.
+    pub fn nearest_exit(&self, x: Vector, open: impl Fn(Vector) -> bool) -> Option<Vector> {
+        closest_on_outline_where(&self.outline, x - self.pos, |q| open(q + self.pos))
+            .map(|q| q + self.pos)
     }
 }
 

@@ -291,6 +291,12 @@ impl<S: Space> MirrorWalls<S> {
         }
     }
 
+    /// Whether `x` lies on the fluid side of every wall.
+    #[inline]
+    pub fn holds(&self, x: S::Vector) -> bool {
+        self.walls.iter().all(|w| w.distance(x) >= 0.0)
+    }
+
     /// Keeps one particle in the domain after a step moved it: in a periodic domain a
     /// particle that left through one end comes back in at the other; then, when the walls
     /// `reflect`, a particle that the step carried across a wall is put back: its position mirrored

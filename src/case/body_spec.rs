@@ -152,6 +152,12 @@ pub struct BodySpec {
     /// completing dummy particles, Adami et al. 2012) or `"dummy-repulsive"` (both).
     #[serde(default)]
     pub boundary: BodyBoundary,
+    /// Put back a fluid particle that a step carried into the body, as the mirror walls do
+    /// (`tank.reflect_crossings`). Resolved default: on for `boundary = "dummy"`, whose
+    /// dummy rows leave the body's inside empty, so that a particle pushed through them at an
+    /// impact stays there; off with the repulsion (the paper's method as it was).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reflect_crossings: Option<bool>,
     /// Length of the measuring section (m): `body.csv`'s `fz_section` is fz times it
     /// (method.md §6: the drop test measured a 0.2 m section).
     #[serde(default = "default_section")]
@@ -271,6 +277,13 @@ fn default_cp_times() -> Vec<f64> {
 }
 
 impl BodySpec {
+    /// `body.reflect_crossings`, or its default for the body's boundary before
+    /// [`super::Case::resolve`] filled it in.
+    pub fn reflects_crossings(&self) -> bool {
+        self.reflect_crossings
+            .unwrap_or(self.boundary == BodyBoundary::Dummy)
+    }
+
     /// 3D: true if the body is centred on the tank's face y = 0 (`body.y = 0` with
     /// `body.length`, or a mesh symmetric about its plane y = 0): validation admits that
     /// only where the face is a mirror wall, which makes it a symmetry plane through the

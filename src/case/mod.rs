@@ -161,6 +161,9 @@ impl Case {
         if self.numerics.artificial_viscosity.is_none() {
             self.numerics.artificial_viscosity = Some(self.default_artificial_viscosity());
         }
+        if let Some(b) = self.body.as_mut() {
+            b.reflect_crossings = Some(b.reflects_crossings());
+        }
     }
 
     /// Whether the momentum equation uses the artificial viscosity (resolved default:

@@ -69,10 +69,20 @@ impl TriMesh {
         winding_above(&column_crossings(self, x.truncate()), x.z) != 0
     }
 
-    /// Distance from `x` to the surface (m): to the nearest triangle, skipping those whose
-    /// bounding box is farther than the nearest so far.
+    /// Distance from `x` to the surface (m).
     pub fn distance(&self, x: DVec3) -> f64 {
-        let mut best = f64::INFINITY;
+        (self
+            .closest_where(x, |_| true)
+            .expect("a mesh has triangles")
+            - x)
+            .length()
+    }
+
+    /// The point of the surface nearest to `x` among those `accept` takes: the nearest
+    /// point of each triangle, skipping those whose bounding box is farther than the
+    /// nearest so far; none if `accept` takes no triangle's.
+    pub fn closest_where(&self, x: DVec3, accept: impl Fn(DVec3) -> bool) -> Option<DVec3> {
+        let (mut best, mut point) = (f64::INFINITY, None);
         for t in 0..self.triangles.len() {
             let [a, b, c] = self.corners(t);
             let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
@@ -80,9 +90,13 @@ impl TriMesh {
             if gap.length_squared() >= best * best {
                 continue;
             }
-            best = best.min((closest_on_triangle(x, a, b, c) - x).length());
+            let q = closest_on_triangle(x, a, b, c);
+            let r = (q - x).length();
+            if r < best && accept(q) {
+                (best, point) = (r, Some(q));
+            }
         }
-        best
+        point
     }
 }
 
@@ -174,6 +188,11 @@ mod tests {
             assert_eq!(m.contains(x), inside, "{x}");
             assert!((m.distance(x) - d).abs() < 1e-12, "{x}: {}", m.distance(x));
         }
+        // The nearest surface point of an inside point is on its nearest face.
+        let q = m
+            .closest_where(DVec3::new(0.1, 0.4, 0.5), |_| true)
+            .unwrap();
+        assert!((q - DVec3::new(0.0, 0.4, 0.5)).length() < 1e-12, "{q}");
     }
 
     #[test]

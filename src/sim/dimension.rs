@@ -39,6 +39,14 @@ pub trait SimSpace: MlsSpace + LaneSpace {
     /// Distance from `x` to the body's surface (m).
     fn body_distance(b: &Body<Self>, x: Self::Vector) -> f64;
 
+    /// The point of the body's surface nearest to `x`, a point inside it, among those
+    /// `open` takes (m); none if it takes none.
+    fn body_exit(
+        b: &Body<Self>,
+        x: Self::Vector,
+        open: impl Fn(Self::Vector) -> bool,
+    ) -> Option<Self::Vector>;
+
     /// A point of the body outside the tank, if any (the body must stay inside).
     fn body_outside_tank(b: &Body<Self>, case: &Case) -> Option<Self::Vector>;
 
@@ -73,6 +81,14 @@ impl SimSpace for D2 {
 
     fn body_distance(b: &Body, x: glam::DVec2) -> f64 {
         b.distance(x)
+    }
+
+    fn body_exit(
+        b: &Body,
+        x: glam::DVec2,
+        open: impl Fn(glam::DVec2) -> bool,
+    ) -> Option<glam::DVec2> {
+        b.nearest_exit(x, open)
     }
 
     fn body_outside_tank(b: &Body, case: &Case) -> Option<glam::DVec2> {
@@ -124,6 +140,14 @@ impl SimSpace for D3 {
 
     fn body_distance(b: &Body<D3>, x: glam::DVec3) -> f64 {
         b.distance(x)
+    }
+
+    fn body_exit(
+        b: &Body<D3>,
+        x: glam::DVec3,
+        open: impl Fn(glam::DVec3) -> bool,
+    ) -> Option<glam::DVec3> {
+        b.nearest_exit(x, open)
     }
 
     fn body_outside_tank(b: &Body<D3>, case: &Case) -> Option<glam::DVec3> {

@@ -1,5 +1,6 @@
 //! A running simulation: the state, the boundaries, and one method.md §8 step at a time.
 
+mod body_crossing;
 mod dimension;
 mod evaluation;
 mod guard;
@@ -9,6 +10,7 @@ mod shifting;
 pub use dimension::SimSpace;
 pub use evaluation::FusedImpl;
 use evaluation::{EvaluationParams, Plan};
+use body_crossing::reflect_from_body;
 use guard::Guard;
 pub use guard::format_point;
 
@@ -466,21 +468,28 @@ impl<S: SimSpace> Simulation<S> {
     /// (8.1) predictor over `half_dt`, particles kept in the domain; returns the wall
     /// reflections.
     fn predictor(&mut self, half_dt: f64) -> usize {
-        let walls = self.mirror.as_ref();
-        let (reflections, _) = predict(&mut self.fluid, half_dt, |x, u, _| {
-            (walls.map_or(0, |m| m.enforce(x, u)), false)
-        });
+        // The body moves first: a particle the stage carried into it is put back against
+        // its surface at the same stage.
         if let Some(b) = &mut self.body {
             b.advance(half_dt);
         }
+        let walls = self.mirror.as_ref();
+        let body = self.body.as_ref().filter(|b| b.reflect_crossings);
+        let (reflections, _) = predict(&mut self.fluid, half_dt, |x, u, _| {
+            let n = walls.map_or(0, |m| m.enforce(x, u));
+            (
+                n + body.map_or(0, |b| reflect_from_body(b, walls, x, u)),
+                false,
+            )
+        });
         reflections
     }
 }
 
-/// (8.2)–(8.3) corrector and advance over `dt` of the lent fluid and the body:
-/// r^{n+1} = r^n + Δt V^{½}, particles kept in the domain by the mirror walls and the
-/// runtime guards applied in the same pass; returns the wall reflections and the number of
-/// particles the guards caught.
+/// (8.2)–(8.3) corrector and advance over `dt` of the body and the lent fluid:
+/// r^{n+1} = r^n + Δt V^{½}, particles kept in the domain by the mirror walls and out of the
+/// body ([`reflect_from_body`]) and the runtime guards applied in the same pass; returns the
+/// reflections and the number of particles the guards caught.
 fn correct_and_advance<S: SimSpace>(
     lent: Lent<S>,
     walls: Option<&MirrorWalls<S>>,
@@ -488,15 +497,18 @@ fn correct_and_advance<S: SimSpace>(
     body: Option<&mut Body<S>>,
     dt: f64,
 ) -> (usize, usize) {
-    let counts = advance(lent, dt, |x, u, r| {
-        let n = walls.map_or(0, |m| m.enforce(x, u));
-        (n, guard.fault(*x, *u, r).is_some())
-    });
-    if let Some(b) = body {
+    let body = body.map(|b| {
         b.advance(dt);
-    }
-    counts
+        &*b
+    });
+    let body = body.filter(|b| b.reflect_crossings);
+    advance(lent, dt, |x, u, r| {
+        let n = walls.map_or(0, |m| m.enforce(x, u));
+        let n = n + body.map_or(0, |b| reflect_from_body(b, walls, x, u));
+        (n, guard.fault(*x, *u, r).is_some())
+    })
 }
+
 
 impl<S: SimSpace> Simulation<S> {
     /// Heap bytes held by the simulation's per-particle data: the fluid arrays, the images,
