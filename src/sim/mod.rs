@@ -7,10 +7,10 @@ mod guard;
 mod sampling;
 mod shifting;
 
+use body_crossing::reflect_from_body;
 pub use dimension::SimSpace;
 pub use evaluation::FusedImpl;
 use evaluation::{EvaluationParams, Plan};
-use body_crossing::reflect_from_body;
 use guard::Guard;
 pub use guard::format_point;
 
@@ -508,7 +508,6 @@ fn correct_and_advance<S: SimSpace>(
         (n, guard.fault(*x, *u, r).is_some())
     })
 }
-
 
 impl<S: SimSpace> Simulation<S> {
     /// Heap bytes held by the simulation's per-particle data: the fluid arrays, the images,
