@@ -32,7 +32,7 @@ pub struct SensorSummary {
     pub band_peak: Option<(f64, f64)>,
     /// With `sensors.peak_window`: the largest centred moving average of p/(ρ0 g H) over
     /// that window and its t √(g/H), computed and measured (the raw peak of an impact is a
-    /// spike of one or two samples that sharpens as dx falls; docs/dimensions.md).
+    /// spike of a few samples that sharpens as dx falls; docs/dimensions.md).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub peak_averaged: Option<(f64, f64)>,
     /// The measured record's `peak_averaged`, the same average taken.
