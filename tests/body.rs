@@ -394,3 +394,83 @@ fn similarity_peak_within_ten_percent_at_the_default_spacing() {
         );
     }
 }
+
+/// method.md (6.8), `body.dummy_velocity = "mirrored"`: in a fluid moving uniformly at u
+/// the extrapolated velocity is u, so every dummy with fluid in its support carries u with
+/// its normal part relative to the body V reversed and its tangential part kept, exact to
+/// round-off (1e-12 m/s); each normal is a unit vector pointing out of the body (a step of
+/// the dummy's depth along it leaves the body), and the default `"body"` keeps V.
+#[test]
+fn mirrored_dummies_reverse_the_normal_velocity() {
+    let mut keys = common::small_wedge_keys();
+    keys.extend(["body.keel_height=-0.1".into(), "body.velocity=-1.0".into()]);
+    let (u, v_body) = (glam::DVec2::new(0.3, -0.7), glam::DVec2::new(0.0, -1.0));
+    for (mode, mirrored) in [("body", false), ("mirrored", true)] {
+        let mut keys = keys.clone();
+        keys.push(format!("body.dummy_velocity=\"{mode}\""));
+        let c = case::load("wedge-constant", &keys, None, None).unwrap().0;
+        let mut sim: Simulation = Simulation::new(&c);
+        sim.fluid.vel.iter_mut().for_each(|v| *v = u);
+        sim.evaluate();
+        let b = sim.body.as_ref().unwrap();
+        let (mut wet, mut worst) = (0, 0.0f64);
+        for (k, (&x, &uw)) in b.dummies.pos.iter().zip(&b.dummies.vel).enumerate() {
+            if !mirrored {
+                assert_eq!(uw, v_body, "dummy {k}");
+                continue;
+            }
+            let n = b.dummy_normal[k];
+            assert!(
+                (n.length() - 1.0).abs() < 1e-12,
+                "dummy {k}: |n| = {}",
+                n.length()
+            );
+            assert!(
+                !b.holds(x + n * (b.distance(x) + 1e-6)),
+                "dummy {k}: n points in"
+            );
+            if uw == v_body {
+                continue; // no fluid in its support
+            }
+            wet += 1;
+            let (rel, rel_w) = (u - v_body, uw - v_body);
+            let t = glam::DVec2::new(-n.y, n.x);
+            worst = worst
+                .max((rel_w.dot(n) + rel.dot(n)).abs())
+                .max((rel_w.dot(t) - rel.dot(t)).abs());
+        }
+        if mirrored {
+            println!(
+                "{wet} of {} dummies wet, worst error {worst:.2e} m/s",
+                b.dummies.len()
+            );
+            assert!(wet > 30, "the submerged wedge's dummies see fluid: {wet}");
+            assert!(worst < 1e-12, "{worst} m/s");
+        }
+    }
+}
+
+/// A body at rest has no ½ ρ0 V² to scale C_p by: its `cp_times` still give the wall
+/// pressures (`cp_t<time>.csv` with p and a NaN `Cp`), no Cp picture, and the run goes on to
+/// its end (it used to stop on an empty plot). The coarse wedge held still, half immersed,
+/// to a `cp_time` at 10 ms: the wet wall particles read a positive pressure.
+#[test]
+fn a_body_at_rest_writes_its_wall_pressure_without_cp() {
+    let mut keys = common::small_wedge_keys();
+    keys.retain(|k| !k.starts_with("body.cp_times") && !k.starts_with("time.t_end"));
+    let keys: Vec<&str> = keys.iter().map(String::as_str).collect();
+    let mut sets = keys.clone();
+    sets.extend([
+        "body.keel_height=-0.1",
+        "body.velocity=0.0",
+        "body.cp_times=[0.01]",
+        "time.t_end=0.012",
+    ]);
+    let (_, dir) = common::run_builtin("wedge-constant", &sets, None, None, "at-rest");
+    let text = std::fs::read_to_string(dir.join("cp_t0.01.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert!(rows.len() > 5, "wet wall particles: {}", rows.len());
+    assert!(rows.iter().all(|r| r[5] == "NaN"), "Cp of a body at rest");
+    assert!(rows.iter().any(|r| r[4].parse::<f64>().unwrap() > 100.0), "p > 100 Pa");
+    assert!(!dir.join("cp_t0.01_Zf.png").exists());
+}

@@ -5,7 +5,9 @@
 
 use crate::boundary::{RepulsiveParams, RepulsiveWall};
 use crate::case::geometry::body_outline;
-use crate::case::{BodyBoundary, BodyMotion, BodySpec, Case, ForceMethod, PressureReading};
+use crate::case::{
+    BodyBoundary, BodyMotion, BodySpec, Case, DummyVelocity, ForceMethod, PressureReading,
+};
 use crate::dim::Vector;
 use crate::eos::Tait;
 use crate::kernel::Kernel;
@@ -66,6 +68,11 @@ pub struct Body<S: Space = D2> {
     /// Dummy particles in world coordinates with their extrapolated state (empty without).
     pub dummies: Dummies<S>,
     dummy_local: Vec<S::Vector>,
+    /// The dummies' velocity in the pair terms (`body.dummy_velocity`, method.md (6.8)).
+    pub dummy_velocity: DummyVelocity,
+    /// The outward unit normal of the surface nearest to each dummy (the body does not
+    /// rotate), set by the simulation with `dummy_velocity = "mirrored"`; else empty.
+    pub dummy_normal: Vec<S::Vector>,
     /// method.md §6 pressure force −Σ (p_M − P0) n_M dS_M of the last evaluation (N/m in 2D, N in 3D).
     pub force_pressure: S::Vector,
     /// Reaction to what the body exerts on the fluid (the repulsion and the dummies' pair
@@ -186,6 +193,8 @@ impl<S: Space> Body<S> {
             reflect_crossings: spec.reflects_crossings(),
             dummies,
             dummy_local,
+            dummy_velocity: spec.dummy_velocity,
+            dummy_normal: Vec::new(),
             force_pressure: S::Vector::ZERO,
             force_interaction: S::Vector::ZERO,
             dummy_force: Vec::new(),
@@ -355,7 +364,10 @@ impl<S: Space> Body<S> {
     /// W_wf, a_w the body's acceleration, and ρ_w from the equation of state. Without fluid
     /// in its support a dummy carries the background pressure P0. Below, p_w is bounded by
     /// P0 when walls may not pull (`tank.wall_tension = false`), else by the lowest fluid
-    /// pressure it sees (the equation of state stays invertible).
+    /// pressure it sees (the equation of state stays invertible). With `dummy_velocity =
+    /// "mirrored"` also its velocity, method.md (6.8): the fluid's û_w = Σ_f u_f W_wf /
+    /// Σ_f W_wf with its normal part relative to the body V mirrored,
+    /// u_w = û_w − 2 ((û_w − V)·n_w) n_w (V without fluid in the support).
     pub fn extrapolate_dummies<K: Kernel>(
         &mut self,
         kernel: &K,
@@ -364,11 +376,19 @@ impl<S: Space> Body<S> {
         may_pull: bool,
     ) {
         let ga = self.gravity - self.acceleration();
+        let (vb, normal) = (self.vel, &self.dummy_normal);
+        let mirrored = self.dummy_velocity == DummyVelocity::Mirrored;
+        assert!(
+            !mirrored || normal.len() == self.dummies.len(),
+            "mirrored dummy velocities need the dummies' normals"
+        );
         let d = &mut self.dummies;
         d.p.par_iter_mut()
             .zip(d.rho.par_iter_mut())
+            .zip(d.vel.par_iter_mut())
             .zip(d.pos.par_iter())
-            .for_each(|((p, rho), &xw)| {
+            .enumerate()
+            .for_each(|(k, (((p, rho), u), &xw))| {
                 let e = Extrapolated::at(kernel, sources, eos, xw, ga);
                 let pw = if e.sum_w > 0.0 {
                     if may_pull {
@@ -381,6 +401,14 @@ impl<S: Space> Body<S> {
                 };
                 *p = pw;
                 *rho = eos.density(pw);
+                if mirrored {
+                    *u = if e.sum_w > 0.0 {
+                        let (uf, n) = (e.u_sum / e.sum_w, normal[k]);
+                        uf - n * (2.0 * (uf - vb).dot(n))
+                    } else {
+                        vb
+                    };
+                }
             });
     }
 
@@ -523,9 +551,11 @@ impl Body<D2> {
 /// The fluid's pressure extrapolated to a point x_w of a body moving with acceleration
 /// a (Adami et al. 2012, eq. 27): p = [Σ_f p_f W_wf + (g − a)·Σ_f ρ_f (x_w − x_f) W_wf] /
 /// Σ_f W_wf over the fluid particles f in the support, with the sums it came from.
-struct Extrapolated {
+struct Extrapolated<S: Space> {
     /// The extrapolated pressure (Pa; meaningless where `sum_w` is 0).
     p: f64,
+    /// Σ_f u_f W_wf (1/(m s) in 3D).
+    u_sum: S::Vector,
     /// Σ_f W_wf (1/m²).
     sum_w: f64,
     /// Σ_f W_wf V_f (–).
@@ -542,8 +572,8 @@ pub(crate) fn dummy_layers(case: &Case) -> usize {
     (support / case.numerics.dx).ceil() as usize
 }
 
-impl Extrapolated {
-    fn at<K: Kernel, S: Space>(
+impl<S: Space> Extrapolated<S> {
+    fn at<K: Kernel>(
         kernel: &K,
         sources: &SourceSet<S>,
         eos: &Tait,
@@ -551,6 +581,7 @@ impl Extrapolated {
         ga: S::Vector,
     ) -> Self {
         let (mut sp, mut sr, mut sw, mut swv) = (0.0, S::Vector::ZERO, 0.0, 0.0);
+        let mut su = S::Vector::ZERO;
         let mut p_min = f64::INFINITY;
         let mut count = 0;
         sources.for_each_fluid_neighbor(xw, kernel.radius(), |xf, _, hf| {
@@ -559,12 +590,14 @@ impl Extrapolated {
             sp += pf * w;
             sr += (xw - xf) * (hf.rho * w);
             sw += w;
+            su += hf.vel * w;
             swv += w * hf.vol();
             p_min = p_min.min(pf);
             count += 1;
         });
         Self {
             p: (sp + ga.dot(sr)) / sw,
+            u_sum: su,
             sum_w: sw,
             sum_wv: swv,
             p_min,

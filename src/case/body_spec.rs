@@ -76,6 +76,20 @@ pub enum BodyBoundary {
     DummyRepulsive,
 }
 
+/// The velocity the body's dummy particles carry in the fluid's pair terms (continuity,
+/// XSPH, the dissipation), method.md (6.8).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum DummyVelocity {
+    /// The body's velocity (Adami et al. 2012 for the continuity equation).
+    #[default]
+    Body,
+    /// The fluid's velocity extrapolated to the dummy with its normal part relative to the
+    /// body mirrored (free slip): a particle approaching the surface meets one approaching
+    /// it as fast, as at a mirror wall (the wall state of Zhang, Hu & Adams 2017).
+    Mirrored,
+}
+
 impl BodyBoundary {
     /// True with dummy particles.
     pub fn has_dummies(self) -> bool {
@@ -158,6 +172,9 @@ pub struct BodySpec {
     /// impact stays there; off with the repulsion (the paper's method as it was).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub reflect_crossings: Option<bool>,
+    /// The dummies' velocity in the pair terms (method.md (6.8)): `"body"` or `"mirrored"`.
+    #[serde(default)]
+    pub dummy_velocity: DummyVelocity,
     /// Length of the measuring section (m): `body.csv`'s `fz_section` is fz times it
     /// (method.md §6: the drop test measured a 0.2 m section).
     #[serde(default = "default_section")]

@@ -208,7 +208,12 @@ impl BodyProbe {
                 zf: z / z_d,
                 zc: (x.y - keel.y) / z_d,
                 p: b.wall_p[k],
-                cp: (b.wall_p[k] - p0) / q,
+                // No C_p for a body at rest or rising (no ½ ρ0 V² to scale by): NaN.
+                cp: if q > 0.0 && v > 0.0 {
+                    (b.wall_p[k] - p0) / q
+                } else {
+                    f64::NAN
+                },
             });
         }
         write_atomic(
@@ -217,7 +222,10 @@ impl BodyProbe {
         )?;
         let profile = rows.iter().map(|r| [r.zf, r.cp]).collect();
         self.profiles.push((sim.t, profile));
-        cp_plots(&sim.case, t, &rows, z_d, v, dir)
+        if rows.iter().any(|r| r.cp.is_finite()) {
+            cp_plots(&sim.case, t, &rows, z_d, v, dir)?;
+        }
+        Ok(())
     }
 
     /// Writes `body.csv` and the plots, and returns the summary figures.

@@ -39,3 +39,25 @@ pub(super) fn reflect_from_body<S: SimSpace>(
     }
     1
 }
+
+/// The outward unit normal of the surface nearest to each dummy of `b` for `body.dummy_velocity
+/// = "mirrored"` (method.md (6.8)): from the dummy to its nearest exit point, the point
+/// [`reflect_from_body`] would put a particle there back through, so that a face on a
+/// tank wall is not taken. Zero for a dummy with no exit (none in a body inside the tank).
+pub(super) fn dummy_normals<S: SimSpace>(
+    b: &Body<S>,
+    walls: Option<&MirrorWalls<S>>,
+) -> Vec<S::Vector> {
+    b.dummies
+        .pos
+        .iter()
+        .map(|&x| {
+            let open = |q: S::Vector| walls.is_none_or(|m| m.holds(q + (q - x)));
+            S::body_exit(b, x, open).map_or(S::Vector::ZERO, |q| {
+                let out = q - x;
+                let d = out.length();
+                if d > 0.0 { out / d } else { S::Vector::ZERO }
+            })
+        })
+        .collect()
+}

@@ -17,7 +17,7 @@ pub use guard::format_point;
 use crate::analysis::front::surge_front;
 use crate::body::Body;
 use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
-use crate::case::{Case, ImagePressure, geometry};
+use crate::case::{Case, DummyVelocity, ImagePressure, geometry};
 use crate::density::{DensityReinit, reinit_density};
 use crate::eos::Tait;
 use crate::integrate::{advance, extremes, predict, time_step};
@@ -204,6 +204,12 @@ impl<S: SimSpace> Simulation<S> {
             fluid,
             initial_mass,
         };
+        // method.md (6.8): the dummies' normals, fixed in the body.
+        if let Some(b) = sim.body.as_mut()
+            && b.dummy_velocity == DummyVelocity::Mirrored
+        {
+            b.dummy_normal = body_crossing::dummy_normals(b, sim.mirror.as_ref());
+        }
         sim.reorder();
         sim
     }
