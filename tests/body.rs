@@ -468,9 +468,16 @@ fn a_body_at_rest_writes_its_wall_pressure_without_cp() {
     ]);
     let (_, dir) = common::run_builtin("wedge-constant", &sets, None, None, "at-rest");
     let text = std::fs::read_to_string(dir.join("cp_t0.01.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = text.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
     assert!(rows.len() > 5, "wet wall particles: {}", rows.len());
     assert!(rows.iter().all(|r| r[5] == "NaN"), "Cp of a body at rest");
-    assert!(rows.iter().any(|r| r[4].parse::<f64>().unwrap() > 100.0), "p > 100 Pa");
+    assert!(
+        rows.iter().any(|r| r[4].parse::<f64>().unwrap() > 100.0),
+        "p > 100 Pa"
+    );
     assert!(!dir.join("cp_t0.01_Zf.png").exists());
 }
