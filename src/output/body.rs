@@ -208,8 +208,8 @@ impl BodyProbe {
                 zf: z / z_d,
                 zc: (x.y - keel.y) / z_d,
                 p: b.wall_p[k],
-                // No C_p for a body at rest or rising (no ½ ρ0 V² to scale by): NaN.
-                cp: if q > 0.0 && v > 0.0 {
+                // No C_p for a body at rest (no ½ ρ0 V² to scale by): NaN.
+                cp: if q > 0.0 {
                     (b.wall_p[k] - p0) / q
                 } else {
                     f64::NAN
