@@ -419,7 +419,7 @@ fn mirrored_dummies_reverse_the_normal_velocity() {
                 assert_eq!(uw, v_body, "dummy {k}");
                 continue;
             }
-            let n = b.dummy_normal[k];
+            let n = b.dummy_normal.as_ref().expect("normals with \"mirrored\"")[k];
             assert!(
                 (n.length() - 1.0).abs() < 1e-12,
                 "dummy {k}: |n| = {}",

@@ -5,9 +5,7 @@
 
 use crate::boundary::{RepulsiveParams, RepulsiveWall};
 use crate::case::geometry::body_outline;
-use crate::case::{
-    BodyBoundary, BodyMotion, BodySpec, Case, DummyVelocity, ForceMethod, PressureReading,
-};
+use crate::case::{BodyBoundary, BodyMotion, BodySpec, Case, ForceMethod, PressureReading};
 use crate::dim::Vector;
 use crate::eos::Tait;
 use crate::kernel::Kernel;
@@ -68,11 +66,10 @@ pub struct Body<S: Space = D2> {
     /// Dummy particles in world coordinates with their extrapolated state (empty without).
     pub dummies: Dummies<S>,
     dummy_local: Vec<S::Vector>,
-    /// The dummies' velocity in the pair terms (`body.dummy_velocity`, method.md (6.8)).
-    pub dummy_velocity: DummyVelocity,
-    /// The outward unit normal of the surface nearest to each dummy (the body does not
-    /// rotate), set by the simulation with `dummy_velocity = "mirrored"`; else empty.
-    pub dummy_normal: Vec<S::Vector>,
+    /// `body.dummy_velocity = "mirrored"` (method.md (6.8)): the outward unit normal of the
+    /// surface nearest to each dummy (the body does not rotate), set by the simulation;
+    /// `None` with the body's velocity.
+    pub dummy_normal: Option<Vec<S::Vector>>,
     /// method.md §6 pressure force −Σ (p_M − P0) n_M dS_M of the last evaluation (N/m in 2D, N in 3D).
     pub force_pressure: S::Vector,
     /// Reaction to what the body exerts on the fluid (the repulsion and the dummies' pair
@@ -193,8 +190,7 @@ impl<S: Space> Body<S> {
             reflect_crossings: spec.reflects_crossings(),
             dummies,
             dummy_local,
-            dummy_velocity: spec.dummy_velocity,
-            dummy_normal: Vec::new(),
+            dummy_normal: None,
             force_pressure: S::Vector::ZERO,
             force_interaction: S::Vector::ZERO,
             dummy_force: Vec::new(),
@@ -376,12 +372,7 @@ impl<S: Space> Body<S> {
         may_pull: bool,
     ) {
         let ga = self.gravity - self.acceleration();
-        let (vb, normal) = (self.vel, &self.dummy_normal);
-        let mirrored = self.dummy_velocity == DummyVelocity::Mirrored;
-        assert!(
-            !mirrored || normal.len() == self.dummies.len(),
-            "mirrored dummy velocities need the dummies' normals"
-        );
+        let (vb, normal) = (self.vel, self.dummy_normal.as_deref());
         let d = &mut self.dummies;
         d.p.par_iter_mut()
             .zip(d.rho.par_iter_mut())
@@ -401,7 +392,7 @@ impl<S: Space> Body<S> {
                 };
                 *p = pw;
                 *rho = eos.density(pw);
-                if mirrored {
+                if let Some(normal) = normal {
                     *u = if e.sum_w > 0.0 {
                         let (uf, n) = (e.u_sum / e.sum_w, normal[k]);
                         uf - n * (2.0 * (uf - vb).dot(n))

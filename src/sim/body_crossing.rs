@@ -23,8 +23,7 @@ pub(super) fn reflect_from_body<S: SimSpace>(
         return 0;
     }
     let from = *x;
-    let open = |q: S::Vector| walls.is_none_or(|m| m.holds(q + (q - from)));
-    let Some(q) = S::body_exit(b, from, open) else {
+    let Some(q) = exit_point(b, walls, from) else {
         return 0;
     };
     let out = q - from;
@@ -40,10 +39,22 @@ pub(super) fn reflect_from_body<S: SimSpace>(
     1
 }
 
+/// The surface point nearest to `x` (inside `b`) through which a particle there leaves
+/// into the tank: only points q whose mirror 2q − x lies in the tank are exits, so a face
+/// on a mirror wall (a box standing on the floor) is not one.
+#[inline]
+fn exit_point<S: SimSpace>(
+    b: &Body<S>,
+    walls: Option<&MirrorWalls<S>>,
+    x: S::Vector,
+) -> Option<S::Vector> {
+    S::body_exit(b, x, |q| walls.is_none_or(|m| m.holds(q + (q - x))))
+}
+
 /// The outward unit normal of the surface nearest to each dummy of `b` for `body.dummy_velocity
-/// = "mirrored"` (method.md (6.8)): from the dummy to its nearest exit point, the point
-/// [`reflect_from_body`] would put a particle there back through, so that a face on a
-/// tank wall is not taken. Zero for a dummy with no exit (none in a body inside the tank).
+/// = "mirrored"` (method.md (6.8)): from the dummy to its [`exit_point`], the point
+/// [`reflect_from_body`] would put a particle there back through. Zero for a dummy with no
+/// exit (none in a body inside the tank).
 pub(super) fn dummy_normals<S: SimSpace>(
     b: &Body<S>,
     walls: Option<&MirrorWalls<S>>,
@@ -52,8 +63,7 @@ pub(super) fn dummy_normals<S: SimSpace>(
         .pos
         .iter()
         .map(|&x| {
-            let open = |q: S::Vector| walls.is_none_or(|m| m.holds(q + (q - x)));
-            S::body_exit(b, x, open).map_or(S::Vector::ZERO, |q| {
+            exit_point(b, walls, x).map_or(S::Vector::ZERO, |q| {
                 let out = q - x;
                 let d = out.length();
                 if d > 0.0 { out / d } else { S::Vector::ZERO }

@@ -205,10 +205,10 @@ impl<S: SimSpace> Simulation<S> {
             initial_mass,
         };
         // method.md (6.8): the dummies' normals, fixed in the body.
-        if let Some(b) = sim.body.as_mut()
-            && b.dummy_velocity == DummyVelocity::Mirrored
+        if let (Some(b), Some(spec)) = (sim.body.as_mut(), &case.body)
+            && spec.dummy_velocity == DummyVelocity::Mirrored
         {
-            b.dummy_normal = body_crossing::dummy_normals(b, sim.mirror.as_ref());
+            b.dummy_normal = Some(body_crossing::dummy_normals(b, sim.mirror.as_ref()));
         }
         sim.reorder();
         sim
