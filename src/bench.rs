@@ -208,12 +208,26 @@ pub fn cases(quick: bool) -> Result<Vec<BenchCase>> {
     } else {
         &[204_800.0, 1_000_000.0]
     };
+    // The Verlet scheme (method.md (8.4)–(8.6), one evaluation a step) beside the
+    // predictor–corrector: DualSPHysics's `-verlet` set-up of docs/performance.md.
+    let verlet = |mut c: Case| {
+        c.numerics.integrator = crate::integrate::Integrator::Verlet;
+        c
+    };
     for &n in sizes_3d {
         add(
             format!("dambreak3d-wendland-{}", k(n)),
             dambreak_3d_case(n)?,
         );
+        add(
+            format!("dambreak3d-wendland-verlet-{}", k(n)),
+            verlet(dambreak_3d_case(n)?),
+        );
     }
+    add(
+        format!("dambreak-wendland-verlet-{}", k(big)),
+        verlet(dambreak_case(big, true)?),
+    );
     Ok(v)
 }
 
@@ -467,8 +481,9 @@ pub fn run(a: &BenchOptions) -> Result<()> {
         );
     }
     println!(
-        "(each step is two force evaluations of the method.md §8 predictor–corrector; pair \
-         interactions = particle-steps × neighbours)\nwritten {} in {:.0} s",
+        "(each step is two force evaluations of the method.md §8 predictor–corrector, one in \
+         the `-verlet-` set-ups; pair interactions = particle-steps × neighbours)\nwritten {} \
+         in {:.0} s",
         path.display(),
         started.elapsed().as_secs_f64()
     );

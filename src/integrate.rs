@@ -1,9 +1,23 @@
-//! method.md §8 predictor–corrector (Monaghan) and the method.md §2 time step.
+//! method.md §8 time integration (the predictor–corrector of Monaghan, the Verlet scheme)
+//! and the method.md §2 time step.
 
 use crate::eos::Tait;
 use crate::particles::{Fluid, Lent};
 use crate::space::{Coords, Space};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The time integration of method.md §8 (`numerics.integrator`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// The predictor–corrector (8.1)–(8.3): two force evaluations a step (the paper's).
+    #[default]
+    PredictorCorrector,
+    /// The Verlet scheme (8.4)–(8.6): one force evaluation a step, an Euler step every
+    /// `numerics.verlet_euler_every` steps.
+    Verlet,
+}
 
 /// method.md §2: Δt = CFL · min( h/(c_max + u_max), sqrt(h/|f|_max), h²/ν_max ). A criterion
 /// whose denominator is zero (no acceleration, no physical viscosity) drops out.
@@ -140,6 +154,67 @@ where
     sums
 }
 
+/// method.md (8.4)–(8.6) Verlet step over `dt` from the state n and the derivatives at n
+/// (one evaluation): r^{n+1} = r^n + Δt ṙ^n + ½ Δt² F^n, and u^{n+1} = u^{n−1} + 2 Δt F^n,
+/// ρ^{n+1} = ρ^{n−1} + 2 Δt D^n, or with `euler` (8.6) u^{n+1} = u^n + Δt F^n,
+/// ρ^{n+1} = ρ^n + Δt D^n. Between steps the start-of-step arrays `vel_n`, `rho_n` hold
+/// u^{n−1}, ρ^{n−1}; where they are not held (the first step) the step is an Euler step and
+/// sizes them. A particle that `post` reflects starts its next step from its reflected
+/// velocity (u^n := u^{n+1}), so that the leap does not carry it back through the wall.
+/// `post` is as for [`predict`].
+pub fn verlet<S: Space, F>(fluid: &mut Fluid<S>, dt: f64, euler: bool, post: F) -> (usize, usize)
+where
+    F: Fn(&mut S::Vector, &mut S::Vector, f64) -> (usize, bool) + Sync,
+{
+    let Fluid {
+        pos,
+        vel,
+        rho,
+        vel_n,
+        rho_n,
+        acc,
+        drho,
+        drdt,
+        ..
+    } = fluid;
+    let n = pos.len();
+    assert!(
+        vel.len() == n && rho.len() == n && acc.len() == n && drho.len() == n && drdt.len() == n,
+        "verlet: the state and the derivatives must be held"
+    );
+    let euler = euler || vel_n.len() != n || rho_n.len() != n;
+    if vel_n.len() != n || rho_n.len() != n {
+        *vel_n = vec![S::Vector::ZERO; n];
+        *rho_n = vec![0.0; n];
+    }
+    let (half_dt2, two_dt) = (0.5 * dt * dt, 2.0 * dt);
+    pos.par_iter_mut()
+        .zip(vel.par_iter_mut())
+        .zip(rho.par_iter_mut())
+        .zip(vel_n.par_iter_mut())
+        .zip(rho_n.par_iter_mut())
+        .enumerate()
+        .with_min_len(4096)
+        .map(|(i, ((((x, u), r), u_prev), r_prev))| {
+            let (u0, r0) = (*u, *r);
+            *x += drdt[i] * dt + acc[i] * half_dt2;
+            if euler {
+                *u = u0 + acc[i] * dt;
+                *r = r0 + drho[i] * dt;
+            } else {
+                *u = *u_prev + acc[i] * two_dt;
+                *r = *r_prev + drho[i] * two_dt;
+            }
+            (*u_prev, *r_prev) = (u0, r0);
+            let (reflections, bad) = post(x, u, *r);
+            if reflections > 0 {
+                *u_prev = *u;
+            }
+            (reflections, usize::from(bad))
+        })
+        .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+}
+
 /// The loop of [`predict`] and [`advance`]: `set` writes particle i's new position,
 /// velocity and density into `out`, then `post` sees them; the sums of `post`'s reflections
 /// and faults over the fluid (independent of the thread count).
@@ -220,6 +295,74 @@ mod tests {
             assert_eq!(f.acc[i], start.acc[i]);
         }
         assert_eq!(f.spare, half_vel);
+    }
+
+    /// The Verlet step (8.4)–(8.6): the first step (no u^{n−1} held) is an Euler step that
+    /// keeps u^n, ρ^n for the next one; the next leaps over 2 Δt from them; a particle that
+    /// `post` reflects starts its next leap from its reflected velocity; `euler` forces
+    /// (8.6).
+    #[test]
+    fn verlet_leaps_from_the_previous_state() {
+        let mut f = Fluid::<D2>::default();
+        for i in 0..3000u32 {
+            let s = (i.wrapping_mul(2_654_435_761) >> 8) as f64 / (1u32 << 24) as f64;
+            f.push(Vector::new(s, 1.0 - s), 1000.0 + s, 1.0);
+            let n = f.len() - 1;
+            f.vel[n] = Vector::new(0.3 * s, -0.2);
+            f.acc[n] = Vector::new(-9.81 * s, 4.0);
+            f.drdt[n] = f.vel[n] + Vector::new(1e-3, 0.0);
+            f.drho[n] = 50.0 * (s - 0.5);
+        }
+        let dt = 2.5e-4;
+        let s0 = f.clone();
+        let (n, bad) = verlet(&mut f, dt, false, |_, _, _| (0, false));
+        assert_eq!((n, bad), (0, 0));
+        for i in 0..f.len() {
+            assert_eq!(
+                f.pos[i],
+                s0.pos[i] + (s0.drdt[i] * dt + s0.acc[i] * (0.5 * dt * dt))
+            );
+            assert_eq!(
+                f.vel[i],
+                s0.vel[i] + s0.acc[i] * dt,
+                "the first step is Euler"
+            );
+            assert_eq!(f.rho[i], s0.rho[i] + s0.drho[i] * dt);
+            assert_eq!((f.vel_n[i], f.rho_n[i]), (s0.vel[i], s0.rho[i]));
+        }
+        // The second step leaps from u^0, ρ^0; particle 7 is "reflected".
+        let s1 = f.clone();
+        let (n, _) = verlet(&mut f, dt, false, |x, u, _| {
+            if *x == s1.pos[7] + (s1.drdt[7] * dt + s1.acc[7] * (0.5 * dt * dt)) {
+                u.x = -u.x;
+                (1, false)
+            } else {
+                (0, false)
+            }
+        });
+        assert_eq!(n, 1);
+        for i in 0..f.len() {
+            let mut u = s0.vel[i] + s1.acc[i] * (2.0 * dt);
+            if i == 7 {
+                u.x = -u.x;
+                assert_eq!(
+                    f.vel_n[i], u,
+                    "a reflected particle leaps from its new velocity"
+                );
+            } else {
+                assert_eq!(f.vel_n[i], s1.vel[i]);
+            }
+            assert_eq!(f.vel[i], u);
+            assert_eq!(f.rho[i], s0.rho[i] + s1.drho[i] * (2.0 * dt));
+            assert_eq!(f.rho_n[i], s1.rho[i]);
+        }
+        // (8.6) when asked.
+        let s2 = f.clone();
+        verlet(&mut f, dt, true, |_, _, _| (0, false));
+        for i in 0..f.len() {
+            assert_eq!(f.vel[i], s2.vel[i] + s2.acc[i] * dt);
+            assert_eq!(f.rho[i], s2.rho[i] + s2.drho[i] * dt);
+        }
     }
 
     /// The maxima taken once over ρ, |u|² and |a|² equal the per-particle maxima of c(ρ),

@@ -34,9 +34,10 @@ pub struct Fluid<S: Space = D2> {
     /// Position at the start of the step, held from the predictor
     /// ([`crate::integrate::predict`]) to the final advance; empty between steps.
     pub pos_n: Vec<S::Vector>,
-    /// Velocity at the start of the step (as `pos_n`).
+    /// Velocity at the start of the step (as `pos_n`); with the Verlet scheme
+    /// ([`crate::integrate::verlet`]) u^{n−1}, held between steps.
     pub vel_n: Vec<S::Vector>,
-    /// Density at the start of the step (as `pos_n`).
+    /// Density at the start of the step (as `vel_n`).
     pub rho_n: Vec<f64>,
 
     /// Du/Dt of the last evaluation (m/s²).
@@ -215,6 +216,13 @@ impl<S: Space> Fluid<S> {
         gather_swap(&mut self.vel, &mut self.acc, order);
         gather_swap(&mut self.rho, &mut self.drho, order);
         gather_swap(&mut self.mass, &mut self.drho, order);
+        // The Verlet scheme's u^{n−1}, ρ^{n−1} (method.md (8.4)), where held.
+        if self.vel_n.len() == n {
+            gather_swap(&mut self.vel_n, &mut self.acc, order);
+        }
+        if self.rho_n.len() == n {
+            gather_swap(&mut self.rho_n, &mut self.drho, order);
+        }
         {
             use rayon::prelude::*;
             self.acc.par_iter_mut().for_each(|a| *a = S::Vector::ZERO);

@@ -41,6 +41,16 @@ const BAD_INPUTS: &[(&str, &[&str], &[&str])] = &[
     ),
     (
         "dambreak",
+        &["numerics.verlet_euler_every=0"],
+        &["numerics.verlet_euler_every", "0", "≥ 1"],
+    ),
+    (
+        "dambreak",
+        &["numerics.integrator=\"leapfrog\""],
+        &["numerics.integrator", "leapfrog", "verlet"],
+    ),
+    (
+        "dambreak",
         &["numerics.h_over_dx=-1.3"],
         &["numerics.h_over_dx", "-1.3", "positive"],
     ),
@@ -332,6 +342,11 @@ fn key_paths() -> &'static [(String, toml::Value)] {
         for (k, v) in [
             ("numerics.fixed_dt", f.clone()),
             ("numerics.reinit_every", i.clone()),
+            ("numerics.verlet_euler_every", i.clone()),
+            (
+                "numerics.integrator",
+                toml::Value::String("verlet".to_string()),
+            ),
             ("numerics.reorder_every", i.clone()),
             ("numerics.cells_per_support", i.clone()),
             ("numerics.mls_max_condition", f.clone()),
@@ -503,6 +518,31 @@ fn restart_is_bit_identical_for_a_free_body() {
             "0.06",
             "--set",
             "body.motion=\"free\"",
+            "--set",
+            "body.cp_times=[0.04]",
+        ],
+        "0.025",
+        &["series.csv", "body.csv", "cp_t0.04.csv"],
+    );
+}
+
+/// The Verlet scheme keeps u^{n−1}, ρ^{n−1} (and the body's V^{n−1}) between steps: the
+/// checkpoint holds them, and the reorderings permute them (an Euler step every third
+/// step, so that the leaps (8.5) read them).
+#[test]
+fn restart_is_bit_identical_with_verlet() {
+    restart_is_bit_identical(
+        "restart-verlet",
+        "buoyancy",
+        &[
+            "--t-end",
+            "0.06",
+            "--set",
+            "body.motion=\"free\"",
+            "--set",
+            "numerics.integrator=\"verlet\"",
+            "--set",
+            "numerics.verlet_euler_every=3",
             "--set",
             "body.cp_times=[0.04]",
         ],

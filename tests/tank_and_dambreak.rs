@@ -61,9 +61,11 @@ fn hydrostatic_at_rest(sets: &[&str]) {
     });
 }
 
-/// Front samples (T, Z) of the built-in dam break at spacing `dx` (None: default).
-fn dambreak_front(dx: Option<f64>) -> Vec<(f64, f64)> {
-    let (c, _) = case::load("dambreak", &[], dx, None).unwrap();
+/// Front samples (T, Z) of the built-in dam break at spacing `dx` (None: default) with the
+/// case keys `sets`.
+fn dambreak_front(dx: Option<f64>, sets: &[&str]) -> Vec<(f64, f64)> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let (c, _) = case::load("dambreak", &sets, dx, None).unwrap();
     let db = c.dambreak.clone().unwrap();
     pool(2).install(|| {
         let mut sim = <Simulation>::new(&c);
@@ -106,7 +108,7 @@ fn slope(curve: &[(f64, f64)], t0: f64, t1: f64) -> f64 {
 #[test]
 #[ignore = "fails: max relative front error 14.4 % (at T = 1.19) at the default spacing; see docs/validation.md"]
 fn dambreak_front_within_5_percent_of_martin_moyce() {
-    let sim = dambreak_front(None);
+    let sim = dambreak_front(None, &[]);
     let e = front_error(&sim, &martin_moyce_table()).unwrap();
     assert!(
         e.max_rel < 0.05,
@@ -121,7 +123,18 @@ fn dambreak_front_within_5_percent_of_martin_moyce() {
 /// is the allowance for the 2D inviscid-wall model). Also prints the position errors.
 #[test]
 fn dambreak_front_speed_matches_martin_moyce() {
-    let sim = dambreak_front(None);
+    front_speed_matches_martin_moyce(&[]);
+}
+
+/// The same with the Verlet scheme (method.md (8.4)–(8.6), one force evaluation a step):
+/// the same reference and tolerance.
+#[test]
+fn dambreak_front_speed_matches_martin_moyce_with_verlet() {
+    front_speed_matches_martin_moyce(&["numerics.integrator=\"verlet\""]);
+}
+
+fn front_speed_matches_martin_moyce(sets: &[&str]) {
+    let sim = dambreak_front(None, sets);
     let reference = martin_moyce_table();
     let late: Vec<(f64, f64)> = reference.iter().copied().filter(|p| p.0 >= 1.95).collect();
     assert_eq!(late.len(), 9);
@@ -129,7 +142,7 @@ fn dambreak_front_speed_matches_martin_moyce() {
     let e_all = front_error(&sim, &reference).unwrap();
     let (s_sim, s_ref) = (slope(&sim, 2.0, 3.3), slope(&reference, 2.0, 3.3));
     println!(
-        "front: T >= 2 max {:.2} % RMS {:.2} %; all points max {:.2} % RMS {:.2} %; dZ/dT {s_sim:.3} vs {s_ref:.3}",
+        "{sets:?} front: T >= 2 max {:.2} % RMS {:.2} %; all points max {:.2} % RMS {:.2} %; dZ/dT {s_sim:.3} vs {s_ref:.3}",
         100.0 * e_late.max_rel,
         100.0 * e_late.rms_rel,
         100.0 * e_all.max_rel,

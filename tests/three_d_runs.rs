@@ -79,6 +79,21 @@ fn hydrostatic_box_stays_at_rest() {
     );
 }
 
+/// The same box with the Verlet scheme (method.md (8.4)–(8.6)): the same criteria and
+/// tolerance (measured: see docs/performance.md, "One evaluation a step").
+#[test]
+fn hydrostatic_box_stays_at_rest_with_verlet() {
+    let r = box_at_rest(&["numerics.integrator=\"verlet\""]);
+    let err = (r.p_bottom / r.p_layer - 1.0).abs();
+    assert!(
+        err < 0.01,
+        "bottom pressure {} Pa vs {} Pa: {:.2} %",
+        r.p_bottom,
+        r.p_layer,
+        100.0 * err
+    );
+}
+
 /// The criterion, bottom-layer pressure within 2 % of ρ0 g H, needs about 30 layers
 /// (the layer's depth alone is dx/(2H) short): `hydrostatic-3d` at dx = H/30 in a
 /// 0.04 m × 0.04 m box, 4320 particles (measured −0.66 %; about 20 minutes here,

@@ -25,6 +25,7 @@ use std::sync::Arc;
 mod extruded;
 mod loads;
 mod meshed;
+mod motion;
 
 /// A rigid body and its state, in the space `S`: its motion, the dummies' extrapolated
 /// pressure and the repulsion are written for any space, its geometry and sensing for the
@@ -307,52 +308,6 @@ impl<S: Space> Body<S> {
     /// World position of wall particle `k` (m).
     pub fn wall_pos(&self, k: usize) -> S::Vector {
         self.local[k] + self.pos
-    }
-
-    /// The force that drives the body (N/m in 2D, N in 3D), by `body.force_method`. On a
-    /// symmetry plane without its y component: the two halves' cancel, and the body stays
-    /// on the plane.
-    pub fn force(&self) -> S::Vector {
-        let mut f = match self.method {
-            ForceMethod::Pressure => self.force_pressure,
-            ForceMethod::Interaction => self.force_interaction,
-        };
-        if self.symmetric {
-            f[1] = 0.0;
-        }
-        f
-    }
-
-    /// method.md §6: dV/dt = F/M + g for a free body; zero for a prescribed one (m/s²).
-    pub fn acceleration(&self) -> S::Vector {
-        match self.motion {
-            BodyMotion::Free => self.force() / self.mass + self.gravity,
-            BodyMotion::Prescribed => S::Vector::ZERO,
-        }
-    }
-
-    /// Puts the body at `pos` moving at `vel` (a restart), its wall particles with it.
-    pub fn set_state(&mut self, pos: S::Vector, vel: S::Vector) {
-        self.pos = pos;
-        self.vel = vel;
-        self.save_step_start();
-        self.place_wall();
-    }
-
-    /// Saves the state at the start of a step.
-    pub fn save_step_start(&mut self) {
-        self.pos_n = self.pos;
-        self.vel_n = self.vel;
-    }
-
-    /// method.md §8 stage of the body, as the fluid's: X = Xⁿ + τ V(stage), V = Vⁿ + τ A(stage),
-    /// with V and A of the last evaluation (τ = Δt/2 predicts, τ = Δt advances).
-    pub fn advance(&mut self, tau: f64) {
-        let a = self.acceleration();
-        let v_stage = self.vel;
-        self.pos = self.pos_n + v_stage * tau;
-        self.vel = self.vel_n + a * tau;
-        self.place_wall();
     }
 
     /// Pressure and density of every dummy particle w from the fluid around it (Adami et

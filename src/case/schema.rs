@@ -5,6 +5,7 @@ use super::body_spec::BodySpec;
 use super::probe_spec::{Gauges, Sensors};
 use crate::boundary::Slip;
 use crate::density::DensityReinit;
+use crate::integrate::Integrator;
 use crate::kernel::KernelKind;
 use crate::physics::artificial_viscosity::ArtificialViscosity;
 use crate::physics::params::Dissipation;
@@ -291,6 +292,21 @@ pub struct Numerics {
     /// The Riemann dissipation's limiter η (–, method.md (2.14); Zhang et al. 2017: 3).
     #[serde(default = "default_riemann_limiter")]
     pub riemann_limiter: f64,
+    /// The time integration (method.md §8): `"predictor-corrector"` (the default, the
+    /// paper's: two force evaluations a step) or `"verlet"` (8.4)–(8.6) (one).
+    #[serde(default)]
+    pub integrator: Integrator,
+    /// Verlet: the steps between the Euler steps (8.6), which keep the leaps over 2 Δt of
+    /// the even and the odd steps together (steps; 1: every step). DualSPHysics's
+    /// `VerletSteps` is 40; the free-drop wedge stops at 40, `dambreak-3d` at 5, the
+    /// Martin & Moyce dam break and the box at rest at 1; 3 runs all four
+    /// (docs/performance.md, "One evaluation a step").
+    #[serde(default = "default_verlet_euler_every")]
+    pub verlet_euler_every: u64,
+}
+
+fn default_verlet_euler_every() -> u64 {
+    3
 }
 
 fn default_riemann_limiter() -> f64 {

@@ -6,6 +6,7 @@ mod evaluation;
 mod guard;
 mod sampling;
 mod shifting;
+mod verlet;
 
 use body_crossing::reflect_from_body;
 pub use dimension::SimSpace;
@@ -20,7 +21,7 @@ use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
 use crate::case::{Case, DummyVelocity, ImagePressure, geometry};
 use crate::density::{DensityReinit, reinit_density};
 use crate::eos::Tait;
-use crate::integrate::{advance, extremes, predict, time_step};
+use crate::integrate::{Integrator, advance, extremes, predict, time_step};
 use crate::neighbors::{Dummies, ImageParams, SourceSet};
 use crate::particles::{Fluid, Lent, PermuteScratch};
 use crate::physics::reference::count_pairs;
@@ -127,6 +128,9 @@ pub struct SimState<S: SimSpace = D2> {
     /// and interaction forces of the last evaluation (N/m; the dummy pressures of the next
     /// one depend on the acceleration they give).
     pub body: Option<[S::Vector; 4]>,
+    /// The body's V^{n−1} of the Verlet scheme (method.md (8.4); m/s); none with the
+    /// predictor–corrector.
+    pub body_previous_velocity: Option<S::Vector>,
 }
 
 /// The simulation state, in the plane (`D2`, the default) or in space (`D3`).
@@ -227,6 +231,11 @@ impl<S: SimSpace> Simulation<S> {
                 .body
                 .as_ref()
                 .map(|b| [b.pos, b.vel, b.force_pressure, b.force_interaction]),
+            body_previous_velocity: self
+                .body
+                .as_ref()
+                .filter(|_| self.case.numerics.integrator == Integrator::Verlet)
+                .map(|b| b.previous_velocity()),
         }
     }
 
@@ -244,6 +253,9 @@ impl<S: SimSpace> Simulation<S> {
             (Some(b), Some([pos, vel, fp, fi])) => {
                 b.set_state(pos, vel);
                 (b.force_pressure, b.force_interaction) = (fp, fi);
+                if let Some(v) = s.body_previous_velocity {
+                    b.set_previous_velocity(v);
+                }
             }
             (None, None) => {}
             _ => return Err("the checkpoint and the case disagree on the body".into()),
@@ -388,8 +400,16 @@ impl<S: SimSpace> Simulation<S> {
         r
     }
 
-    /// Advances one method.md §8 predictor–corrector step, not past `t_stop`.
+    /// Advances one method.md §8 step (of `numerics.integrator`), not past `t_stop`.
     pub fn step(&mut self, t_stop: f64) -> Result<StepInfo, Instability> {
+        match self.case.numerics.integrator {
+            Integrator::PredictorCorrector => self.step_predictor_corrector(t_stop),
+            Integrator::Verlet => self.step_verlet(t_stop),
+        }
+    }
+
+    /// One method.md (8.1)–(8.3) predictor–corrector step, not past `t_stop`.
+    fn step_predictor_corrector(&mut self, t_stop: f64) -> Result<StepInfo, Instability> {
         let n = &self.case.numerics;
         let reorder = self.step > 0 && self.step.is_multiple_of(n.reorder_every);
         let reinit = self.step > 0 && self.step.is_multiple_of(n.reinit_every);
@@ -428,6 +448,18 @@ impl<S: SimSpace> Simulation<S> {
             correct_and_advance(lent, walls, &guard, ev.body.as_deref_mut(), dt)
         });
         reflections += n;
+        self.finish_step(dt, shepard, reflections, bad)
+    }
+
+    /// The end of a step of `dt`: the shifting, the time and the step's figures, and the
+    /// guards' verdict (`bad` particles caught in the final update).
+    fn finish_step(
+        &mut self,
+        dt: f64,
+        shepard: usize,
+        reflections: usize,
+        bad: usize,
+    ) -> Result<StepInfo, Instability> {
         if self.case.shifting.is_on() {
             self.timed(|t| &mut t.integrate, |s| s.shift_particles(dt));
         }
@@ -442,7 +474,7 @@ impl<S: SimSpace> Simulation<S> {
                     images: s.sources.n_images(),
                     wall_reflections: reflections,
                 };
-                // The fluid's guards ran in the final advance; the full check names the
+                // The fluid's guards ran in the final update; the full check names the
                 // offenders.
                 if bad > 0 { s.check() } else { s.check_body() }
             },

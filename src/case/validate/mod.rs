@@ -213,6 +213,13 @@ pub fn validate(case: &Case) -> Validation {
             );
         }
     }
+    if n.verlet_euler_every == 0 {
+        c.err(
+            "numerics.verlet_euler_every",
+            0,
+            "must be a whole number of steps ≥ 1 (1: every step an Euler step)",
+        );
+    }
     if n.reinit_every == 0 {
         c.err(
             "numerics.reinit_every",
