@@ -20,6 +20,20 @@ struct AtRest {
     p_layer: f64,
 }
 
+impl AtRest {
+    /// The bottom layer's mean pressure within `tol` (relative) of ρ0 g (H − dx/2).
+    fn assert_layer_within(&self, tol: f64) {
+        let err = (self.p_bottom / self.p_layer - 1.0).abs();
+        assert!(
+            err < tol,
+            "bottom pressure {} Pa vs {} Pa: {:.2} %",
+            self.p_bottom,
+            self.p_layer,
+            100.0 * err
+        );
+    }
+}
+
 /// Runs the built-in `hydrostatic-3d` with `sets` for 1 s on 2 threads and checks that no
 /// particle crossed a wall (none reflected back, none outside the box) and that the kinetic
 /// energy stayed below 1e-4 ρ0 g H² × the floor area throughout.
@@ -68,30 +82,14 @@ fn box_at_rest(sets: &[&str]) -> AtRest {
 /// ρ0 g H; the comparison with ρ0 g H itself is the ignored test below, at 30 layers.
 #[test]
 fn hydrostatic_box_stays_at_rest() {
-    let r = box_at_rest(&[]);
-    let err = (r.p_bottom / r.p_layer - 1.0).abs();
-    assert!(
-        err < 0.01,
-        "bottom pressure {} Pa vs {} Pa: {:.2} %",
-        r.p_bottom,
-        r.p_layer,
-        100.0 * err
-    );
+    box_at_rest(&[]).assert_layer_within(0.01);
 }
 
 /// The same box with the Verlet scheme (method.md (8.4)–(8.6)): the same criteria and
 /// tolerance (measured: see docs/performance.md, "One evaluation a step").
 #[test]
 fn hydrostatic_box_stays_at_rest_with_verlet() {
-    let r = box_at_rest(&["numerics.integrator=\"verlet\""]);
-    let err = (r.p_bottom / r.p_layer - 1.0).abs();
-    assert!(
-        err < 0.01,
-        "bottom pressure {} Pa vs {} Pa: {:.2} %",
-        r.p_bottom,
-        r.p_layer,
-        100.0 * err
-    );
+    box_at_rest(&["numerics.integrator=\"verlet\""]).assert_layer_within(0.01);
 }
 
 /// The criterion, bottom-layer pressure within 2 % of ρ0 g H, needs about 30 layers

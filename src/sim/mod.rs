@@ -410,12 +410,6 @@ impl<S: SimSpace> Simulation<S> {
 
     /// One method.md (8.1)–(8.3) predictor–corrector step, not past `t_stop`.
     fn step_predictor_corrector(&mut self, t_stop: f64) -> Result<StepInfo, Instability> {
-        let n = &self.case.numerics;
-        let reorder = self.step > 0 && self.step.is_multiple_of(n.reorder_every);
-        let reinit = self.step > 0 && self.step.is_multiple_of(n.reinit_every);
-        if reorder {
-            self.timed(|t| &mut t.reorder, Self::reorder);
-        }
         self.timed(
             |t| &mut t.integrate,
             |s| {
@@ -424,16 +418,7 @@ impl<S: SimSpace> Simulation<S> {
                 }
             },
         );
-        // Fⁿ, Dⁿ, Vⁿ at the state n (re-initialised first every `reinit_every` steps: the
-        // re-initialised density is the new state at n).
-        self.timed(|t| &mut t.neighbours, Self::prepare);
-        let shepard = if reinit {
-            self.timed(|t| &mut t.reinit, Self::reinit_density)
-        } else {
-            0
-        };
-        self.derivatives();
-        let dt = self.timed(|t| &mut t.integrate, |s| s.time_step(t_stop))?;
+        let (_, shepard, dt) = self.evaluate_at_n(t_stop)?;
         // (8.1) predictor: the state at n + ½.
         let mut reflections = self.timed(|t| &mut t.integrate, |s| s.predictor(0.5 * dt));
         self.timed(|t| &mut t.neighbours, Self::prepare);
@@ -449,6 +434,28 @@ impl<S: SimSpace> Simulation<S> {
         });
         reflections += n;
         self.finish_step(dt, shepard, reflections, bad)
+    }
+
+    /// The start of every step: the reordering (every `reorder_every` steps), then Fⁿ, Dⁿ,
+    /// Vⁿ at the state n (re-initialised first every `reinit_every` steps: the
+    /// re-initialised density is the new state at n) and the step (2.10). Returns whether
+    /// the density was re-initialised, the Shepard fallbacks and Δt.
+    fn evaluate_at_n(&mut self, t_stop: f64) -> Result<(bool, usize, f64), Instability> {
+        let n = &self.case.numerics;
+        let reorder = self.step > 0 && self.step.is_multiple_of(n.reorder_every);
+        let reinit = self.step > 0 && self.step.is_multiple_of(n.reinit_every);
+        if reorder {
+            self.timed(|t| &mut t.reorder, Self::reorder);
+        }
+        self.timed(|t| &mut t.neighbours, Self::prepare);
+        let shepard = if reinit {
+            self.timed(|t| &mut t.reinit, Self::reinit_density)
+        } else {
+            0
+        };
+        self.derivatives();
+        let dt = self.timed(|t| &mut t.integrate, |s| s.time_step(t_stop))?;
+        Ok((reinit, shepard, dt))
     }
 
     /// The end of a step of `dt`: the shifting, the time and the step's figures, and the

@@ -13,21 +13,11 @@ impl<S: SimSpace> Simulation<S> {
     /// is then not the density the leap should start from). The body moves first, as in the
     /// predictor–corrector, so that a particle carried into it is put back at the same step.
     pub(super) fn step_verlet(&mut self, t_stop: f64) -> Result<StepInfo, Instability> {
-        let n = &self.case.numerics;
-        let reorder = self.step > 0 && self.step.is_multiple_of(n.reorder_every);
-        let reinit = self.step > 0 && self.step.is_multiple_of(n.reinit_every);
-        let euler = reinit || self.step.is_multiple_of(n.verlet_euler_every);
-        if reorder {
-            self.timed(|t| &mut t.reorder, Self::reorder);
-        }
-        self.timed(|t| &mut t.neighbours, Self::prepare);
-        let shepard = if reinit {
-            self.timed(|t| &mut t.reinit, Self::reinit_density)
-        } else {
-            0
-        };
-        self.derivatives();
-        let dt = self.timed(|t| &mut t.integrate, |s| s.time_step(t_stop))?;
+        let (reinit, shepard, dt) = self.evaluate_at_n(t_stop)?;
+        let euler = reinit
+            || self
+                .step
+                .is_multiple_of(self.case.numerics.verlet_euler_every);
         let (reflections, bad) = self.timed(
             |t| &mut t.integrate,
             |s| {
