@@ -118,6 +118,20 @@ pub fn reinit_density<K: Kernel, S: MlsSpace>(
     src: &SourceSet<S>,
     out: &mut [f64],
 ) -> ReinitStats {
+    reinit_density_counting(kernel, method, max_condition, src, out, None)
+}
+
+/// [`reinit_density`], its Shepard fallbacks counted only where `counted` is set (all
+/// particles where it is `None`): a rank of a distributed run counts its own particles, not
+/// its halo.
+pub fn reinit_density_counting<K: Kernel, S: MlsSpace>(
+    kernel: &K,
+    method: DensityReinit,
+    max_condition: f64,
+    src: &SourceSet<S>,
+    out: &mut [f64],
+    counted: Option<&[bool]>,
+) -> ReinitStats {
     let radius = kernel.radius();
     let inv_h = 1.0 / kernel.h();
     let fallbacks: usize = out
@@ -144,7 +158,7 @@ pub fn reinit_density<K: Kernel, S: MlsSpace>(
                 }
                 None => {
                     *rho_out = shepard;
-                    1
+                    usize::from(counted.is_none_or(|c| c[i]))
                 }
             }
         })

@@ -14,6 +14,8 @@ pub mod case;
 pub mod checkpoint;
 pub mod density;
 pub mod dim;
+#[cfg(feature = "mpi")]
+pub mod distributed;
 pub mod eos;
 pub mod extrusion;
 pub mod integrate;
@@ -21,6 +23,7 @@ pub mod kernel;
 pub mod mesh;
 pub mod neighbors;
 pub mod output;
+pub mod particle_rows;
 pub mod particles;
 pub mod physics;
 pub mod polygon;

@@ -195,6 +195,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         None => run(RunArgs::default()),
+        #[cfg(feature = "mpi")]
+        Some(Command::Run(a)) => return distributed::run(a),
+        #[cfg(not(feature = "mpi"))]
         Some(Command::Run(a)) => run(a),
         Some(Command::Resume(a)) => resume(a),
         Some(Command::Reproduce(a)) => reproduce_cmd(a),
@@ -248,7 +251,7 @@ fn fronts_cmd(dirs: &[PathBuf], output: &std::path::Path) -> Result<ExitCode> {
 /// Refuses to start a fresh run over a finished or resumable one unless `force`; with
 /// `force`, drops the old checkpoint so it cannot be resumed by mistake. A stopped run's
 /// diagnosis goes with the fresh start.
-fn guard_output(dir: &std::path::Path, force: bool) -> Result<()> {
+fn guard_output(dir: &std::path::Path, force: bool, remove: bool) -> Result<()> {
     let ck = dir.join(rheosph::checkpoint::FILE);
     let status = rheosph::output::read_status(dir);
     if !force {
@@ -266,8 +269,11 @@ fn guard_output(dir: &std::path::Path, force: bool) -> Result<()> {
                 dir.display()
             );
         }
-    } else if ck.exists() {
+    } else if ck.exists() && remove {
         std::fs::remove_file(&ck).with_context(|| format!("removing {}", ck.display()))?;
+    }
+    if !remove {
+        return Ok(());
     }
     // The diagnosis of a run this one replaces would read as this one's.
     let diagnosis = dir.join("diagnosis.txt");
@@ -302,18 +308,88 @@ fn interrupt_flag() -> Option<Arc<AtomicBool>> {
 }
 
 fn run(a: RunArgs) -> Result<ExitCode> {
+    run_on(a, None)
+}
+
+/// `rheosph run` in one process (`ranks` none) or as a rank of a distributed run, where
+/// rank 0 alone prints and touches the output folder.
+fn run_on(a: RunArgs, ranks: Option<(rheosph::run::RankSource, usize)>) -> Result<ExitCode> {
+    let root = ranks.as_ref().is_none_or(|r| r.1 == 0);
     let name = a.case.as_deref().unwrap_or(builtin::DEFAULT_CASE);
     // Everything is validated before the output folder is touched.
     let (case, validation) = case::load(name, &a.set, a.dx, a.t_end)?;
     let out_dir = a
         .output
         .unwrap_or_else(|| PathBuf::from("out").join(&case.name));
-    let opts = a.control.options(out_dir)?;
-    for w in &validation.warnings {
-        eprintln!("warning: {w}");
+    let mut opts = a.control.options(out_dir)?;
+    opts.ranks = ranks.map(|r| r.0);
+    if !root {
+        opts.progress = Progress::Quiet;
+        opts.interrupt = None;
     }
-    guard_output(&opts.out_dir, a.force)?;
-    execute(&case, &opts, a.control.quiet, "")
+    if root {
+        for w in &validation.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    // Every rank checks; only rank 0 removes (the checks read the same folder, and with
+    // --force nothing is refused).
+    guard_output(&opts.out_dir, a.force, root)?;
+    execute(&case, &opts, a.control.quiet || !root, "")
+}
+
+#[cfg(feature = "mpi")]
+mod distributed {
+    //! `rheosph run` under `mpirun` (the `mpi` feature; docs/distributed.md).
+    use super::{ExitCode, RunArgs, run_on};
+    use mpi::topology::SimpleCommunicator;
+    use mpi::traits::Communicator;
+    use rheosph::distributed::MpiDomain;
+    use rheosph::run::{RankLocal, RankSource, Ranks};
+    use rheosph::sim::Domain;
+    use rheosph::space::{D2, D3};
+    use std::sync::Arc;
+
+    struct World;
+
+    impl Ranks for World {
+        fn plane(&self) -> Box<dyn Domain<D2>> {
+            Box::new(MpiDomain::new(SimpleCommunicator::world()))
+        }
+        fn space(&self) -> Box<dyn Domain<D3>> {
+            Box::new(MpiDomain::new(SimpleCommunicator::world()))
+        }
+    }
+
+    /// Runs the case as one rank of `MPI_COMM_WORLD`. An error every rank meets alike (the
+    /// case, the output folder, a case the ranks cannot share) is printed by rank 0 and
+    /// every rank exits with 2; any other error stops all ranks (`MPI_Abort`), never a hang.
+    pub fn run(a: RunArgs) -> ExitCode {
+        let Some((universe, _)) = mpi::initialize_with_threading(mpi::Threading::Serialized) else {
+            eprintln!("error: MPI could not be initialised");
+            return ExitCode::from(2);
+        };
+        let world = universe.world();
+        let (rank, size) = (world.rank() as usize, world.size() as usize);
+        match run_on(a, Some((RankSource(Arc::new(World)), rank))) {
+            Ok(code) => code,
+            Err(e) => {
+                let collective = e.downcast_ref::<RankLocal>().is_none();
+                if rank == 0 || !collective {
+                    let who = if size > 1 && rank > 0 {
+                        format!(" (rank {rank})")
+                    } else {
+                        String::new()
+                    };
+                    eprintln!("error{who}: {e:#}");
+                }
+                if !collective && size > 1 {
+                    world.abort(2);
+                }
+                ExitCode::from(2)
+            }
+        }
+    }
 }
 
 fn reproduce_cmd(a: ReproduceArgs) -> Result<ExitCode> {
@@ -385,7 +461,14 @@ fn execute(
             out_dir.display()
         );
     }
-    let r = run_case(case, opts)?;
+    let r = run_case(case, opts).map_err(|e| {
+        // In a distributed run, an error of the run itself may be this rank's alone.
+        if opts.ranks.is_some() && e.downcast_ref::<rheosph::run::Unshareable>().is_none() {
+            e.context(rheosph::run::RankLocal)
+        } else {
+            e
+        }
+    })?;
     let s = &r.summary;
     if r.interrupted() {
         eprintln!(

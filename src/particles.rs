@@ -351,6 +351,12 @@ impl<'a, S: Space> Lent<'a, S> {
     pub(crate) fn give_back(self) -> &'a mut Fluid<S> {
         self.fluid
     }
+
+    /// The lent fluid itself, for the row operations of a distributed run
+    /// ([`crate::particle_rows`]), which treat every array alike.
+    pub(crate) fn fluid_mut(&mut self) -> &mut Fluid<S> {
+        self.fluid
+    }
 }
 
 /// k_i from the switch array, 1 where it is not held.

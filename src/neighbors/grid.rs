@@ -101,6 +101,9 @@ pub struct CellGrid<S: Space = D2> {
     /// `order[slot]` is the index, in the input slice, of the point in that sorted slot.
     order: Vec<u32>,
     keys: Vec<u32>,
+    /// The box the layout covers, if given ([`CellGrid::set_bounds`]); the points' own
+    /// bounding box otherwise.
+    bounds: Option<(S::Vector, S::Vector)>,
 }
 
 impl<S: Space> CellGrid<S> {
@@ -130,28 +133,15 @@ impl<S: Space> CellGrid<S> {
         per_radius: usize,
         keys: &mut [u32],
     ) {
-        assert!(radius > 0.0 && radius.is_finite() && per_radius >= 1);
-        let cell_size = radius / per_radius as f64;
-        self.reach = per_radius as isize;
-        self.cell_size = cell_size;
-        self.inv_cell = 1.0 / cell_size;
-        let (lo, hi) = parts
-            .iter()
-            .filter(|p| !p.is_empty())
-            .map(|p| bounding_box(p))
-            .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
-            .unwrap_or((S::Vector::ZERO, S::Vector::splat(1.0)));
-        // A margin of empty cells on each side keeps queries near the edges in range.
-        self.origin = lo - S::Vector::splat(cell_size * per_radius as f64);
-        let extent = hi - self.origin;
-        for d in 0..S::DIM {
-            self.dims.as_mut()[d] = (extent[d] * self.inv_cell).floor() as usize + 1 + per_radius;
-        }
-        let ncell: usize = self.dims.as_ref().iter().product();
-        assert!(
-            ncell < u32::MAX as usize,
-            "neighbour grid would need {ncell} cells: the particles spread over too large a region"
-        );
+        let (lo, hi) = self.bounds.unwrap_or_else(|| {
+            parts
+                .iter()
+                .filter(|p| !p.is_empty())
+                .map(|p| bounding_box(p))
+                .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
+                .unwrap_or((S::Vector::ZERO, S::Vector::splat(1.0)))
+        });
+        self.lay_out(lo, hi, radius, per_radius);
         let (origin, inv, dims) = (self.origin, self.inv_cell, self.dims);
         let total: usize = parts.iter().map(|p| p.len()).sum();
         assert!(
@@ -170,10 +160,44 @@ impl<S: Space> CellGrid<S> {
             rest = tail;
         }
 
+        let ncell: usize = dims.as_ref().iter().product();
         self.cell_start.clear();
         resize_tight(&mut self.cell_start, ncell + 1, 0);
         resize_tight(&mut self.order, total, 0);
         counting_sort(keys, &mut self.cell_start, &mut self.order);
+    }
+
+    /// Fixes the box the next builds lay their cells over (`None`: each build's own points'
+    /// bounding box). A distributed run gives every rank the box of all ranks' points, so
+    /// that every rank has the same cells (docs/distributed.md).
+    pub fn set_bounds(&mut self, bounds: Option<(S::Vector, S::Vector)>) {
+        self.bounds = bounds;
+    }
+
+    /// Cells of side `radius/per_radius` over the box `lo`..`hi`, with a margin of empty
+    /// cells on each side that keeps queries near the edges in range.
+    pub fn lay_out(&mut self, lo: S::Vector, hi: S::Vector, radius: f64, per_radius: usize) {
+        assert!(radius > 0.0 && radius.is_finite() && per_radius >= 1);
+        let cell_size = radius / per_radius as f64;
+        self.reach = per_radius as isize;
+        self.cell_size = cell_size;
+        self.inv_cell = 1.0 / cell_size;
+        self.origin = lo - S::Vector::splat(cell_size * per_radius as f64);
+        let extent = hi - self.origin;
+        for d in 0..S::DIM {
+            self.dims.as_mut()[d] = (extent[d] * self.inv_cell).floor() as usize + 1 + per_radius;
+        }
+        let ncell: usize = self.dims.as_ref().iter().product();
+        assert!(
+            ncell < u32::MAX as usize,
+            "neighbour grid would need {ncell} cells: the particles spread over too large a region"
+        );
+    }
+
+    /// The cell key of `p` in the current layout (x fastest: the column along x is the key
+    /// modulo the first of [`CellGrid::dims`]).
+    pub fn key_of(&self, p: S::Vector) -> u32 {
+        cell_key(p, self.origin, self.inv_cell, self.dims.as_ref())
     }
 
     /// Heap bytes of the grid's arrays.

@@ -92,6 +92,9 @@ impl Probe for BodyProbe {
     fn lands_on_output_times(&self) -> bool {
         true
     }
+    fn samples(&self) -> bool {
+        true
+    }
     fn sample(&mut self, sim: &Simulation, dir: &Path, slack: f64) -> Result<()> {
         self.sample_due(sim, dir, slack)
     }

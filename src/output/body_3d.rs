@@ -306,6 +306,9 @@ impl Probe<D3> for SolidBodyProbe {
     fn lands_on_output_times(&self) -> bool {
         true
     }
+    fn samples(&self) -> bool {
+        true
+    }
     fn sample(&mut self, sim: &Simulation<D3>, dir: &Path, slack: f64) -> Result<()> {
         let Some(b) = &sim.body else {
             return Ok(());

@@ -57,6 +57,9 @@ impl Probe for ChannelProbe {
     }
 
     /// Takes a profile if the simulation has reached the next requested time.
+    fn samples(&self) -> bool {
+        true
+    }
     fn sample(&mut self, sim: &Simulation, _dir: &Path, slack: f64) -> Result<()> {
         if self.next < self.times.len() && sim.t >= self.times[self.next] - slack {
             self.profiles.push((sim.t, channel_profile(sim)));

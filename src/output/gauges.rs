@@ -115,6 +115,9 @@ impl GaugeProbe {
 
 impl<S: SimSpace> Probe<S> for GaugeProbe {
     /// A sample after the first step at or past each multiple of `gauges.sample_every`.
+    fn samples(&self) -> bool {
+        true
+    }
     fn sample(&mut self, sim: &Simulation<S>, _dir: &Path, slack: f64) -> Result<()> {
         if sample_due(&mut self.next, sim.t, self.spec.sample_every, slack) {
             self.take(sim);

@@ -19,6 +19,11 @@ pub trait Probe<S: SimSpace = D2> {
     fn lands_on_output_times(&self) -> bool {
         false
     }
+    /// Whether [`Probe::sample`] takes anything (a distributed run gathers the fluid for it
+    /// after every step, where a single process just calls it).
+    fn samples(&self) -> bool {
+        false
+    }
     /// After every step: takes what is due at the current time (`slack`: the loop's time
     /// tolerance, s), writing into `dir` what is written as it comes.
     fn sample(&mut self, _sim: &Simulation<S>, _dir: &Path, _slack: f64) -> Result<()> {

@@ -90,6 +90,9 @@ impl SensorProbe {
 impl<S: SimSpace> Probe<S> for SensorProbe {
     /// A sample after the first step at or past each multiple of `sensors.sample_every`
     /// (the time loop does not land on them: the steps are not shortened).
+    fn samples(&self) -> bool {
+        true
+    }
     fn sample(&mut self, sim: &Simulation<S>, _dir: &Path, slack: f64) -> Result<()> {
         if sample_due(&mut self.next, sim.t, self.spec.sample_every, slack) {
             self.take(sim);

@@ -10,7 +10,7 @@ use crate::output::gauges::GaugeProbe;
 use crate::output::probe::Probe;
 use crate::output::sensors::SensorProbe;
 use crate::output::{self, FrontRow, SeriesRow, Summary, csv_text, write_atomic};
-use crate::sim::{Instability, SimSpace, Simulation};
+use crate::sim::{Domain, Instability, SimSpace, Simulation};
 use crate::space::{D2, D3};
 use anyhow::{Context, Result};
 use files::{base_summary, series_row, write_diagnosis, write_progress_summary, write_snapshot};
@@ -133,7 +133,39 @@ pub struct RunOptions {
     pub interrupt: Option<Arc<AtomicBool>>,
     /// Continue from `out_dir/checkpoint.bin` instead of starting afresh.
     pub resume: bool,
+    /// The ranks of a distributed run (docs/distributed.md); `None`: one process.
+    pub ranks: Option<RankSource>,
 }
+
+/// Makes this process's [`Domain`] of a distributed run, in the space of the case.
+pub trait Ranks: Send + Sync {
+    /// The domain of a plane case.
+    fn plane(&self) -> Box<dyn Domain<D2>>;
+    /// The domain of a 3D case.
+    fn space(&self) -> Box<dyn Domain<D3>>;
+}
+
+/// A shared [`Ranks`] (the `mpi` feature's `rheosph run` makes one).
+#[derive(Clone)]
+pub struct RankSource(pub Arc<dyn Ranks>);
+
+impl std::fmt::Debug for RankSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("RankSource")
+    }
+}
+
+/// A case a distributed run cannot share out over its ranks (the same error on every
+/// rank: each exits cleanly).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Unshareable(pub String);
+
+/// Marks an error a rank of a distributed run may meet alone (writing a file): the ranks
+/// stop together (`MPI_Abort`) rather than wait for it.
+#[derive(Debug, thiserror::Error)]
+#[error("the distributed run stopped")]
+pub struct RankLocal;
 
 /// True once the Ctrl-C handler has set `flag`.
 pub fn interrupt_requested(flag: &Option<Arc<AtomicBool>>) -> bool {
@@ -151,6 +183,7 @@ impl RunOptions {
             stop_at: None,
             interrupt: None,
             resume: false,
+            ranks: None,
         }
     }
 }
@@ -197,11 +230,16 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<RunResult> {
 trait RunSpace: SimSpace {
     /// The run's probes, in the order they sample and finish.
     fn probes(st: &mut LoopState) -> Vec<&mut dyn Probe<Self>>;
+    /// This process's domain of a distributed run.
+    fn domain(r: &dyn Ranks) -> Box<dyn Domain<Self>>;
 }
 
 impl RunSpace for D2 {
     fn probes(st: &mut LoopState) -> Vec<&mut dyn Probe> {
         st.probes()
+    }
+    fn domain(r: &dyn Ranks) -> Box<dyn Domain<D2>> {
+        r.plane()
     }
 }
 
@@ -216,6 +254,9 @@ impl RunSpace for D3 {
         }
         v.extend(point_probes(&mut st.sensors, &mut st.gauges));
         v
+    }
+    fn domain(r: &dyn Ranks) -> Box<dyn Domain<D3>> {
+        r.space()
     }
 }
 
@@ -278,6 +319,16 @@ fn start<S: RunSpace>(
     dir: &Path,
 ) -> Result<(Simulation<S>, LoopState, f64)> {
     let mut sim = Simulation::<S>::new(case);
+    if let Some(r) = &opts.ranks {
+        if opts.resume {
+            return Err(Unshareable(
+                "a distributed run does not resume from a checkpoint yet (docs/distributed.md); rerun it".into(),
+            )
+            .into());
+        }
+        sim.distribute(S::domain(r.0.as_ref()))
+            .map_err(Unshareable)?;
+    }
     if opts.resume {
         let path = dir.join(crate::checkpoint::FILE);
         let ck: Checkpoint<crate::sim::SimState<S>, LoopState> = crate::checkpoint::read(&path)?;
@@ -300,9 +351,12 @@ fn start<S: RunSpace>(
             .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         return Ok((sim, ck.run, ck.wall_s));
     }
-    write_atomic(&dir.join("case.toml"), case.to_toml().as_bytes())?;
+    let root = sim.rank().0 == 0;
+    if root {
+        write_atomic(&dir.join("case.toml"), case.to_toml().as_bytes())?;
+    }
     let mut st = LoopState {
-        series: vec![series_row(&sim, 0)],
+        series: Vec::new(),
         reflections: 0,
         front: FrontProbe::default(),
         channel: ChannelProbe::new(case)?,
@@ -314,11 +368,17 @@ fn start<S: RunSpace>(
         next_out: case.time.output_every,
         next_vtk: 0.0,
     };
-    for p in S::probes(&mut st) {
-        p.row(&sim);
+    if sim.enter_global() {
+        st.series.push(series_row(&sim, 0));
+        for p in S::probes(&mut st) {
+            p.row(&sim);
+        }
+        if case.time.vtk_every > 0.0 {
+            write_snapshot(&sim, dir, &mut st.pvd)?;
+        }
     }
+    sim.leave_global();
     if case.time.vtk_every > 0.0 {
-        write_snapshot(&sim, dir, &mut st.pvd)?;
         st.next_vtk = case.time.vtk_every;
     }
     Ok((sim, st, 0.0))
@@ -329,67 +389,85 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
     std::fs::create_dir_all(dir)
         .with_context(|| format!("creating the output folder {}", dir.display()))?;
     let (mut sim, mut st, wall_before) = start::<S>(case, opts, dir)?;
-    write_progress_summary(&sim, dir, "running", wall_before)?;
+    let (rank, ranks) = sim.rank();
+    let root = rank == 0;
+    if root {
+        write_progress_summary(&sim, dir, "running", wall_before)?;
+    }
     let t_end = case.time.t_end;
     let vtk_every = case.time.vtk_every;
     let mut next_checkpoint = match opts.checkpoint_every {
         Some(e) => ((sim.t / e).floor() + 1.0) * e,
         None => f64::INFINITY,
     };
-    let mut reporter = Reporter::new(opts.progress);
+    let mut reporter = Reporter::new(if root { opts.progress } else { Progress::Quiet });
     let clock = Instant::now();
     let steps_before = sim.step;
     let mut failure: Option<Instability> = None;
     let mut interrupted: Option<String> = None;
+    // A distributed run gathers the fluid on rank 0 where an output needs it: after every
+    // step if a probe samples, otherwise at the output, snapshot and checkpoint times.
+    let sampling = ranks == 1 || S::probes(&mut st).iter().any(|p| p.samples());
     // Times are compared with a small relative slack so that steps landing a rounding
     // error short of an output time do not shift the row by a whole step.
     let slack = 1e-12 * t_end;
     while sim.t < t_end - slack {
         // Steps land exactly on the requested profile, Cp and field times (and on t_end).
         // Body runs also land on every output time: `body.csv` rows exactly
-        // `time.output_every` apart.
-        let stop = st.next_stop::<S>(t_end);
+        // `time.output_every` apart. (Rank 0's probes decide, for every rank.)
+        let stop = sim.from_rank_0(st.next_stop::<S>(t_end));
         if let Err(e) = sim.step(stop) {
             failure = Some(e);
             break;
         }
         st.reflections += sim.last.wall_reflections;
-        for p in S::probes(&mut st) {
-            p.sample(&sim, dir, slack)?;
-        }
-        if sim.t >= st.next_out - slack || sim.t >= t_end - slack {
-            st.series.push(series_row(&sim, st.reflections));
+        let out_due = sim.t >= st.next_out - slack || sim.t >= t_end - slack;
+        let vtk_due = vtk_every > 0.0 && sim.t >= st.next_vtk - slack;
+        let wall = clock.elapsed().as_secs_f64();
+        let ctrl_c =
+            sim.from_rank_0(f64::from(u8::from(interrupt_requested(&opts.interrupt)))) > 0.0;
+        let stop_at = opts.stop_at.is_some_and(|ts| sim.t >= ts - slack);
+        let halt = (ctrl_c || stop_at) && sim.t < t_end - slack;
+        let checkpoint_due = halt || sim.t >= next_checkpoint - slack;
+        if (sampling || out_due || vtk_due || checkpoint_due) && sim.enter_global() {
             for p in S::probes(&mut st) {
-                p.row(&sim);
+                p.sample(&sim, dir, slack)?;
             }
+            if out_due {
+                st.series.push(series_row(&sim, st.reflections));
+                for p in S::probes(&mut st) {
+                    p.row(&sim);
+                }
+            }
+            if vtk_due {
+                write_snapshot(&sim, dir, &mut st.pvd)?;
+            }
+            if checkpoint_due {
+                let ck = Checkpoint {
+                    version: env!("CARGO_PKG_VERSION").to_string(),
+                    case_hash: case_hash(case),
+                    wall_s: wall_before + wall,
+                    sim: sim.state(),
+                    run: &st,
+                };
+                crate::checkpoint::write(&dir.join(crate::checkpoint::FILE), &ck)?;
+            }
+        }
+        sim.leave_global();
+        if out_due {
             st.reflections = 0;
             while st.next_out <= sim.t + slack {
                 st.next_out += case.time.output_every;
             }
         }
-        if vtk_every > 0.0 && sim.t >= st.next_vtk - slack {
-            write_snapshot(&sim, dir, &mut st.pvd)?;
+        if vtk_due {
             while st.next_vtk <= sim.t + slack {
                 st.next_vtk += vtk_every;
             }
         }
-        let wall = clock.elapsed().as_secs_f64();
-        let ctrl_c = interrupt_requested(&opts.interrupt);
-        let stop_at = opts.stop_at.is_some_and(|ts| sim.t >= ts - slack);
-        let halt = (ctrl_c || stop_at) && sim.t < t_end - slack;
-        if halt || sim.t >= next_checkpoint - slack {
-            let ck = Checkpoint {
-                version: env!("CARGO_PKG_VERSION").to_string(),
-                case_hash: case_hash(case),
-                wall_s: wall_before + wall,
-                sim: sim.state(),
-                run: &st,
-            };
-            crate::checkpoint::write(&dir.join(crate::checkpoint::FILE), &ck)?;
-            if let Some(e) = opts.checkpoint_every {
-                while next_checkpoint <= sim.t + slack {
-                    next_checkpoint += e;
-                }
+        if checkpoint_due && let Some(e) = opts.checkpoint_every {
+            while next_checkpoint <= sim.t + slack {
+                next_checkpoint += e;
             }
         }
         if halt {
@@ -403,16 +481,39 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
         reporter.update(
             &sim,
             t_end,
-            sim.fluid.len() as f64 * (sim.step - steps_before) as f64 / wall.max(1e-9),
+            sim.total_particles() as f64 * (sim.step - steps_before) as f64 / wall.max(1e-9),
         );
     }
     reporter.finish();
     let wall_s = wall_before + clock.elapsed().as_secs_f64();
-    if let Some(status) = interrupted {
-        write_atomic(&dir.join("series.csv"), &csv_text(&st.series)?)?;
-        write_progress_summary(&sim, dir, &status, wall_s)?;
+    if !sim.enter_global() {
+        // The other ranks of a distributed run: rank 0 writes the files.
+        let status = failure.map_or("ok".to_string(), |e| format!("unstable: {}", e.reason));
         return Ok(RunResult {
             summary: base_summary(&sim, wall_s, threads, status),
+            series: Vec::new(),
+            front: Vec::new(),
+            front_errors: Vec::new(),
+        });
+    }
+    finish_run(&sim, st, dir, (wall_s, threads), failure, interrupted)
+}
+
+/// The files of a run that stopped (finished, unstable or interrupted), written from the
+/// whole fluid (in a distributed run by rank 0, the fluid gathered).
+fn finish_run<S: RunSpace>(
+    sim: &Simulation<S>,
+    mut st: LoopState,
+    dir: &Path,
+    (wall_s, threads): (f64, usize),
+    failure: Option<Instability>,
+    interrupted: Option<String>,
+) -> Result<RunResult> {
+    if let Some(status) = interrupted {
+        write_atomic(&dir.join("series.csv"), &csv_text(&st.series)?)?;
+        write_progress_summary(sim, dir, &status, wall_s)?;
+        return Ok(RunResult {
+            summary: base_summary(sim, wall_s, threads, status),
             series: st.series,
             front: st.front.rows,
             front_errors: Vec::new(),
@@ -424,11 +525,11 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
         Some(e) => format!("unstable: {}", e.reason),
     };
     if let Some(e) = &failure {
-        st.series.push(series_row(&sim, st.reflections));
-        write_snapshot(&sim, dir, &mut st.pvd)?;
-        write_diagnosis(&sim, e, &dir.join("diagnosis.txt"))?;
+        st.series.push(series_row(sim, st.reflections));
+        write_snapshot(sim, dir, &mut st.pvd)?;
+        write_diagnosis(sim, e, &dir.join("diagnosis.txt"))?;
     }
-    files::write_pressure_plot(&sim, dir)?;
+    files::write_pressure_plot(sim, dir)?;
     if !st.pvd.is_empty() {
         output::vtk::write_pvd(&dir.join("particles.pvd"), &st.pvd)?;
     }
@@ -438,10 +539,10 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
         boundary_particles: sim.repulsive.as_ref().map_or(0, |w| w.pos.len())
             + sim.body.as_ref().map_or(0, |b| b.local.len()),
         mass_change: (sim.fluid.total_mass() - sim.initial_mass()) / sim.initial_mass(),
-        ..base_summary(&sim, wall_s, threads, status)
+        ..base_summary(sim, wall_s, threads, status)
     };
     for p in S::probes(&mut st) {
-        p.finish(&sim, dir, &mut summary)?;
+        p.finish(sim, dir, &mut summary)?;
     }
     write_atomic(
         &dir.join("summary.json"),

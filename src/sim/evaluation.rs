@@ -183,6 +183,7 @@ impl<S: SimSpace> Simulation<S> {
             body: self.body.as_mut(),
             viscous: &mut self.viscous,
             times: &mut self.times,
+            domain: self.domain.as_deref_mut(),
         };
         (&mut self.fluid, self.mirror.as_ref(), ev)
     }
@@ -209,6 +210,8 @@ pub struct Evaluator<'a, S: SimSpace> {
     viscous: &'a mut ViscousExtremes,
     /// The stage times.
     pub(super) times: &'a mut StageTimes,
+    /// The rank's part of a distributed run (its halo dropped after the evaluation).
+    pub(super) domain: Option<&'a mut (dyn super::Domain<S> + 'static)>,
 }
 
 impl<S: SimSpace> Evaluator<'_, S> {

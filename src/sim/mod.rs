@@ -1,7 +1,9 @@
 //! A running simulation: the state, the boundaries, and one method.md §8 step at a time.
 
 mod body_crossing;
+mod diagnostics;
 mod dimension;
+pub mod domain;
 mod evaluation;
 mod guard;
 mod sampling;
@@ -10,6 +12,7 @@ mod verlet;
 
 use body_crossing::reflect_from_body;
 pub use dimension::SimSpace;
+pub use domain::Domain;
 pub use evaluation::FusedImpl;
 use evaluation::{EvaluationParams, Plan};
 use guard::Guard;
@@ -19,12 +22,11 @@ use crate::analysis::front::surge_front;
 use crate::body::Body;
 use crate::boundary::{Images, MirrorWalls, RepulsiveWall};
 use crate::case::{Case, DummyVelocity, ImagePressure, geometry};
-use crate::density::{DensityReinit, reinit_density};
+use crate::density::{DensityReinit, reinit_density_counting};
 use crate::eos::Tait;
 use crate::integrate::{Integrator, advance, extremes, predict, time_step};
 use crate::neighbors::{Dummies, ImageParams, SourceSet};
 use crate::particles::{Fluid, Lent, PermuteScratch};
-use crate::physics::reference::count_pairs;
 use crate::physics::viscous::ViscousExtremes;
 use crate::rheology::Law;
 use crate::space::{Coords, D2};
@@ -166,6 +168,10 @@ pub struct Simulation<S: SimSpace = D2> {
     sources: SourceSet<S>,
     scratch: PermuteScratch,
     initial_mass: f64,
+    /// The rank's part of a distributed run ([`Domain`]); none in a single process.
+    domain: Option<Box<dyn Domain<S>>>,
+    /// A distributed run's figures summed over the ranks ([`domain`]).
+    distributed: domain::Distributed<S>,
 }
 
 impl<S: SimSpace> Simulation<S> {
@@ -207,6 +213,8 @@ impl<S: SimSpace> Simulation<S> {
             scratch: PermuteScratch::default(),
             fluid,
             initial_mass,
+            domain: None,
+            distributed: domain::Distributed::default(),
         };
         // method.md (6.8): the dummies' normals, fixed in the body.
         if let (Some(b), Some(spec)) = (sim.body.as_mut(), &case.body)
@@ -294,9 +302,13 @@ impl<S: SimSpace> Simulation<S> {
     /// evaluation builds it anew, as it would have to anyway (the fluid indices changed).
     pub fn reorder(&mut self) {
         let (radius, per) = (self.radius(), self.case.numerics.cells_per_support);
+        self.migrate();
         self.sources.sort_into_grid(&self.fluid.pos, radius, per);
         self.fluid
             .permute(self.sources.grid.order(), &mut self.scratch);
+        if let Some(d) = &mut self.domain {
+            d.renumber(&self.fluid, &self.sources.grid, self.sources.grid.order());
+        }
     }
 
     /// How images get their pressure (`tank.image_pressure`, `tank.wall_tension`).
@@ -319,11 +331,19 @@ impl<S: SimSpace> Simulation<S> {
     /// Mirror images and the neighbour set for the current positions.
     fn prepare(&mut self) {
         let radius = self.radius();
+        self.add_halo();
         if let Some(m) = &self.mirror {
             m.generate(&self.fluid.pos, &self.fluid.vel, radius, &mut self.images);
         }
         let no_dummies = Dummies::<S>::default();
         let dummies = self.body.as_ref().map_or(&no_dummies, |b| &b.dummies);
+        if let Some(d) = &self.domain {
+            let parts = [&self.fluid.pos[..], &self.images.pos, &dummies.pos];
+            self.sources
+                .grid
+                .set_bounds(Some(domain::global_box(d.as_ref(), &parts)));
+            self.distributed.own_images = domain::own_images(d.as_ref(), &self.images.source);
+        }
         self.sources.build(
             &self.fluid,
             &self.images,
@@ -366,9 +386,13 @@ impl<S: SimSpace> Simulation<S> {
         // The two arrays then swap.
         let mut new_rho = std::mem::take(&mut self.fluid.drho);
         let stats = with_kernel!(S, self.case.numerics.kernel, h, k => {
-            reinit_density(&k, method, cond, &self.sources, &mut new_rho)
+            let own = self.domain.as_ref().and_then(|d| d.own_rows());
+            reinit_density_counting(&k, method, cond, &self.sources, &mut new_rho, own)
         });
         self.fluid.drho = std::mem::replace(&mut self.fluid.rho, new_rho);
+        if let Some(d) = &mut self.domain {
+            d.refresh_halo(&mut self.fluid.rho);
+        }
         self.sources
             .refresh_density(&self.fluid, &self.eos, self.image_params());
         self.extrapolate_dummies();
@@ -381,14 +405,11 @@ impl<S: SimSpace> Simulation<S> {
             return dt;
         }
         let (c_max, u_max, f_max) = extremes(&self.fluid, &self.eos);
-        time_step(
-            self.case.numerics.cfl,
-            self.h(),
-            c_max,
-            u_max,
-            f_max,
-            self.viscous.nu_max,
-        )
+        let mut m = [c_max, u_max, f_max, self.viscous.nu_max];
+        if let Some(d) = &self.domain {
+            d.max(&mut m);
+        }
+        time_step(self.case.numerics.cfl, self.h(), m[0], m[1], m[2], m[3])
     }
 
     /// Runs `f` on the simulation, adding its wall time to the stage `stage`.
@@ -428,6 +449,7 @@ impl<S: SimSpace> Simulation<S> {
         // the fluid's position and density arrays take the derivatives: the fluid is lent.
         let mut lent = fluid.lend_state();
         ev.derivatives(lent.derivatives());
+        domain::drop_halo_lent(ev.domain.as_deref_mut(), &mut lent);
         // (8.2)–(8.3) corrector and advance, the runtime guards applied in the same pass.
         let (n, bad) = timed(&mut ev.times.integrate, || {
             correct_and_advance(lent, walls, &guard, ev.body.as_deref_mut(), dt)
@@ -454,6 +476,7 @@ impl<S: SimSpace> Simulation<S> {
             0
         };
         self.derivatives();
+        domain::drop_halo(&mut self.domain, &mut self.fluid);
         let dt = self.timed(|t| &mut t.integrate, |s| s.time_step(t_stop))?;
         Ok((reinit, shepard, dt))
     }
@@ -483,7 +506,8 @@ impl<S: SimSpace> Simulation<S> {
                 };
                 // The fluid's guards ran in the final update; the full check names the
                 // offenders.
-                if bad > 0 { s.check() } else { s.check_body() }
+                let verdict = if bad > 0 { s.check() } else { s.check_body() };
+                s.sum_over_ranks(verdict)
             },
         )?;
         Ok(self.last)
@@ -552,40 +576,6 @@ fn correct_and_advance<S: SimSpace>(
         let n = n + body.map_or(0, |b| reflect_from_body(b, walls, x, u));
         (n, guard.fault(*x, *u, r).is_some())
     })
-}
-
-impl<S: SimSpace> Simulation<S> {
-    /// Heap bytes held by the simulation's per-particle data: the fluid arrays, the images,
-    /// the neighbour set, the sort grid and the scratch buffers (the body's and the walls'
-    /// few arrays are left out).
-    pub fn heap_bytes(&self) -> usize {
-        self.heap_parts().iter().map(|p| p.1).sum()
-    }
-
-    /// [`Simulation::heap_bytes`] by part: the fluid arrays, the images, the neighbour
-    /// set's parts ([`SourceSet::heap_parts`]) and the reorder scratch.
-    pub fn heap_parts(&self) -> Vec<(&'static str, usize)> {
-        let mut parts = vec![
-            ("fluid", self.fluid.heap_bytes()),
-            ("images", self.images.heap_bytes()),
-        ];
-        parts.extend(self.sources.heap_parts());
-        parts.push(("reorder scratch", self.scratch.heap_bytes()));
-        parts
-    }
-
-    /// Mean number of neighbours within the support per fluid particle (self excluded), on
-    /// the neighbour set of the last evaluation.
-    pub fn mean_neighbours(&mut self) -> f64 {
-        self.prepare();
-        let pairs = count_pairs(&self.sources, &self.fluid, self.radius());
-        pairs as f64 / self.fluid.len().max(1) as f64
-    }
-
-    /// Neighbour-set figures for diagnosis: the sources near `x` within the support.
-    pub fn neighbours_of(&self, x: S::Vector) -> usize {
-        self.sources.count_within(x, self.radius(), true) as usize
-    }
 }
 
 impl Simulation {

@@ -1,0 +1,465 @@
+//! The MPI implementation of a distributed run's [`Domain`] (cargo feature `mpi`; the design
+//! and its proof of equality with one process in docs/distributed.md).
+//!
+//! Each rank owns the particles of a range of cell columns along x of the reordering grid
+//! (cut so that the ranks hold about as many particles each, anew at every reordering),
+//! keeps them in the order of their global index (their index in a single process's
+//! arrays) and receives a halo before every neighbour build. Messages are the particles'
+//! rows serialised with `postcard`, exchanged with `MPI_Alltoallv`.
+
+use crate::neighbors::CellGrid;
+use crate::particles::Fluid;
+use crate::sim::{Domain, SimSpace};
+use crate::space::{Coords, Space};
+use mpi::Count;
+use mpi::collective::SystemOperation;
+use mpi::datatype::{Partition, PartitionMut};
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+
+/// A rank's part of a distributed run over an MPI communicator.
+pub struct MpiDomain<S: Space> {
+    world: SimpleCommunicator,
+    rank: usize,
+    size: usize,
+    /// Global index of each row of the rank's arrays (own rows, then with the halo while
+    /// one is held), ascending.
+    g: Vec<u64>,
+    /// While a halo is held: which rows are the rank's own.
+    own: Option<Vec<bool>>,
+    /// While a halo is held: the rows sent to each rank, and the rows received from each
+    /// (in the order sent), so that [`Domain::refresh_halo`] resends the same particles.
+    sent: Vec<Vec<u32>>,
+    received: Vec<Vec<u32>>,
+    _space: std::marker::PhantomData<S>,
+}
+
+// SAFETY: the communicator is used by one thread at a time (the thread running the time
+// loop; MPI is initialised with `Threading::Serialized`), never from the worker threads.
+unsafe impl<S: Space> Send for MpiDomain<S> {}
+
+impl<S: Space> MpiDomain<S> {
+    /// This process's part of a run over `world`.
+    pub fn new(world: SimpleCommunicator) -> Self {
+        let (rank, size) = (world.rank() as usize, world.size() as usize);
+        Self {
+            world,
+            rank,
+            size,
+            g: Vec::new(),
+            own: None,
+            sent: Vec::new(),
+            received: Vec::new(),
+            _space: std::marker::PhantomData,
+        }
+    }
+
+    /// Sends `out[q]` to rank `q` and returns what each rank sent here.
+    fn exchange(&self, out: &[Vec<u8>]) -> Vec<Vec<u8>> {
+        let send_counts: Vec<Count> = out.iter().map(|b| b.len() as Count).collect();
+        let mut recv_counts = vec![0 as Count; self.size];
+        self.world
+            .all_to_all_into(&send_counts[..], &mut recv_counts[..]);
+        let displs = |c: &[Count]| {
+            c.iter()
+                .scan(0, |acc, &n| {
+                    let d = *acc;
+                    *acc += n;
+                    Some(d)
+                })
+                .collect::<Vec<Count>>()
+        };
+        let (send_displs, recv_displs) = (displs(&send_counts), displs(&recv_counts));
+        // Both buffers allocated even when empty: two empty vectors share one dangling
+        // address, which MPI takes for an in-place call and refuses.
+        let mut send: Vec<u8> = Vec::with_capacity(out.iter().map(Vec::len).sum::<usize>() + 1);
+        for b in out {
+            send.extend_from_slice(b);
+        }
+        let total: usize = recv_counts.iter().map(|&c| c as usize).sum();
+        let mut recv = Vec::with_capacity(total + 1);
+        recv.resize(total, 0u8);
+        {
+            let s = Partition::new(&send[..], &send_counts[..], &send_displs[..]);
+            let mut r = PartitionMut::new(&mut recv[..], &recv_counts[..], &recv_displs[..]);
+            self.world.all_to_all_varcount_into(&s, &mut r);
+        }
+        recv_displs
+            .iter()
+            .zip(&recv_counts)
+            .map(|(&d, &n)| recv[d as usize..(d + n) as usize].to_vec())
+            .collect()
+    }
+
+    /// The rows `rows` with their global indices, as a message.
+    fn pack(&self, fluid: &Fluid<S>, rows: &[u32], state_only: bool) -> Vec<u8> {
+        let g: Vec<u64> = rows.iter().map(|&i| self.g[i as usize]).collect();
+        let part = if state_only {
+            fluid.take_state_rows(rows)
+        } else {
+            fluid.take_rows(rows)
+        };
+        postcard::to_allocvec(&(g, part)).expect("particles serialise")
+    }
+
+    /// Appends the particles of the messages `parts` to `fluid` and `self.g`; returns the
+    /// first new row of each message.
+    fn unpack(&mut self, fluid: &mut Fluid<S>, parts: &[Vec<u8>]) -> Vec<usize> {
+        let mut firsts = Vec::with_capacity(parts.len());
+        for bytes in parts {
+            firsts.push(fluid.len());
+            if bytes.is_empty() {
+                continue;
+            }
+            let (g, part): (Vec<u64>, Fluid<S>) =
+                postcard::from_bytes(bytes).expect("a message of this program");
+            fluid.append_rows(&part);
+            self.g.extend_from_slice(&g);
+        }
+        firsts
+    }
+
+    /// Sorts the rows by global index; returns the new row of each old one.
+    fn sort_by_global(&mut self, fluid: &mut Fluid<S>) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..self.g.len() as u32).collect();
+        order.sort_unstable_by_key(|&i| self.g[i as usize]);
+        fluid.reorder_rows(&order);
+        self.g = order.iter().map(|&i| self.g[i as usize]).collect();
+        let mut new_row = vec![0u32; order.len()];
+        for (k, &i) in order.iter().enumerate() {
+            new_row[i as usize] = k as u32;
+        }
+        new_row
+    }
+
+    /// Column cuts: rank r owns the columns `cuts[r]..cuts[r + 1]`, each rank about the
+    /// same number of particles (`counts`: particles a column).
+    fn cuts(&self, counts: &[u64]) -> Vec<usize> {
+        let total: u64 = counts.iter().sum();
+        let mut cuts = vec![0usize; self.size + 1];
+        cuts[self.size] = counts.len();
+        let (mut acc, mut c) = (0u64, 0usize);
+        for (r, cut) in cuts.iter_mut().enumerate().take(self.size).skip(1) {
+            let target = total * r as u64 / self.size as u64;
+            while c < counts.len() && acc + counts[c] <= target {
+                acc += counts[c];
+                c += 1;
+            }
+            *cut = c;
+        }
+        cuts
+    }
+
+    /// The owner of each particle: the rank of its cell column of `grid`.
+    fn owners(&self, fluid: &Fluid<S>, grid: &CellGrid<S>, cuts: &[usize]) -> Vec<usize> {
+        let nx = grid.dims().as_ref()[0];
+        fluid
+            .pos
+            .iter()
+            .map(|&p| {
+                let col = grid.key_of(p) as usize % nx;
+                cuts[1..self.size].partition_point(|&c| c <= col)
+            })
+            .collect()
+    }
+
+    /// Particles a cell column of `grid` over every rank.
+    fn column_counts(&self, fluid: &Fluid<S>, grid: &CellGrid<S>) -> Vec<u64> {
+        let nx = grid.dims().as_ref()[0];
+        let mut counts = vec![0u64; nx];
+        for &p in &fluid.pos {
+            counts[grid.key_of(p) as usize % nx] += 1;
+        }
+        let mut all = vec![0u64; nx];
+        self.world
+            .all_reduce_into(&counts[..], &mut all[..], SystemOperation::sum());
+        all
+    }
+}
+
+impl<S: SimSpace> Domain<S> for MpiDomain<S> {
+    fn rank(&self) -> (usize, usize) {
+        (self.rank, self.size)
+    }
+
+    fn bounds(&self, lo: S::Vector, hi: S::Vector) -> (S::Vector, S::Vector) {
+        let dim = S::DIM;
+        let mut mine = vec![0.0; 2 * dim];
+        for d in 0..dim {
+            mine[d] = lo[d];
+            mine[dim + d] = -hi[d];
+        }
+        let mut all = vec![0.0; 2 * dim];
+        self.world
+            .all_reduce_into(&mine[..], &mut all[..], SystemOperation::min());
+        let (mut lo, mut hi) = (S::Vector::ZERO, S::Vector::ZERO);
+        for d in 0..dim {
+            lo[d] = all[d];
+            hi[d] = -all[dim + d];
+        }
+        (lo, hi)
+    }
+
+    fn split(&mut self, fluid: &mut Fluid<S>, grid: &CellGrid<S>) -> Result<(), String> {
+        let nx = grid.dims().as_ref()[0];
+        let mut counts = vec![0u64; nx];
+        for &p in &fluid.pos {
+            counts[grid.key_of(p) as usize % nx] += 1;
+        }
+        let filled = counts.iter().filter(|&&c| c > 0).count();
+        if filled < self.size {
+            return Err(format!(
+                "{} ranks, but the fluid fills only {filled} cell columns along x (cells of {:.4e} m); run it on at most {filled} ranks",
+                self.size,
+                grid.cell_size()
+            ));
+        }
+        let cuts = self.cuts(&counts);
+        if let Some(r) = (0..self.size).find(|&r| cuts[r] == cuts[r + 1]) {
+            return Err(format!(
+                "the particles cannot be balanced over {} ranks: rank {r} would get none (the fluid's columns along x are too uneven); use fewer ranks",
+                self.size
+            ));
+        }
+        let owners = self.owners(fluid, grid, &cuts);
+        let keep: Vec<bool> = owners.iter().map(|&o| o == self.rank).collect();
+        self.g = (0..fluid.len() as u64)
+            .filter(|&i| keep[i as usize])
+            .collect();
+        fluid.keep_rows(&keep);
+        Ok(())
+    }
+
+    fn migrate(&mut self, fluid: &mut Fluid<S>, grid: &CellGrid<S>) {
+        let counts = self.column_counts(fluid, grid);
+        let cuts = self.cuts(&counts);
+        let owners = self.owners(fluid, grid, &cuts);
+        let mut rows = vec![Vec::new(); self.size];
+        for (i, &o) in owners.iter().enumerate() {
+            rows[o].push(i as u32);
+        }
+        let out: Vec<Vec<u8>> = (0..self.size)
+            .map(|q| {
+                if q == self.rank || rows[q].is_empty() {
+                    Vec::new()
+                } else {
+                    self.pack(fluid, &rows[q], false)
+                }
+            })
+            .collect();
+        let keep: Vec<bool> = owners.iter().map(|&o| o == self.rank).collect();
+        fluid.keep_rows(&keep);
+        let mut k = keep.iter();
+        self.g.retain(|_| *k.next().expect("one flag a row"));
+        let parts = self.exchange(&out);
+        self.unpack(fluid, &parts);
+        self.sort_by_global(fluid);
+    }
+
+    fn renumber(&mut self, fluid: &Fluid<S>, grid: &CellGrid<S>, order: &[u32]) {
+        debug_assert_eq!(order.len(), fluid.len());
+        let dims = grid.dims();
+        let nx = dims.as_ref()[0];
+        let rows: usize = dims.as_ref()[1..].iter().product();
+        // The rows of cells (all axes but x) of the sorted particles, ascending.
+        let row_of: Vec<usize> = fluid
+            .pos
+            .iter()
+            .map(|&p| grid.key_of(p) as usize / nx)
+            .collect();
+        let mut counts = vec![0u64; rows];
+        for &r in &row_of {
+            counts[r] += 1;
+        }
+        let mut all = vec![0u64; rows * self.size];
+        self.world.all_gather_into(&counts[..], &mut all[..]);
+        // A single process sorts by row, then column: before this rank's first particle of
+        // a row come every particle of the rows before it and the row's particles on the
+        // ranks to the left (their columns come first).
+        let mut base = vec![0u64; rows];
+        let mut before = 0u64;
+        for (r, b) in base.iter_mut().enumerate() {
+            let left: u64 = (0..self.rank).map(|q| all[q * rows + r]).sum();
+            *b = before + left;
+            before += (0..self.size).map(|q| all[q * rows + r]).sum::<u64>();
+        }
+        let mut seen = vec![0u64; rows];
+        self.g = row_of
+            .iter()
+            .map(|&r| {
+                let g = base[r] + seen[r];
+                seen[r] += 1;
+                g
+            })
+            .collect();
+    }
+
+    fn add_halo(&mut self, fluid: &mut Fluid<S>, width: f64) {
+        let (lo, hi) = fluid
+            .pos
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p[0]), b.max(p[0]))
+            });
+        let mut spans = vec![0.0; 2 * self.size];
+        self.world.all_gather_into(&[lo, hi][..], &mut spans[..]);
+        self.sent = (0..self.size)
+            .map(|q| {
+                let (qlo, qhi) = (spans[2 * q] - width, spans[2 * q + 1] + width);
+                if q == self.rank || qlo > qhi {
+                    return Vec::new();
+                }
+                (0..fluid.len() as u32)
+                    .filter(|&i| {
+                        let x = fluid.pos[i as usize][0];
+                        x >= qlo && x <= qhi
+                    })
+                    .collect()
+            })
+            .collect();
+        let out: Vec<Vec<u8>> = self
+            .sent
+            .iter()
+            .map(|rows| {
+                if rows.is_empty() {
+                    Vec::new()
+                } else {
+                    self.pack(fluid, rows, true)
+                }
+            })
+            .collect();
+        let parts = self.exchange(&out);
+        let n_own = fluid.len();
+        let firsts = self.unpack(fluid, &parts);
+        let n = fluid.len();
+        let new_row = self.sort_by_global(fluid);
+        let mut own = vec![false; n];
+        for &r in &new_row[..n_own] {
+            own[r as usize] = true;
+        }
+        for rows in &mut self.sent {
+            for r in rows.iter_mut() {
+                *r = new_row[*r as usize];
+            }
+        }
+        self.received = (0..self.size)
+            .map(|q| {
+                let end = firsts.get(q + 1).copied().unwrap_or(n);
+                (firsts[q]..end).map(|i| new_row[i]).collect()
+            })
+            .collect();
+        self.own = Some(own);
+    }
+
+    fn own_rows(&self) -> Option<&[bool]> {
+        self.own.as_deref()
+    }
+
+    fn halo_dropped(&mut self) {
+        if let Some(own) = self.own.take() {
+            let mut k = own.iter();
+            self.g.retain(|_| *k.next().expect("one flag a row"));
+        }
+        self.sent.clear();
+        self.received.clear();
+    }
+
+    fn refresh_halo(&mut self, values: &mut [f64]) {
+        if self.own.is_none() {
+            return;
+        }
+        let out: Vec<Vec<u8>> = self
+            .sent
+            .iter()
+            .map(|rows| {
+                let v: Vec<f64> = rows.iter().map(|&r| values[r as usize]).collect();
+                bytemuck::cast_slice(&v).to_vec()
+            })
+            .collect();
+        let parts = self.exchange(&out);
+        for (rows, bytes) in self.received.iter().zip(&parts) {
+            let v: Vec<f64> = bytemuck::pod_collect_to_vec(bytes);
+            for (&r, &x) in rows.iter().zip(&v) {
+                values[r as usize] = x;
+            }
+        }
+    }
+
+    fn max(&self, v: &mut [f64]) {
+        let mine = v.to_vec();
+        self.world
+            .all_reduce_into(&mine[..], v, SystemOperation::max());
+    }
+
+    fn sum(&self, v: &mut [u64]) {
+        let mine = v.to_vec();
+        self.world
+            .all_reduce_into(&mine[..], v, SystemOperation::sum());
+    }
+
+    fn broadcast(&self, v: f64) -> f64 {
+        let mut v = v;
+        self.world.process_at_rank(0).broadcast_into(&mut v);
+        v
+    }
+
+    fn first_message(&self, mine: Option<String>) -> Option<String> {
+        let me = if mine.is_some() { self.rank } else { self.size } as u64;
+        let mut first = 0u64;
+        self.world
+            .all_reduce_into(&me, &mut first, SystemOperation::min());
+        if first as usize == self.size {
+            return None;
+        }
+        let root = self.world.process_at_rank(first as i32);
+        let mut bytes = mine.map(String::into_bytes).unwrap_or_default();
+        let mut len = bytes.len() as u64;
+        root.broadcast_into(&mut len);
+        bytes.resize(len as usize, 0);
+        root.broadcast_into(&mut bytes[..]);
+        Some(String::from_utf8_lossy(&bytes).into_owned())
+    }
+
+    fn gather(&self, fluid: &Fluid<S>) -> Option<Fluid<S>> {
+        let rows: Vec<u32> = (0..fluid.len() as u32).collect();
+        let bytes = self.pack(fluid, &rows, false);
+        let root = self.world.process_at_rank(0);
+        let n = bytes.len() as Count;
+        if self.rank != 0 {
+            root.gather_into(&n);
+            root.gather_varcount_into(&bytes[..]);
+            return None;
+        }
+        let mut counts = vec![0 as Count; self.size];
+        root.gather_into_root(&n, &mut counts[..]);
+        let displs: Vec<Count> = counts
+            .iter()
+            .scan(0, |acc, &c| {
+                let d = *acc;
+                *acc += c;
+                Some(d)
+            })
+            .collect();
+        let mut all = vec![0u8; counts.iter().map(|&c| c as usize).sum()];
+        {
+            let mut part = PartitionMut::new(&mut all[..], &counts[..], &displs[..]);
+            root.gather_varcount_into_root(&bytes[..], &mut part);
+        }
+        let mut g = Vec::new();
+        let mut whole = Fluid::<S>::default();
+        for (&d, &c) in displs.iter().zip(&counts) {
+            if c == 0 {
+                continue;
+            }
+            let (gp, part): (Vec<u64>, Fluid<S>) =
+                postcard::from_bytes(&all[d as usize..(d + c) as usize])
+                    .expect("a message of this program");
+            whole.append_rows(&part);
+            g.extend(gp);
+        }
+        let mut order: Vec<u32> = (0..g.len() as u32).collect();
+        order.sort_unstable_by_key(|&i| g[i as usize]);
+        whole.reorder_rows(&order);
+        Some(whole)
+    }
+}

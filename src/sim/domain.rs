@@ -1,0 +1,287 @@
+//! What a distributed run adds to a step (docs/distributed.md): the ranks' share of the
+//! particles, their halos and the reductions, behind one trait so that the step is written
+//! once. A single process has no domain and runs exactly the code it ran before; the MPI
+//! implementation is [`crate::distributed`] (cargo feature `mpi`).
+
+use super::{Instability, SimSpace, Simulation};
+use crate::neighbors::CellGrid;
+use crate::neighbors::grid::bounding_box;
+use crate::particles::{Fluid, Lent};
+use crate::space::Coords;
+
+/// A rank's part of a distributed run.
+///
+/// The particles of a rank are those of its columns of cells (along x) of the reordering
+/// grid, laid out over the box of all ranks' particles; between reorderings the rank keeps
+/// them and receives, before each neighbour build, the halo: every other rank's particles
+/// within [`Domain::add_halo`]'s width of its own. The rank's arrays stay in the order of
+/// the particles' global index (their index in a single process's arrays), so every sum
+/// runs over the same terms in the same order as in one process.
+pub trait Domain<S: SimSpace>: Send {
+    /// This rank and the number of ranks.
+    fn rank(&self) -> (usize, usize);
+
+    /// The smallest box holding every rank's box `lo`..`hi` (a rank without points gives
+    /// +∞..−∞).
+    fn bounds(&self, lo: S::Vector, hi: S::Vector) -> (S::Vector, S::Vector);
+
+    /// At the start, where every rank holds the whole fluid of a single process (its
+    /// arrays in that order): keeps this rank's columns of cells of `grid`, the columns cut
+    /// so that the ranks hold about as many particles each. `Err` names what cannot be
+    /// distributed.
+    fn split(&mut self, fluid: &mut Fluid<S>, grid: &CellGrid<S>) -> Result<(), String>;
+
+    /// Gives each particle (the rank's own, no halo held) to the rank of its cell column
+    /// of `grid`, the columns cut anew for balance; the arrays arrive in global-index
+    /// order.
+    fn migrate(&mut self, fluid: &mut Fluid<S>, grid: &CellGrid<S>);
+
+    /// After the rank's own particles were sorted by the cells of `grid` (`order[k]`: the
+    /// old index of new index `k`): their global indices in the order a single process's
+    /// sort gives.
+    fn renumber(&mut self, fluid: &Fluid<S>, grid: &CellGrid<S>, order: &[u32]);
+
+    /// Appends the other ranks' particles within `width` (m, along x) of this rank's own,
+    /// the whole set kept in global-index order.
+    fn add_halo(&mut self, fluid: &mut Fluid<S>, width: f64);
+
+    /// Which rows of the arrays are this rank's own while a halo is held (`None`: no halo).
+    fn own_rows(&self) -> Option<&[bool]>;
+
+    /// The halo was dropped from the arrays (only the own rows are left).
+    fn halo_dropped(&mut self);
+
+    /// Overwrites the halo rows of `values` (one a row, halo held) with their owners'.
+    fn refresh_halo(&mut self, values: &mut [f64]);
+
+    /// Largest of each entry over the ranks.
+    fn max(&self, v: &mut [f64]);
+
+    /// Sum of each entry over the ranks.
+    fn sum(&self, v: &mut [u64]);
+
+    /// `v` as rank 0 has it.
+    fn broadcast(&self, v: f64) -> f64;
+
+    /// The message of the lowest rank that has one, on every rank (`None` if no rank has).
+    fn first_message(&self, mine: Option<String>) -> Option<String>;
+
+    /// Rank 0 gets every rank's own particles in global-index order; the others `None`.
+    fn gather(&self, fluid: &Fluid<S>) -> Option<Fluid<S>>;
+}
+
+/// Drops the halo rows from the fluid (between the force evaluation and the update: only
+/// the own particles are advanced and checked).
+pub(super) fn drop_halo<S: SimSpace>(
+    domain: &mut Option<Box<dyn Domain<S>>>,
+    fluid: &mut Fluid<S>,
+) {
+    if let Some(d) = domain
+        && let Some(own) = d.own_rows()
+    {
+        let own = own.to_vec();
+        fluid.keep_rows(&own);
+        d.halo_dropped();
+    }
+}
+
+/// [`drop_halo`] on a lent fluid (a step's second evaluation).
+pub(super) fn drop_halo_lent<S: SimSpace>(
+    domain: Option<&mut (dyn Domain<S> + 'static)>,
+    lent: &mut Lent<'_, S>,
+) {
+    if let Some(d) = domain
+        && let Some(own) = d.own_rows()
+    {
+        let own = own.to_vec();
+        lent.keep_rows(&own);
+        d.halo_dropped();
+    }
+}
+
+/// The smallest box holding the points of `parts` on every rank (the single process's
+/// [`crate::neighbors::CellGrid`] box: the empty parts left out, a unit box if all are).
+pub(super) fn global_box<S: SimSpace>(
+    d: &dyn Domain<S>,
+    parts: &[&[S::Vector]],
+) -> (S::Vector, S::Vector) {
+    let (lo, hi) = parts
+        .iter()
+        .filter(|p| !p.is_empty())
+        .map(|p| bounding_box(p))
+        .fold(
+            (
+                S::Vector::splat(f64::INFINITY),
+                S::Vector::splat(f64::NEG_INFINITY),
+            ),
+            |(a, b), (c, e)| (a.min(c), b.max(e)),
+        );
+    let (lo, hi) = d.bounds(lo, hi);
+    if lo[0] > hi[0] {
+        (S::Vector::ZERO, S::Vector::splat(1.0))
+    } else {
+        (lo, hi)
+    }
+}
+
+/// How many of the images mirror one of the rank's own particles.
+pub(super) fn own_images<S: SimSpace>(d: &dyn Domain<S>, source: &[u32]) -> u64 {
+    d.own_rows().map_or(source.len(), |own| {
+        source.iter().filter(|&&i| own[i as usize]).count()
+    }) as u64
+}
+
+/// A distributed run's figures that a single process does not need.
+pub(super) struct Distributed<S: SimSpace> {
+    /// Images of the rank's own particles at the last neighbour build.
+    pub(super) own_images: u64,
+    /// Fluid particles over all ranks.
+    total: usize,
+    /// The rank's own particles while rank 0 holds the gathered fluid
+    /// ([`Simulation::enter_global`]).
+    stash: Option<Fluid<S>>,
+}
+
+impl<S: SimSpace> Default for Distributed<S> {
+    fn default() -> Self {
+        Self {
+            own_images: 0,
+            total: 0,
+            stash: None,
+        }
+    }
+}
+
+impl<S: SimSpace> Simulation<S> {
+    /// Makes this simulation a rank's part of a distributed run: keeps the rank's share of
+    /// the fluid. `Err` names a case that cannot run distributed (yet) or a number of
+    /// ranks that cannot share it.
+    pub fn distribute(&mut self, mut domain: Box<dyn Domain<S>>) -> Result<(), String> {
+        let c = &self.case;
+        let refuse = |what: &str| {
+            Err(format!(
+                "{what} does not run distributed yet (docs/distributed.md); run it in one process"
+            ))
+        };
+        if c.body.is_some() {
+            return refuse("a case with a [body]");
+        }
+        if c.shifting.is_on() {
+            return refuse("particle shifting ([shifting])");
+        }
+        if c.tank.periodic_x {
+            return refuse("tank.periodic_x = true");
+        }
+        if Self::physical_viscosity(c).is_some() {
+            return refuse("a case with a physical viscosity (rheology)");
+        }
+        if Self::switch_in_use(c) {
+            return refuse("viscosity.balsara = true");
+        }
+        if self.repulsive.is_some() {
+            return refuse("tank.walls = \"repulsive\"");
+        }
+        let (radius, per) = (self.radius(), self.case.numerics.cells_per_support);
+        self.distributed.total = self.fluid.len();
+        let (lo, hi) = bounding_box(&self.fluid.pos);
+        self.sources.grid.set_bounds(Some((lo, hi)));
+        self.sources.grid.lay_out(lo, hi, radius, per);
+        domain.split(&mut self.fluid, &self.sources.grid)?;
+        self.domain = Some(domain);
+        Ok(())
+    }
+
+    /// This rank and the number of ranks ((0, 1) in a single process).
+    pub fn rank(&self) -> (usize, usize) {
+        self.domain.as_ref().map_or((0, 1), |d| d.rank())
+    }
+
+    /// Fluid particles in the whole run (over all ranks).
+    pub fn total_particles(&self) -> usize {
+        match &self.domain {
+            Some(_) => self.distributed.total,
+            None => self.fluid.len(),
+        }
+    }
+
+    /// `v` as rank 0 has it (`v` itself in a single process).
+    pub fn from_rank_0(&self, v: f64) -> f64 {
+        self.domain.as_ref().map_or(v, |d| d.broadcast(v))
+    }
+
+    /// Gathers the whole fluid, in a single process's order, for the outputs: on rank 0
+    /// the simulation holds it until [`Simulation::leave_global`] (true: this rank writes
+    /// the outputs); the other ranks get false. A single process holds it already.
+    pub fn enter_global(&mut self) -> bool {
+        let Some(d) = &self.domain else {
+            return true;
+        };
+        match d.gather(&self.fluid) {
+            Some(all) => {
+                self.distributed.stash = Some(std::mem::replace(&mut self.fluid, all));
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Back to the rank's own particles after [`Simulation::enter_global`].
+    pub fn leave_global(&mut self) {
+        if let Some(own) = self.distributed.stash.take() {
+            self.fluid = own;
+        }
+    }
+
+    /// The reordering's first part in a distributed run: the box of every rank's fluid,
+    /// the grid laid over it and the particles moved to the ranks of their columns.
+    pub(super) fn migrate(&mut self) {
+        let (radius, per) = (self.radius(), self.case.numerics.cells_per_support);
+        let Some(d) = &mut self.domain else {
+            return;
+        };
+        let (lo, hi) = global_box(d.as_ref(), &[&self.fluid.pos]);
+        self.sources.grid.set_bounds(Some((lo, hi)));
+        self.sources.grid.lay_out(lo, hi, radius, per);
+        d.migrate(&mut self.fluid, &self.sources.grid);
+    }
+
+    /// The halo of a distributed run before a neighbour build: every particle of another
+    /// rank whose cell, or whose mirror image's cell, can be within the support of one of
+    /// this rank's: 2 (support + cell) from its own along x (docs/distributed.md).
+    pub(super) fn add_halo(&mut self) {
+        let (radius, per) = (self.radius(), self.case.numerics.cells_per_support);
+        let width = 2.0 * (radius + radius / per as f64);
+        if let Some(d) = &mut self.domain {
+            d.add_halo(&mut self.fluid, width);
+        }
+    }
+
+    /// The end of a distributed step: the step's counts summed over the ranks, and one
+    /// verdict for all (the lowest failing rank's reason). A single process keeps its own.
+    pub(super) fn sum_over_ranks(
+        &mut self,
+        verdict: Result<(), Instability>,
+    ) -> Result<(), Instability> {
+        let Some(d) = &self.domain else {
+            return verdict;
+        };
+        let mut v = [
+            self.last.shepard_fallbacks as u64,
+            self.distributed.own_images,
+            self.last.wall_reflections as u64,
+        ];
+        d.sum(&mut v);
+        self.last.shepard_fallbacks = v[0] as usize;
+        self.last.images = v[1] as usize;
+        self.last.wall_reflections = v[2] as usize;
+        let (rank, _) = d.rank();
+        let mine = verdict.err().map(|e| format!("{} (rank {rank})", e.reason));
+        match d.first_message(mine) {
+            None => Ok(()),
+            Some(reason) => Err(Instability {
+                reason,
+                particles: Vec::new(),
+            }),
+        }
+    }
+}

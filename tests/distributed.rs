@@ -1,0 +1,151 @@
+//! Distributed runs (docs/distributed.md; built with `--features mpi`, run under `mpirun`):
+//! `mpirun -n N rheosph run` gives the single process's files byte for byte, and a case the
+//! ranks cannot share stops every rank with a message on rank 0.
+#![cfg(feature = "mpi")]
+
+use rheosph::case;
+use rheosph::run::{RunOptions, run_case};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// A fresh scratch folder for `name`.
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("rheosph-mpi-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// `mpirun -n ranks rheosph run case … -o dir` (oversubscribed: more ranks than cores is
+/// allowed, each rank on one thread), with a time limit so that a hang fails the test.
+fn mpirun(ranks: usize, args: &[&str], dir: &Path) -> Output {
+    let mut c = Command::new("timeout");
+    c.args([
+        "300",
+        "mpirun",
+        "--oversubscribe",
+        "--allow-run-as-root",
+        "-n",
+    ])
+    .arg(ranks.to_string())
+    .arg(env!("CARGO_BIN_EXE_rheosph"))
+    .arg("run")
+    .args(args)
+    .args(["--threads", "1", "-q", "--force", "-o"])
+    .arg(dir)
+    .env("OMPI_MCA_rmaps_base_oversubscribe", "1");
+    c.output().expect("mpirun runs (OpenMPI installed)")
+}
+
+/// The single process's run of `name` with `sets` to `t_end`, into `dir`.
+fn single(name: &str, sets: &[String], t_end: f64, dir: &Path) {
+    let (case, _) = case::load(name, sets, None, Some(t_end)).expect("case loads");
+    let mut opts = RunOptions::new(dir);
+    opts.threads = 1;
+    let r = run_case(&case, &opts).expect("single process runs");
+    assert!(r.ok(), "single process: {}", r.summary.status);
+}
+
+/// Runs `name` in one process and on each of `ranks`, and asserts that `files` are
+/// identical byte for byte.
+fn assert_same_files(name: &str, sets: &[&str], t_end: f64, ranks: &[usize], files: &[&str]) {
+    let tag = format!("{name}-{}", sets.len());
+    let base = scratch(&format!("{tag}-single"));
+    let sets_owned: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    single(name, &sets_owned, t_end, &base);
+    for &n in ranks {
+        let dir = scratch(&format!("{tag}-n{n}"));
+        let t = t_end.to_string();
+        let mut args = vec![name, "--t-end", &t];
+        for s in sets {
+            args.extend(["--set", s]);
+        }
+        let out = mpirun(n, &args, &dir);
+        assert!(
+            out.status.success(),
+            "mpirun -n {n}: {}\n{}",
+            out.status,
+            String::from_utf8_lossy(&out.stderr)
+        );
+        for f in files {
+            let a = std::fs::read(base.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+            let b = std::fs::read(dir.join(f)).unwrap_or_else(|e| panic!("-n {n} {f}: {e}"));
+            assert!(
+                a == b,
+                "{name} {sets:?}: {f} differs between one process and -n {n}"
+            );
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// The Martin & Moyce dam break (plane, predictor–corrector, MLS re-initialisation every
+/// 35 steps, reorderings, images on three walls) over 0.03 s, rows every millisecond.
+#[test]
+fn dambreak_on_1_2_4_ranks_equals_one_process() {
+    assert_same_files(
+        "dambreak",
+        &["time.output_every=1e-3"],
+        0.03,
+        &[1, 2, 4],
+        &["series.csv", "front.csv"],
+    );
+}
+
+/// The same with the Verlet scheme (one evaluation a step, u^{n−1} moving with the
+/// particles between ranks).
+#[test]
+fn dambreak_with_verlet_on_3_ranks_equals_one_process() {
+    assert_same_files(
+        "dambreak",
+        &["time.output_every=1e-3", "numerics.integrator=\"verlet\""],
+        0.03,
+        &[3],
+        &["series.csv", "front.csv"],
+    );
+}
+
+/// Water at rest in the 3D box (faces, edges and corners of mirror walls) on two ranks.
+#[test]
+fn hydrostatic_3d_on_2_ranks_equals_one_process() {
+    assert_same_files(
+        "hydrostatic-3d",
+        &["numerics.dx=0.01", "time.output_every=5e-3"],
+        0.02,
+        &[2],
+        &["series.csv"],
+    );
+}
+
+/// More ranks than cell columns of fluid: rank 0 says so, every rank exits with 2, nothing
+/// hangs and no output is written.
+#[test]
+fn more_ranks_than_columns_is_refused_on_rank_0() {
+    let dir = scratch("too-many");
+    let out = mpirun(6, &["dambreak", "--dx", "0.01", "--t-end", "0.01"], &dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("6 ranks, but the fluid fills only") && err.contains("cell columns along x"),
+        "{err}"
+    );
+    assert_eq!(
+        err.matches("error:").count(),
+        1,
+        "one message, from rank 0: {err}"
+    );
+    assert!(!dir.join("series.csv").exists());
+}
+
+/// A case with a body does not run distributed yet: a clear refusal, not a wrong result.
+#[test]
+fn a_body_case_is_refused_with_its_key() {
+    let dir = scratch("body");
+    let out = mpirun(2, &["wedge", "--t-end", "0.001"], &dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("[body]") && err.contains("distributed"),
+        "{err}"
+    );
+}
