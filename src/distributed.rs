@@ -364,23 +364,27 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         self.received.clear();
     }
 
-    fn refresh_halo(&mut self, values: &mut [f64]) {
+    fn refresh_halo(&mut self, values: &mut [f64], width: usize) {
         if self.own.is_none() {
             return;
         }
+        let w = width;
         let out: Vec<Vec<u8>> = self
             .sent
             .iter()
             .map(|rows| {
-                let v: Vec<f64> = rows.iter().map(|&r| values[r as usize]).collect();
+                let v: Vec<f64> = rows
+                    .iter()
+                    .flat_map(|&r| values[r as usize * w..(r as usize + 1) * w].iter().copied())
+                    .collect();
                 bytemuck::cast_slice(&v).to_vec()
             })
             .collect();
         let parts = self.exchange(&out);
         for (rows, bytes) in self.received.iter().zip(&parts) {
             let v: Vec<f64> = bytemuck::pod_collect_to_vec(bytes);
-            for (&r, &x) in rows.iter().zip(&v) {
-                values[r as usize] = x;
+            for (&r, x) in rows.iter().zip(v.chunks_exact(w)) {
+                values[r as usize * w..(r as usize + 1) * w].copy_from_slice(x);
             }
         }
     }

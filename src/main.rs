@@ -196,10 +196,13 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => run(RunArgs::default()),
         #[cfg(feature = "mpi")]
-        Some(Command::Run(a)) => return distributed::run(a),
+        Some(Command::Run(a)) => return distributed::run(|r| run_on(a, Some(r))),
+        #[cfg(feature = "mpi")]
+        Some(Command::Resume(a)) => return distributed::run(|r| resume_on(a, Some(r))),
         #[cfg(not(feature = "mpi"))]
         Some(Command::Run(a)) => run(a),
-        Some(Command::Resume(a)) => resume(a),
+        #[cfg(not(feature = "mpi"))]
+        Some(Command::Resume(a)) => resume_on(a, None),
         Some(Command::Reproduce(a)) => reproduce_cmd(a),
         Some(Command::Plot { dir }) => rheosph::reproduce::report::write(&dir).map(|p| {
             eprintln!("report: {}", p.display());
@@ -341,7 +344,7 @@ fn run_on(a: RunArgs, ranks: Option<(rheosph::run::RankSource, usize)>) -> Resul
 #[cfg(feature = "mpi")]
 mod distributed {
     //! `rheosph run` under `mpirun` (the `mpi` feature; docs/distributed.md).
-    use super::{ExitCode, RunArgs, run_on};
+    use super::ExitCode;
     use mpi::topology::SimpleCommunicator;
     use mpi::traits::Communicator;
     use rheosph::distributed::MpiDomain;
@@ -361,17 +364,18 @@ mod distributed {
         }
     }
 
-    /// Runs the case as one rank of `MPI_COMM_WORLD`. An error every rank meets alike (the
-    /// case, the output folder, a case the ranks cannot share) is printed by rank 0 and
-    /// every rank exits with 2; any other error stops all ranks (`MPI_Abort`), never a hang.
-    pub fn run(a: RunArgs) -> ExitCode {
+    /// Runs `command` (a run or a resume) as one rank of `MPI_COMM_WORLD`. An error every
+    /// rank meets alike (the case, the output folder, a case the ranks cannot share) is
+    /// printed by rank 0 and every rank exits with 2; any other error stops all ranks
+    /// (`MPI_Abort`), never a hang.
+    pub fn run(command: impl FnOnce((RankSource, usize)) -> anyhow::Result<ExitCode>) -> ExitCode {
         let Some((universe, _)) = mpi::initialize_with_threading(mpi::Threading::Serialized) else {
             eprintln!("error: MPI could not be initialised");
             return ExitCode::from(2);
         };
         let world = universe.world();
         let (rank, size) = (world.rank() as usize, world.size() as usize);
-        match run_on(a, Some((RankSource(Arc::new(World)), rank))) {
+        match command((RankSource(Arc::new(World)), rank)) {
             Ok(code) => code,
             Err(e) => {
                 let collective = e.downcast_ref::<RankLocal>().is_none();
@@ -424,11 +428,19 @@ fn reproduce_cmd(a: ReproduceArgs) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn resume(a: ResumeArgs) -> Result<ExitCode> {
-    let opts = RunOptions {
+/// `rheosph resume` in one process (`ranks` none) or as a rank of a distributed run (on
+/// any number of ranks: the checkpoint holds the whole fluid).
+fn resume_on(a: ResumeArgs, ranks: Option<(rheosph::run::RankSource, usize)>) -> Result<ExitCode> {
+    let root = ranks.as_ref().is_none_or(|r| r.1 == 0);
+    let mut opts = RunOptions {
         resume: true,
         ..a.control.options(a.dir.clone())?
     };
+    opts.ranks = ranks.map(|r| r.0);
+    if !root {
+        opts.progress = Progress::Quiet;
+        opts.interrupt = None;
+    }
     let case_file = a.dir.join("case.toml");
     if !a.dir.join(rheosph::checkpoint::FILE).exists() {
         anyhow::bail!(
@@ -439,7 +451,7 @@ fn resume(a: ResumeArgs) -> Result<ExitCode> {
     }
     let path = case_file.to_string_lossy().into_owned();
     let (case, _) = case::load(&path, &[], None, None)?;
-    execute(&case, &opts, a.control.quiet, "resuming ")
+    execute(&case, &opts, a.control.quiet || !root, "resuming ")
 }
 
 /// Runs and reports; the exit code is 0 for a finished run (or a requested `--stop-at`),

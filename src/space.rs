@@ -78,6 +78,7 @@ pub trait CoordsTensor:
     + Add<Output = Self>
     + AddAssign
     + Mul<f64, Output = Self>
+    + bytemuck::Pod
     + 'static
 {
     /// The zero tensor.

@@ -48,7 +48,10 @@ fn single(name: &str, sets: &[String], t_end: f64, dir: &Path) {
 /// Runs `name` in one process and on each of `ranks`, and asserts that `files` are
 /// identical byte for byte.
 fn assert_same_files(name: &str, sets: &[&str], t_end: f64, ranks: &[usize], files: &[&str]) {
-    let tag = format!("{name}-{}", sets.len());
+    let tag = format!(
+        "{name}-{:x}",
+        rheosph::checkpoint::fnv1a64(sets.join(" ").as_bytes())
+    );
     let base = scratch(&format!("{tag}-single"));
     let sets_owned: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     single(name, &sets_owned, t_end, &base);
@@ -105,6 +108,39 @@ fn dambreak_with_verlet_on_3_ranks_equals_one_process() {
     );
 }
 
+/// The Herschel–Bulkley mud dam break (physical viscosity in lanes: the halo's μ and ∇u
+/// from their owners) on 2 ranks.
+#[test]
+fn mud_dambreak_on_2_ranks_equals_one_process() {
+    assert_same_files(
+        "dambreak-hb",
+        &["time.output_every=2e-3"],
+        0.02,
+        &[2],
+        &["series.csv", "front.csv"],
+    );
+}
+
+/// The dam break with the method.md §2 switch (the scalar two-pass plan: the halo's switch
+/// from their owners) and with repulsive walls, on 2 ranks.
+#[test]
+fn switch_and_repulsive_walls_on_2_ranks_equal_one_process() {
+    assert_same_files(
+        "dambreak",
+        &["time.output_every=1e-3", "viscosity.balsara=true"],
+        0.02,
+        &[2],
+        &["series.csv", "front.csv"],
+    );
+    assert_same_files(
+        "dambreak",
+        &["time.output_every=1e-3", "tank.walls=\"repulsive\""],
+        0.02,
+        &[2],
+        &["series.csv", "front.csv"],
+    );
+}
+
 /// Water at rest in the 3D box (faces, edges and corners of mirror walls) on two ranks.
 #[test]
 fn hydrostatic_3d_on_2_ranks_equals_one_process() {
@@ -115,6 +151,65 @@ fn hydrostatic_3d_on_2_ranks_equals_one_process() {
         &[2],
         &["series.csv"],
     );
+}
+
+/// A distributed run stopped with a checkpoint (`--stop-at`, on 2 ranks) and resumed on 3
+/// gives the uninterrupted single process's files.
+#[test]
+fn restart_on_another_number_of_ranks_equals_one_process() {
+    let sets = ["time.output_every=1e-3".to_string()];
+    let base = scratch("restart-single");
+    single("dambreak", &sets, 0.02, &base);
+    let dir = scratch("restart-ranks");
+    let first = mpirun(
+        2,
+        &[
+            "dambreak",
+            "--t-end",
+            "0.02",
+            "--set",
+            &sets[0],
+            "--stop-at",
+            "0.0105",
+        ],
+        &dir,
+    );
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(
+        dir.join(rheosph::checkpoint::FILE).exists(),
+        "checkpoint written"
+    );
+    let resumed = Command::new("timeout")
+        .args([
+            "300",
+            "mpirun",
+            "--oversubscribe",
+            "--allow-run-as-root",
+            "-n",
+            "3",
+        ])
+        .arg(env!("CARGO_BIN_EXE_rheosph"))
+        .args(["resume", "--threads", "1", "-q"])
+        .arg(&dir)
+        .output()
+        .expect("mpirun runs");
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    for f in ["series.csv", "front.csv"] {
+        let a = std::fs::read(base.join(f)).expect(f);
+        let b = std::fs::read(dir.join(f)).expect(f);
+        assert!(
+            a == b,
+            "{f}: 2 ranks, then 3 from the checkpoint, differ from one process"
+        );
+    }
 }
 
 /// More ranks than cell columns of fluid: rank 0 says so, every rank exits with 2, nothing

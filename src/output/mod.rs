@@ -215,6 +215,25 @@ pub struct Summary {
     /// Water-level gauge figures (`[gauges]`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gauges: Option<Vec<gauges::GaugeSummary>>,
+    /// A distributed run's decomposition figures (docs/distributed.md).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub distributed: Option<DistributedSummary>,
+}
+
+/// What a distributed run spent on its decomposition (`summary.json`'s `distributed`).
+#[derive(Debug, Clone, Copy, Serialize, Default)]
+pub struct DistributedSummary {
+    /// MPI ranks.
+    pub ranks: usize,
+    /// Wall time of the halo exchanges per step (s), the largest over the ranks.
+    pub halo_s_per_step: f64,
+    /// Wall time of the migrations at the reorderings per step (s), the largest over the
+    /// ranks.
+    pub migration_s_per_step: f64,
+    /// Halo particles a rank receives per exchange, the mean over the ranks.
+    pub halo_particles_per_exchange: f64,
+    /// The halo over the rank's own particles (the mean over the ranks).
+    pub halo_fraction: f64,
 }
 
 /// Plots X* against T* (method.md §9) of several finished dam-break runs in one PNG, and V*

@@ -49,6 +49,25 @@ pub fn viscous_state<S: Space>(
         })
 }
 
+/// The extremes of [`viscous_state`] over the rows set in `rows` alone (a distributed rank's
+/// own particles; exact maxima).
+pub fn viscous_extremes_of<S: Space>(
+    src: &SourceSet<S>,
+    mu: &[f64],
+    rows: &[bool],
+) -> ViscousExtremes {
+    mu.iter()
+        .zip(rows)
+        .enumerate()
+        .filter(|(_, (_, own))| **own)
+        .fold(ViscousExtremes::default(), |e, (i, (&mu, _))| {
+            ViscousExtremes {
+                mu_max: e.mu_max.max(mu),
+                nu_max: e.nu_max.max(mu / src.fluid_state(i).1.rho),
+            }
+        })
+}
+
 /// What one particle brings to the viscous pair term.
 #[derive(Debug, Clone, Copy)]
 pub struct ViscousSide<V: RealVector> {

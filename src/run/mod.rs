@@ -319,16 +319,15 @@ fn start<S: RunSpace>(
     dir: &Path,
 ) -> Result<(Simulation<S>, LoopState, f64)> {
     let mut sim = Simulation::<S>::new(case);
-    if let Some(r) = &opts.ranks {
-        if opts.resume {
-            return Err(Unshareable(
-                "a distributed run does not resume from a checkpoint yet (docs/distributed.md); rerun it".into(),
-            )
-            .into());
+    // A distributed run shares the fluid out once it holds the state it starts from (the
+    // checkpoint holds the whole fluid in one process's order: any number of ranks resumes).
+    let distribute = |sim: &mut Simulation<S>| -> Result<()> {
+        if let Some(r) = &opts.ranks {
+            sim.distribute(S::domain(r.0.as_ref()))
+                .map_err(Unshareable)?;
         }
-        sim.distribute(S::domain(r.0.as_ref()))
-            .map_err(Unshareable)?;
-    }
+        Ok(())
+    };
     if opts.resume {
         let path = dir.join(crate::checkpoint::FILE);
         let ck: Checkpoint<crate::sim::SimState<S>, LoopState> = crate::checkpoint::read(&path)?;
@@ -349,8 +348,10 @@ fn start<S: RunSpace>(
         }
         sim.restore(ck.sim)
             .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+        distribute(&mut sim)?;
         return Ok((sim, ck.run, ck.wall_s));
     }
+    distribute(&mut sim)?;
     let root = sim.rank().0 == 0;
     if root {
         write_atomic(&dir.join("case.toml"), case.to_toml().as_bytes())?;
@@ -429,7 +430,8 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
         let stop_at = opts.stop_at.is_some_and(|ts| sim.t >= ts - slack);
         let halt = (ctrl_c || stop_at) && sim.t < t_end - slack;
         let checkpoint_due = halt || sim.t >= next_checkpoint - slack;
-        if (sampling || out_due || vtk_due || checkpoint_due) && sim.enter_global() {
+        let global = (sampling || out_due || vtk_due || checkpoint_due) && sim.enter_global();
+        if global {
             for p in S::probes(&mut st) {
                 p.sample(&sim, dir, slack)?;
             }
@@ -442,18 +444,8 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
             if vtk_due {
                 write_snapshot(&sim, dir, &mut st.pvd)?;
             }
-            if checkpoint_due {
-                let ck = Checkpoint {
-                    version: env!("CARGO_PKG_VERSION").to_string(),
-                    case_hash: case_hash(case),
-                    wall_s: wall_before + wall,
-                    sim: sim.state(),
-                    run: &st,
-                };
-                crate::checkpoint::write(&dir.join(crate::checkpoint::FILE), &ck)?;
-            }
         }
-        sim.leave_global();
+        // The loop's own times move on every rank, before a checkpoint stores them.
         if out_due {
             st.reflections = 0;
             while st.next_out <= sim.t + slack {
@@ -465,6 +457,17 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
                 st.next_vtk += vtk_every;
             }
         }
+        if global && checkpoint_due {
+            let ck = Checkpoint {
+                version: env!("CARGO_PKG_VERSION").to_string(),
+                case_hash: case_hash(case),
+                wall_s: wall_before + wall,
+                sim: sim.state(),
+                run: &st,
+            };
+            crate::checkpoint::write(&dir.join(crate::checkpoint::FILE), &ck)?;
+        }
+        sim.leave_global();
         if checkpoint_due && let Some(e) = opts.checkpoint_every {
             while next_checkpoint <= sim.t + slack {
                 next_checkpoint += e;
@@ -486,6 +489,7 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
     }
     reporter.finish();
     let wall_s = wall_before + clock.elapsed().as_secs_f64();
+    sim.reduce_distributed_figures();
     if !sim.enter_global() {
         // The other ranks of a distributed run: rank 0 writes the files.
         let status = failure.map_or("ok".to_string(), |e| format!("unstable: {}", e.reason));
@@ -539,6 +543,7 @@ fn finish_run<S: RunSpace>(
         boundary_particles: sim.repulsive.as_ref().map_or(0, |w| w.pos.len())
             + sim.body.as_ref().map_or(0, |b| b.local.len()),
         mass_change: (sim.fluid.total_mass() - sim.initial_mass()) / sim.initial_mass(),
+        distributed: sim.distributed_summary(),
         ..base_summary(sim, wall_s, threads, status)
     };
     for p in S::probes(&mut st) {

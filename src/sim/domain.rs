@@ -6,8 +6,10 @@
 use super::{Instability, SimSpace, Simulation};
 use crate::neighbors::CellGrid;
 use crate::neighbors::grid::bounding_box;
+use crate::output::DistributedSummary;
 use crate::particles::{Fluid, Lent};
 use crate::space::Coords;
+use std::time::Instant;
 
 /// A rank's part of a distributed run.
 ///
@@ -51,8 +53,9 @@ pub trait Domain<S: SimSpace>: Send {
     /// The halo was dropped from the arrays (only the own rows are left).
     fn halo_dropped(&mut self);
 
-    /// Overwrites the halo rows of `values` (one a row, halo held) with their owners'.
-    fn refresh_halo(&mut self, values: &mut [f64]);
+    /// Overwrites the halo rows of `values` (`width` numbers a row, halo held) with their
+    /// owners'.
+    fn refresh_halo(&mut self, values: &mut [f64], width: usize);
 
     /// Largest of each entry over the ranks.
     fn max(&self, v: &mut [f64]);
@@ -140,6 +143,14 @@ pub(super) struct Distributed<S: SimSpace> {
     /// The rank's own particles while rank 0 holds the gathered fluid
     /// ([`Simulation::enter_global`]).
     stash: Option<Fluid<S>>,
+    /// Wall time in halo exchanges and in migrations (s), halo exchanges made and halo
+    /// particles received in all.
+    halo_s: f64,
+    migration_s: f64,
+    exchanges: u64,
+    halo_rows: u64,
+    /// The figures over all ranks, once [`Simulation::reduce_distributed_figures`] ran.
+    summary: Option<DistributedSummary>,
 }
 
 impl<S: SimSpace> Default for Distributed<S> {
@@ -148,6 +159,11 @@ impl<S: SimSpace> Default for Distributed<S> {
             own_images: 0,
             total: 0,
             stash: None,
+            halo_s: 0.0,
+            migration_s: 0.0,
+            exchanges: 0,
+            halo_rows: 0,
+            summary: None,
         }
     }
 }
@@ -171,15 +187,6 @@ impl<S: SimSpace> Simulation<S> {
         }
         if c.tank.periodic_x {
             return refuse("tank.periodic_x = true");
-        }
-        if Self::physical_viscosity(c).is_some() {
-            return refuse("a case with a physical viscosity (rheology)");
-        }
-        if Self::switch_in_use(c) {
-            return refuse("viscosity.balsara = true");
-        }
-        if self.repulsive.is_some() {
-            return refuse("tank.walls = \"repulsive\"");
         }
         let (radius, per) = (self.radius(), self.case.numerics.cells_per_support);
         self.distributed.total = self.fluid.len();
@@ -242,7 +249,9 @@ impl<S: SimSpace> Simulation<S> {
         let (lo, hi) = global_box(d.as_ref(), &[&self.fluid.pos]);
         self.sources.grid.set_bounds(Some((lo, hi)));
         self.sources.grid.lay_out(lo, hi, radius, per);
+        let t0 = Instant::now();
         d.migrate(&mut self.fluid, &self.sources.grid);
+        self.distributed.migration_s += t0.elapsed().as_secs_f64();
     }
 
     /// The halo of a distributed run before a neighbour build: every particle of another
@@ -252,8 +261,42 @@ impl<S: SimSpace> Simulation<S> {
         let (radius, per) = (self.radius(), self.case.numerics.cells_per_support);
         let width = 2.0 * (radius + radius / per as f64);
         if let Some(d) = &mut self.domain {
+            let (t0, own) = (Instant::now(), self.fluid.len());
             d.add_halo(&mut self.fluid, width);
+            let f = &mut self.distributed;
+            f.halo_s += t0.elapsed().as_secs_f64();
+            f.exchanges += 1;
+            f.halo_rows += (self.fluid.len() - own) as u64;
         }
+    }
+
+    /// Combines every rank's decomposition figures (all ranks call it, at the end of a
+    /// run); [`Simulation::distributed_summary`] then gives them.
+    pub fn reduce_distributed_figures(&mut self) {
+        let Some(d) = &self.domain else {
+            return;
+        };
+        let f = &self.distributed;
+        let steps = self.step.max(1) as f64;
+        let mut times = [f.halo_s / steps, f.migration_s / steps];
+        d.max(&mut times);
+        let mut counts = [f.halo_rows, self.fluid.len() as u64];
+        d.sum(&mut counts);
+        let ranks = d.rank().1;
+        let per_exchange = counts[0] as f64 / (f.exchanges.max(1) * ranks as u64) as f64;
+        self.distributed.summary = Some(DistributedSummary {
+            ranks,
+            halo_s_per_step: times[0],
+            migration_s_per_step: times[1],
+            halo_particles_per_exchange: per_exchange,
+            halo_fraction: per_exchange / (counts[1] as f64 / ranks as f64),
+        });
+    }
+
+    /// A distributed run's figures over all ranks (after
+    /// [`Simulation::reduce_distributed_figures`]); none in a single process.
+    pub fn distributed_summary(&self) -> Option<DistributedSummary> {
+        self.distributed.summary
     }
 
     /// The end of a distributed step: the step's counts summed over the ranks, and one
@@ -265,6 +308,9 @@ impl<S: SimSpace> Simulation<S> {
         let Some(d) = &self.domain else {
             return verdict;
         };
+        let mut e = [self.viscous.mu_max, self.viscous.nu_max];
+        d.max(&mut e);
+        (self.viscous.mu_max, self.viscous.nu_max) = (e[0], e[1]);
         let mut v = [
             self.last.shepard_fallbacks as u64,
             self.distributed.own_images,

@@ -14,7 +14,7 @@ use crate::physics::params::Dissipation;
 use crate::physics::reference::{dummy_reaction, fused, momentum, rates};
 use crate::physics::symmetric::fused_symmetric;
 use crate::physics::viscous::ViscousExtremes;
-use crate::physics::viscous::viscous_state;
+use crate::physics::viscous::{viscous_extremes_of, viscous_state};
 use crate::physics::viscous_pass::add_viscous_symmetric;
 use crate::physics::{MomentumParams, PairConstants, RatesParams};
 use crate::rheology::Law;
@@ -237,6 +237,10 @@ impl<S: SimSpace> Evaluator<'_, S> {
                 timed(&mut self.times.rates, || {
                     rates(&k, self.sources, eos, &c, rp.av.balsara, fluid);
                     if switch {
+                        // A distributed rank's halo takes its owners' switch.
+                        if let Some(d) = self.domain.as_deref_mut() {
+                            d.refresh_halo(fluid.switch, 1);
+                        }
                         self.sources.refresh_switch(fluid);
                     }
                 });
@@ -259,7 +263,16 @@ impl<S: SimSpace> Evaluator<'_, S> {
     /// copy to the sources (images' V (∇u) R included).
     fn viscous_state(&mut self, fluid: &mut Derivatives<S>) {
         *self.viscous = timed(&mut self.times.viscous, || {
-            let v = viscous_state(&self.case.rheology, self.law, self.sources, fluid);
+            let mut v = viscous_state(&self.case.rheology, self.law, self.sources, fluid);
+            // A distributed rank's halo takes its owners' μ and ∇u (its own neighbourhoods
+            // are cut at the halo's edge), and the extremes are its own particles'.
+            if let Some(d) = self.domain.as_deref_mut() {
+                d.refresh_halo(fluid.mu, 1);
+                d.refresh_halo(bytemuck::cast_slice_mut(fluid.vel_grad), S::DIM * S::DIM);
+                if let Some(own) = d.own_rows() {
+                    v = viscous_extremes_of(self.sources, fluid.mu, own);
+                }
+            }
             S::refresh_viscous(self.sources, fluid, self.images);
             v
         });

@@ -391,7 +391,7 @@ impl<S: SimSpace> Simulation<S> {
         });
         self.fluid.drho = std::mem::replace(&mut self.fluid.rho, new_rho);
         if let Some(d) = &mut self.domain {
-            d.refresh_halo(&mut self.fluid.rho);
+            d.refresh_halo(&mut self.fluid.rho, 1);
         }
         self.sources
             .refresh_density(&self.fluid, &self.eos, self.image_params());
