@@ -9,7 +9,7 @@
 //! value; with the Gaussian kernel the lane exp adds its bound `EXP_LANES_REL_ERROR`. The
 //! AVX2 and baseline copies must agree bit for bit.
 
-mod common;
+use crate::common;
 
 use common::{evaluated_fields, rel_diff};
 use proptest::prelude::*;

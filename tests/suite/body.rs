@@ -3,7 +3,7 @@
 //! von Kármán and generalised-Wagner coefficients. The free drop against the experiment is
 //! the ignored test at the end (several minutes).
 
-mod common;
+use crate::common;
 
 use rheosph::analysis::wedge::WedgeEntry;
 use rheosph::case;
@@ -242,7 +242,7 @@ fn constant_speed_wedge_force_lies_between_von_karman_and_generalised_wagner() {
 /// within 0.15 m/s until 20 ms after contact, horizontal force below 1 % of the peak
 /// vertical force. Measured: peak +18 N, −0.23 ms; velocity 0.148 m/s; fx/fz 4.4e-3
 /// (with the former default keys: `dummy-repulsive`, artificial dissipation, pressure
-/// force; 16 min here, so ignored: `cargo test --release --test body -- --ignored`).
+/// force; 16 min here, so ignored: `cargo test --release --test suite body:: -- --ignored`).
 ///
 /// At the default 6 mm, with the Riemann dissipation, dummies and the interaction force,
 /// the peak value passes (−89 N) but its time (−3.9 ms, the first hump of a plateau) and
@@ -252,7 +252,7 @@ fn constant_speed_wedge_force_lies_between_von_karman_and_generalised_wagner() {
 /// (`summary.json`'s `velocity_from_measured_force_max_error_20ms`), and the Zhao et al.
 /// nonlinear 2-D force 0.42 m/s more.
 #[test]
-#[ignore = "16 min: cargo test --release --test body -- --ignored"]
+#[ignore = "16 min: cargo test --release --test suite body:: -- --ignored"]
 fn free_drop_matches_the_drop_test() {
     let (r, _) = common::run_builtin("wedge", &[], Some(3e-3), None, "drop");
     assert!(r.ok(), "{}", r.summary.status);
@@ -334,7 +334,7 @@ fn similarity_case_noise_and_pooled_peak_at_a_coarse_spacing() {
 /// the 13 instants 15–27 ms after contact: until Vt ≈ 10 dx the free-surface row running
 /// into the spray root is squeezed to Cp 8–10 and the wall reads it, then it rolls over into
 /// a spray and the peak drops (docs/bodies.md, "The start-up at the spray root"). About
-/// 1 min: `cargo test --release --test body similarity -- --ignored`.
+/// 1 min: `cargo test --release --test suite body::similarity -- --ignored`.
 #[test]
 #[ignore = "fails: Cp_max +36 % and −28 % at 10 mm; see docs/bodies.md"]
 fn similarity_peak_within_ten_percent_at_a_coarse_spacing() {
@@ -353,7 +353,7 @@ fn similarity_peak_within_ten_percent_at_a_coarse_spacing() {
 /// z/(Vt) = 0.42. FAILS: over the 13 instants 15–27 ms after contact Cp_max is off by −7.7
 /// to +11.3 % (within 5 % at 7 of them), at z/(Vt) = 0.27–0.40; pooled, −1.1 % at 0.325
 /// (docs/bodies.md, "The kernel width").
-/// About 16 min: `cargo test --release --test body similarity_peak_within_five -- --ignored`.
+/// About 16 min: `cargo test --release --test suite body::similarity_peak_within_five -- --ignored`.
 #[test]
 #[ignore = "fails: Cp_max −7.7 to +11.3 % and z/(Vt) 0.27–0.40 at 3 mm; 16 min; see docs/bodies.md"]
 fn similarity_peak_within_five_percent_at_the_finest_spacing() {
@@ -377,7 +377,7 @@ fn similarity_peak_within_five_percent_at_the_finest_spacing() {
 /// by −24 to +14 % (−8 to −14 % from 20 ms on) at z/(Vt) = −0.07 to 0.40; at 4 mm by −11 to
 /// +4 % (within 9 % from 16 ms on) at 0.26–0.37: the start-up at the spray root, then a
 /// peak smeared over the kernel (docs/bodies.md). About
-/// 3 min: `cargo test --release --test body similarity -- --ignored`.
+/// 3 min: `cargo test --release --test suite body::similarity -- --ignored`.
 #[test]
 #[ignore = "fails: Cp_max −24 % and +14 % at the default spacing; see docs/bodies.md"]
 fn similarity_peak_within_ten_percent_at_the_default_spacing() {

@@ -2,7 +2,7 @@
 //! (half the particles) against the whole body in a tank twice as wide: the same force on
 //! the whole body and on its measuring section (method.md (6.7)–(6.8), docs/dimensions.md).
 
-mod common;
+use crate::common;
 
 use common::pool;
 use rheosph::case;

@@ -2,7 +2,7 @@
 //! the forward half stencil of `neighbors::stencil3`) against the scalar reference passes,
 //! one evaluation field by field, and its independence of the thread count.
 
-mod common;
+use crate::common;
 
 use common::{assert_passes_agree, evaluated_fields, pool};
 use rheosph::bench::dambreak_3d_case;

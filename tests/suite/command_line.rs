@@ -2,7 +2,7 @@
 //! bad input must exit non-zero with a message naming the key or path, the value and what
 //! is allowed, and leave an existing output folder untouched.
 
-mod common;
+use crate::common;
 
 use common::{rheosph, stderr, temp_dir};
 use std::path::Path;

@@ -1,7 +1,7 @@
 //! The lane-wise passes (`physics::symmetric`, `physics::gather`) against the scalar reference
 //! pass (`physics::reference::fused`): one evaluation field by field, and whole runs.
 
-mod common;
+use crate::common;
 
 use common::{assert_passes_agree, evaluated_fields};
 use rheosph::bench::{dambreak_case, mud_case, wedge_case};

@@ -2,7 +2,7 @@
 //! source line and its entry in `reference/README.md`; an installed binary draws it from any
 //! folder; a case naming a table that does not exist is refused with the key.
 
-mod common;
+use crate::common;
 
 use common::{rheosph_in, stderr, summary, temp_dir};
 use rheosph::reference::{self, EMBEDDED, Table};

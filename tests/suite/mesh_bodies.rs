@@ -3,7 +3,7 @@
 //! entry of `tests/three_d_bodies.rs`; the mesh on the symmetry plane against the whole
 //! mesh; the checks of bad meshes (docs/dimensions.md, "Mesh bodies").
 
-mod common;
+use crate::common;
 
 use common::{pool, rheosph, stderr, temp_dir};
 use rheosph::case;
@@ -165,7 +165,7 @@ fn a_mesh_wedge_gives_the_extruded_wedge_s_force() {
 
 /// The same at dx = 15 mm, over the whole 9 ms: what the difference does as the spacing
 /// falls (reported, docs/dimensions.md; required within 10 % of the force at 22 ms).
-/// `cargo test --release --test mesh_bodies -- --ignored`.
+/// `cargo test --release --test suite mesh_bodies:: -- --ignored`.
 #[test]
 #[ignore]
 fn a_mesh_wedge_converges_to_the_extruded_wedge() {

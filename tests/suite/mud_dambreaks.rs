@@ -1,8 +1,8 @@
 //! method.md §10.1 mud dam breaks at their default spacing: the paper's qualitative findings.
 //! Each run takes 2–5 minutes on two cores, so these are ignored by default; run them with
-//! `cargo test --release --test mud_dambreaks -- --ignored --test-threads 1`.
+//! `cargo test --release --test suite mud_dambreaks:: -- --ignored --test-threads 1`.
 
-mod common;
+use crate::common;
 
 use rheosph::analysis::trends;
 use rheosph::run::RunResult;

@@ -5,7 +5,7 @@ use proptest::prelude::*;
 use rheosph::case;
 use std::path::PathBuf;
 
-mod common;
+use crate::common;
 
 use common::{
     assert_same_files, restart_is_bit_identical, rheosph, run_ok, stderr, summary, temp_dir,

@@ -2,7 +2,7 @@
 //! dx = 30 mm, dam breaks 12.5 mm): every case runs, the report lists every figure, a
 //! second call skips the finished cases and resumes an interrupted one.
 
-mod common;
+use crate::common;
 
 use common::{rheosph, stderr, summary, temp_dir};
 use std::path::Path;

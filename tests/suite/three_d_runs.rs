@@ -6,7 +6,7 @@ use rheosph::case;
 use rheosph::sim::{SimSpace, Simulation};
 use rheosph::space::{Coords, D3};
 
-mod common;
+use crate::common;
 
 use common::{pool, restart_is_bit_identical, run_builtin, step_at_rest, summary};
 
@@ -96,7 +96,7 @@ fn hydrostatic_box_stays_at_rest_with_verlet() {
 /// (the layer's depth alone is dx/(2H) short): `hydrostatic-3d` at dx = H/30 in a
 /// 0.04 m × 0.04 m box, 4320 particles (measured −0.66 %; about 20 minutes here,
 /// docs/dimensions.md):
-/// `cargo test --release --test three_d_runs -- --ignored`.
+/// `cargo test --release --test suite three_d_runs:: -- --ignored`.
 #[test]
 #[ignore]
 fn hydrostatic_box_at_30_layers_meets_rho0_g_h() {
@@ -316,7 +316,7 @@ fn body_forces<S: SimSpace>(sim: &mut Simulation<S>, t_end: f64, every: f64) -> 
 /// 0.5 ms, per metre of span in 3D. The mean over 4–12 ms must agree within 2 %, and every
 /// sample within 5 % of the 2D mean force (the samples carry the particle noise of either run).
 /// Measured: −0.11 % (docs/dimensions.md). About 3 minutes here, so out of CI:
-/// `cargo test --release --test three_d_runs -- --ignored extruded`.
+/// `cargo test --release --test suite three_d_runs::extruded -- --ignored`.
 #[test]
 #[ignore]
 fn extruded_wedge_gives_the_2d_force_per_metre() {

@@ -6,7 +6,7 @@ use rheosph::case;
 use rheosph::reference::Table;
 use rheosph::sim::Simulation;
 
-mod common;
+use crate::common;
 
 use common::{pool, step_at_rest};
 

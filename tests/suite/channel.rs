@@ -10,9 +10,9 @@
 //! y0/H = 0.25 cases run at their built-in spacings (Bingham H/10: 7.5 particles across the
 //! layer; Herschel–Bulkley n = 0.5 H/16: 12) in every `cargo test`; the y0/H = 0.5 cases
 //! (Bingham at H/20, Herschel–Bulkley at H/40) take 6 and 35 minutes and are ignored:
-//! `cargo test --release --test channel -- --ignored`.
+//! `cargo test --release --test suite channel:: -- --ignored`.
 
-mod common;
+use crate::common;
 
 use rheosph::analysis::channel::{ChannelSolution, ModelProfile};
 use rheosph::output::ChannelSummary;
@@ -187,7 +187,7 @@ fn steady_herschel_bulkley_y0_quarter() {
 
 /// y0/H = 0.5 at H/20 (10 particles across the sheared layer), a period of 10 dx.
 #[test]
-#[ignore = "6 minutes; cargo test --release --test channel -- --ignored"]
+#[ignore = "6 minutes; cargo test --release --test suite channel:: -- --ignored"]
 fn steady_bingham_y0_half() {
     steady(
         "poiseuille-bingham",
@@ -204,7 +204,7 @@ fn steady_bingham_y0_half() {
 /// y0/H = 0.5, n = 0.5 at H/40 (20 particles across the sheared layer), a period of 10 dx,
 /// to t = 0.2 s: the L2 error is 2.40, 2.59, 2.61 % at t = 0.1, 0.15, 0.2 s.
 #[test]
-#[ignore = "35 minutes; cargo test --release --test channel -- --ignored"]
+#[ignore = "35 minutes; cargo test --release --test suite channel:: -- --ignored"]
 fn steady_herschel_bulkley_y0_half() {
     steady(
         "poiseuille-hb",
