@@ -60,16 +60,7 @@ impl<S: Space> MpiDomain<S> {
         let mut recv_counts = vec![0 as Count; self.size];
         self.world
             .all_to_all_into(&send_counts[..], &mut recv_counts[..]);
-        let displs = |c: &[Count]| {
-            c.iter()
-                .scan(0, |acc, &n| {
-                    let d = *acc;
-                    *acc += n;
-                    Some(d)
-                })
-                .collect::<Vec<Count>>()
-        };
-        let (send_displs, recv_displs) = (displs(&send_counts), displs(&recv_counts));
+        let (send_displs, recv_displs) = (displacements(&send_counts), displacements(&recv_counts));
         // Both buffers allocated even when empty: two empty vectors share one dangling
         // address, which MPI takes for an in-place call and refuses.
         let mut send: Vec<u8> = Vec::with_capacity(out.iter().map(Vec::len).sum::<usize>() + 1);
@@ -100,36 +91,6 @@ impl<S: Space> MpiDomain<S> {
             fluid.take_rows(rows)
         };
         postcard::to_allocvec(&(g, part)).expect("particles serialise")
-    }
-
-    /// Appends the particles of the messages `parts` to `fluid` and `self.g`; returns the
-    /// first new row of each message.
-    fn unpack(&mut self, fluid: &mut Fluid<S>, parts: &[Vec<u8>]) -> Vec<usize> {
-        let mut firsts = Vec::with_capacity(parts.len());
-        for bytes in parts {
-            firsts.push(fluid.len());
-            if bytes.is_empty() {
-                continue;
-            }
-            let (g, part): (Vec<u64>, Fluid<S>) =
-                postcard::from_bytes(bytes).expect("a message of this program");
-            fluid.append_rows(&part);
-            self.g.extend_from_slice(&g);
-        }
-        firsts
-    }
-
-    /// Sorts the rows by global index; returns the new row of each old one.
-    fn sort_by_global(&mut self, fluid: &mut Fluid<S>) -> Vec<u32> {
-        let mut order: Vec<u32> = (0..self.g.len() as u32).collect();
-        order.sort_unstable_by_key(|&i| self.g[i as usize]);
-        fluid.reorder_rows(&order);
-        self.g = order.iter().map(|&i| self.g[i as usize]).collect();
-        let mut new_row = vec![0u32; order.len()];
-        for (k, &i) in order.iter().enumerate() {
-            new_row[i as usize] = k as u32;
-        }
-        new_row
     }
 
     /// Column cuts: rank r owns the columns `cuts[r]..cuts[r + 1]`, each rank about the
@@ -165,12 +126,8 @@ impl<S: Space> MpiDomain<S> {
 
     /// Particles a cell column of `grid` over every rank.
     fn column_counts(&self, fluid: &Fluid<S>, grid: &CellGrid<S>) -> Vec<u64> {
-        let nx = grid.dims().as_ref()[0];
-        let mut counts = vec![0u64; nx];
-        for &p in &fluid.pos {
-            counts[grid.key_of(p) as usize % nx] += 1;
-        }
-        let mut all = vec![0u64; nx];
+        let counts = local_column_counts(fluid, grid);
+        let mut all = vec![0u64; counts.len()];
         self.world
             .all_reduce_into(&counts[..], &mut all[..], SystemOperation::sum());
         all
@@ -201,11 +158,8 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
     }
 
     fn split(&mut self, fluid: &mut Fluid<S>, grid: &CellGrid<S>) -> Result<(), String> {
-        let nx = grid.dims().as_ref()[0];
-        let mut counts = vec![0u64; nx];
-        for &p in &fluid.pos {
-            counts[grid.key_of(p) as usize % nx] += 1;
-        }
+        // Every rank holds the whole fluid: its own counts are everyone's.
+        let counts = local_column_counts(fluid, grid);
         let filled = counts.iter().filter(|&&c| c > 0).count();
         if filled < self.size {
             return Err(format!(
@@ -249,15 +203,13 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
             .collect();
         let keep: Vec<bool> = owners.iter().map(|&o| o == self.rank).collect();
         fluid.keep_rows(&keep);
-        let mut k = keep.iter();
-        self.g.retain(|_| *k.next().expect("one flag a row"));
+        keep_flagged(&mut self.g, &keep);
         let parts = self.exchange(&out);
-        self.unpack(fluid, &parts);
-        self.sort_by_global(fluid);
+        append_messages(&mut self.g, fluid, parts.iter().map(Vec::as_slice));
+        sort_by_global(&mut self.g, fluid);
     }
 
-    fn renumber(&mut self, fluid: &Fluid<S>, grid: &CellGrid<S>, order: &[u32]) {
-        debug_assert_eq!(order.len(), fluid.len());
+    fn renumber(&mut self, fluid: &Fluid<S>, grid: &CellGrid<S>) {
         let dims = grid.dims();
         let nx = dims.as_ref()[0];
         let rows: usize = dims.as_ref()[1..].iter().product();
@@ -330,9 +282,9 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
             .collect();
         let parts = self.exchange(&out);
         let n_own = fluid.len();
-        let firsts = self.unpack(fluid, &parts);
+        let firsts = append_messages(&mut self.g, fluid, parts.iter().map(Vec::as_slice));
         let n = fluid.len();
-        let new_row = self.sort_by_global(fluid);
+        let new_row = sort_by_global(&mut self.g, fluid);
         let mut own = vec![false; n];
         for &r in &new_row[..n_own] {
             own[r as usize] = true;
@@ -355,13 +307,12 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         self.own.as_deref()
     }
 
-    fn halo_dropped(&mut self) {
-        if let Some(own) = self.own.take() {
-            let mut k = own.iter();
-            self.g.retain(|_| *k.next().expect("one flag a row"));
-        }
+    fn end_halo(&mut self) -> Option<Vec<bool>> {
+        let own = self.own.take()?;
+        keep_flagged(&mut self.g, &own);
         self.sent.clear();
         self.received.clear();
+        Some(own)
     }
 
     fn refresh_halo(&mut self, values: &mut [f64], width: usize) {
@@ -436,34 +387,81 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         }
         let mut counts = vec![0 as Count; self.size];
         root.gather_into_root(&n, &mut counts[..]);
-        let displs: Vec<Count> = counts
-            .iter()
-            .scan(0, |acc, &c| {
-                let d = *acc;
-                *acc += c;
-                Some(d)
-            })
-            .collect();
+        let displs = displacements(&counts);
         let mut all = vec![0u8; counts.iter().map(|&c| c as usize).sum()];
         {
             let mut part = PartitionMut::new(&mut all[..], &counts[..], &displs[..]);
             root.gather_varcount_into_root(&bytes[..], &mut part);
         }
-        let mut g = Vec::new();
-        let mut whole = Fluid::<S>::default();
-        for (&d, &c) in displs.iter().zip(&counts) {
-            if c == 0 {
-                continue;
-            }
-            let (gp, part): (Vec<u64>, Fluid<S>) =
-                postcard::from_bytes(&all[d as usize..(d + c) as usize])
-                    .expect("a message of this program");
-            whole.append_rows(&part);
-            g.extend(gp);
-        }
-        let mut order: Vec<u32> = (0..g.len() as u32).collect();
-        order.sort_unstable_by_key(|&i| g[i as usize]);
-        whole.reorder_rows(&order);
+        let (mut g, mut whole) = (Vec::new(), Fluid::<S>::default());
+        let parts = displs
+            .iter()
+            .zip(&counts)
+            .map(|(&d, &c)| &all[d as usize..(d + c) as usize]);
+        append_messages(&mut g, &mut whole, parts);
+        sort_by_global(&mut g, &mut whole);
         Some(whole)
     }
+}
+
+/// The exclusive prefix sums of `counts`: where each rank's part starts in one buffer.
+fn displacements(counts: &[Count]) -> Vec<Count> {
+    counts
+        .iter()
+        .scan(0, |acc, &n| {
+            let d = *acc;
+            *acc += n;
+            Some(d)
+        })
+        .collect()
+}
+
+/// Particles a cell column of `grid` on this rank.
+fn local_column_counts<S: Space>(fluid: &Fluid<S>, grid: &CellGrid<S>) -> Vec<u64> {
+    let nx = grid.dims().as_ref()[0];
+    let mut counts = vec![0u64; nx];
+    for &p in &fluid.pos {
+        counts[grid.key_of(p) as usize % nx] += 1;
+    }
+    counts
+}
+
+/// Keeps the entries of `g` whose flag is set (as [`Fluid::keep_rows`] does to the rows).
+fn keep_flagged(g: &mut Vec<u64>, keep: &[bool]) {
+    let mut k = keep.iter();
+    g.retain(|_| *k.next().expect("one flag a row"));
+}
+
+/// Appends the particles of the messages `parts` ([`MpiDomain::pack`]) to `fluid` and
+/// their global indices to `g`; returns the first new row of each message.
+fn append_messages<'a, S: Space>(
+    g: &mut Vec<u64>,
+    fluid: &mut Fluid<S>,
+    parts: impl Iterator<Item = &'a [u8]>,
+) -> Vec<usize> {
+    parts
+        .map(|bytes| {
+            let first = fluid.len();
+            if !bytes.is_empty() {
+                let (gp, part): (Vec<u64>, Fluid<S>) =
+                    postcard::from_bytes(bytes).expect("a message of this program");
+                fluid.append_rows(&part);
+                g.extend_from_slice(&gp);
+            }
+            first
+        })
+        .collect()
+}
+
+/// Sorts the rows of `fluid` and `g` by global index; returns the new row of each old one.
+fn sort_by_global<S: Space>(g: &mut Vec<u64>, fluid: &mut Fluid<S>) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..g.len() as u32).collect();
+    order.sort_unstable_by_key(|&i| g[i as usize]);
+    fluid.reorder_rows(&order);
+    *g = order.iter().map(|&i| g[i as usize]).collect();
+    let mut new_row = vec![0u32; order.len()];
+    for (k, &i) in order.iter().enumerate() {
+        new_row[i as usize] = k as u32;
+    }
+    new_row
 }

@@ -317,7 +317,6 @@ fn run(a: RunArgs) -> Result<ExitCode> {
 /// `rheosph run` in one process (`ranks` none) or as a rank of a distributed run, where
 /// rank 0 alone prints and touches the output folder.
 fn run_on(a: RunArgs, ranks: Option<(rheosph::run::RankSource, usize)>) -> Result<ExitCode> {
-    let root = ranks.as_ref().is_none_or(|r| r.1 == 0);
     let name = a.case.as_deref().unwrap_or(builtin::DEFAULT_CASE);
     // Everything is validated before the output folder is touched.
     let (case, validation) = case::load(name, &a.set, a.dx, a.t_end)?;
@@ -325,11 +324,7 @@ fn run_on(a: RunArgs, ranks: Option<(rheosph::run::RankSource, usize)>) -> Resul
         .output
         .unwrap_or_else(|| PathBuf::from("out").join(&case.name));
     let mut opts = a.control.options(out_dir)?;
-    opts.ranks = ranks.map(|r| r.0);
-    if !root {
-        opts.progress = Progress::Quiet;
-        opts.interrupt = None;
-    }
+    let root = on_ranks(&mut opts, ranks);
     if root {
         for w in &validation.warnings {
             eprintln!("warning: {w}");
@@ -339,6 +334,18 @@ fn run_on(a: RunArgs, ranks: Option<(rheosph::run::RankSource, usize)>) -> Resul
     // --force nothing is refused).
     guard_output(&opts.out_dir, a.force, root)?;
     execute(&case, &opts, a.control.quiet || !root, "")
+}
+
+/// Gives the run `ranks` (this process's rank of a distributed run, or none); the ranks
+/// but 0 show no progress and leave Ctrl-C to rank 0. Returns whether this is rank 0.
+fn on_ranks(opts: &mut RunOptions, ranks: Option<(rheosph::run::RankSource, usize)>) -> bool {
+    let root = ranks.as_ref().is_none_or(|r| r.1 == 0);
+    opts.ranks = ranks.map(|r| r.0);
+    if !root {
+        opts.progress = Progress::Quiet;
+        opts.interrupt = None;
+    }
+    root
 }
 
 #[cfg(feature = "mpi")]
@@ -431,16 +438,11 @@ fn reproduce_cmd(a: ReproduceArgs) -> Result<ExitCode> {
 /// `rheosph resume` in one process (`ranks` none) or as a rank of a distributed run (on
 /// any number of ranks: the checkpoint holds the whole fluid).
 fn resume_on(a: ResumeArgs, ranks: Option<(rheosph::run::RankSource, usize)>) -> Result<ExitCode> {
-    let root = ranks.as_ref().is_none_or(|r| r.1 == 0);
     let mut opts = RunOptions {
         resume: true,
         ..a.control.options(a.dir.clone())?
     };
-    opts.ranks = ranks.map(|r| r.0);
-    if !root {
-        opts.progress = Progress::Quiet;
-        opts.interrupt = None;
-    }
+    let root = on_ranks(&mut opts, ranks);
     let case_file = a.dir.join("case.toml");
     if !a.dir.join(rheosph::checkpoint::FILE).exists() {
         anyhow::bail!(

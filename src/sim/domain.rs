@@ -7,7 +7,7 @@ use super::{Instability, SimSpace, Simulation};
 use crate::neighbors::CellGrid;
 use crate::neighbors::grid::bounding_box;
 use crate::output::DistributedSummary;
-use crate::particles::{Fluid, Lent};
+use crate::particles::Fluid;
 use crate::space::Coords;
 use std::time::Instant;
 
@@ -38,10 +38,9 @@ pub trait Domain<S: SimSpace>: Send {
     /// order.
     fn migrate(&mut self, fluid: &mut Fluid<S>, grid: &CellGrid<S>);
 
-    /// After the rank's own particles were sorted by the cells of `grid` (`order[k]`: the
-    /// old index of new index `k`): their global indices in the order a single process's
-    /// sort gives.
-    fn renumber(&mut self, fluid: &Fluid<S>, grid: &CellGrid<S>, order: &[u32]);
+    /// After the rank's own particles were sorted by the cells of `grid`: their global
+    /// indices in the order a single process's sort gives.
+    fn renumber(&mut self, fluid: &Fluid<S>, grid: &CellGrid<S>);
 
     /// Appends the other ranks' particles within `width` (m, along x) of this rank's own,
     /// the whole set kept in global-index order.
@@ -50,8 +49,9 @@ pub trait Domain<S: SimSpace>: Send {
     /// Which rows of the arrays are this rank's own while a halo is held (`None`: no halo).
     fn own_rows(&self) -> Option<&[bool]>;
 
-    /// The halo was dropped from the arrays (only the own rows are left).
-    fn halo_dropped(&mut self);
+    /// Ends the halo: which rows were the rank's own (`None`: no halo held), for the
+    /// caller to keep only those ([`Fluid::keep_rows`]).
+    fn end_halo(&mut self) -> Option<Vec<bool>>;
 
     /// Overwrites the halo rows of `values` (`width` numbers a row, halo held) with their
     /// owners'.
@@ -71,35 +71,6 @@ pub trait Domain<S: SimSpace>: Send {
 
     /// Rank 0 gets every rank's own particles in global-index order; the others `None`.
     fn gather(&self, fluid: &Fluid<S>) -> Option<Fluid<S>>;
-}
-
-/// Drops the halo rows from the fluid (between the force evaluation and the update: only
-/// the own particles are advanced and checked).
-pub(super) fn drop_halo<S: SimSpace>(
-    domain: &mut Option<Box<dyn Domain<S>>>,
-    fluid: &mut Fluid<S>,
-) {
-    if let Some(d) = domain
-        && let Some(own) = d.own_rows()
-    {
-        let own = own.to_vec();
-        fluid.keep_rows(&own);
-        d.halo_dropped();
-    }
-}
-
-/// [`drop_halo`] on a lent fluid (a step's second evaluation).
-pub(super) fn drop_halo_lent<S: SimSpace>(
-    domain: Option<&mut (dyn Domain<S> + 'static)>,
-    lent: &mut Lent<'_, S>,
-) {
-    if let Some(d) = domain
-        && let Some(own) = d.own_rows()
-    {
-        let own = own.to_vec();
-        lent.keep_rows(&own);
-        d.halo_dropped();
-    }
 }
 
 /// The smallest box holding the points of `parts` on every rank (the single process's

@@ -170,7 +170,8 @@ pub struct Simulation<S: SimSpace = D2> {
     initial_mass: f64,
     /// The rank's part of a distributed run ([`Domain`]); none in a single process.
     domain: Option<Box<dyn Domain<S>>>,
-    /// A distributed run's figures summed over the ranks ([`domain`]).
+    /// What a distributed run keeps besides its domain ([`domain`]): counts, timings, the
+    /// own particles while the whole fluid is gathered.
     distributed: domain::Distributed<S>,
 }
 
@@ -307,7 +308,7 @@ impl<S: SimSpace> Simulation<S> {
         self.fluid
             .permute(self.sources.grid.order(), &mut self.scratch);
         if let Some(d) = &mut self.domain {
-            d.renumber(&self.fluid, &self.sources.grid, self.sources.grid.order());
+            d.renumber(&self.fluid, &self.sources.grid);
         }
     }
 
@@ -449,7 +450,10 @@ impl<S: SimSpace> Simulation<S> {
         // the fluid's position and density arrays take the derivatives: the fluid is lent.
         let mut lent = fluid.lend_state();
         ev.derivatives(lent.derivatives());
-        domain::drop_halo_lent(ev.domain.as_deref_mut(), &mut lent);
+        // A distributed rank advances its own particles only.
+        if let Some(own) = ev.domain.as_deref_mut().and_then(|d| d.end_halo()) {
+            lent.keep_rows(&own);
+        }
         // (8.2)–(8.3) corrector and advance, the runtime guards applied in the same pass.
         let (n, bad) = timed(&mut ev.times.integrate, || {
             correct_and_advance(lent, walls, &guard, ev.body.as_deref_mut(), dt)
@@ -476,7 +480,9 @@ impl<S: SimSpace> Simulation<S> {
             0
         };
         self.derivatives();
-        domain::drop_halo(&mut self.domain, &mut self.fluid);
+        if let Some(own) = self.domain.as_mut().and_then(|d| d.end_halo()) {
+            self.fluid.keep_rows(&own);
+        }
         let dt = self.timed(|t| &mut t.integrate, |s| s.time_step(t_stop))?;
         Ok((reinit, shepard, dt))
     }
