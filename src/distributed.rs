@@ -31,6 +31,11 @@ pub struct MpiDomain<S: Space> {
     /// (in the order sent), so that [`Domain::refresh_halo`] resends the same particles.
     sent: Vec<Vec<u32>>,
     received: Vec<Vec<u32>>,
+    /// The rank that reads each point of the last halo's list ([`Domain::add_halo`]),
+    /// kept until the next halo.
+    point_owner: Vec<u32>,
+    /// Which rows of the last halo's arrays were the rank's own (kept after it ends).
+    last_own: Vec<bool>,
     _space: std::marker::PhantomData<S>,
 }
 
@@ -50,6 +55,8 @@ impl<S: Space> MpiDomain<S> {
             own: None,
             sent: Vec::new(),
             received: Vec::new(),
+            point_owner: Vec::new(),
+            last_own: Vec::new(),
             _space: std::marker::PhantomData,
         }
     }
@@ -246,7 +253,7 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
             .collect();
     }
 
-    fn add_halo(&mut self, fluid: &mut Fluid<S>, width: f64) {
+    fn add_halo(&mut self, fluid: &mut Fluid<S>, width: f64, points: &[f64]) {
         let (lo, hi) = fluid
             .pos
             .iter()
@@ -255,6 +262,17 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
             });
         let mut spans = vec![0.0; 2 * self.size];
         self.world.all_gather_into(&[lo, hi][..], &mut spans[..]);
+        // Every rank holds the same points: each finds the same owners and widens the
+        // owners' spans over them, so that an owner's halo holds a point's neighbourhood.
+        self.point_owner = points
+            .iter()
+            .map(|&x| nearest_span(&spans, x) as u32)
+            .collect();
+        for (&x, &q) in points.iter().zip(&self.point_owner) {
+            let q = q as usize;
+            spans[2 * q] = spans[2 * q].min(x);
+            spans[2 * q + 1] = spans[2 * q + 1].max(x);
+        }
         self.sent = (0..self.size)
             .map(|q| {
                 let (qlo, qhi) = (spans[2 * q] - width, spans[2 * q + 1] + width);
@@ -307,8 +325,13 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         self.own.as_deref()
     }
 
+    fn last_own_rows(&self) -> &[bool] {
+        &self.last_own
+    }
+
     fn end_halo(&mut self) -> Option<Vec<bool>> {
         let own = self.own.take()?;
+        self.last_own.clone_from(&own);
         keep_flagged(&mut self.g, &own);
         self.sent.clear();
         self.received.clear();
@@ -338,6 +361,67 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
                 values[r as usize * w..(r as usize + 1) * w].copy_from_slice(x);
             }
         }
+    }
+
+    fn point_owners(&self) -> &[u32] {
+        &self.point_owner
+    }
+
+    fn share(&self, first: usize, values: &mut [f64], width: usize) {
+        let w = width;
+        let owners = &self.point_owner[first..first + values.len() / w];
+        let mine: Vec<f64> = owners
+            .iter()
+            .enumerate()
+            .filter(|&(_, &q)| q as usize == self.rank)
+            .flat_map(|(k, _)| values[k * w..(k + 1) * w].iter().copied())
+            .collect();
+        let mut counts = vec![0 as Count; self.size];
+        for &q in owners {
+            counts[q as usize] += w as Count;
+        }
+        let displs = displacements(&counts);
+        let mut all = vec![0.0; values.len() + 1];
+        all.truncate(values.len());
+        {
+            let mut part = PartitionMut::new(&mut all[..], &counts[..], &displs[..]);
+            self.world.all_gather_varcount_into(&mine[..], &mut part);
+        }
+        let mut next: Vec<usize> = displs.iter().map(|&d| d as usize).collect();
+        for (k, &q) in owners.iter().enumerate() {
+            let at = &mut next[q as usize];
+            values[k * w..(k + 1) * w].copy_from_slice(&all[*at..*at + w]);
+            *at += w;
+        }
+    }
+
+    fn in_global_order(&self, rows: &[u32], values: &[f64], width: usize) -> Vec<f64> {
+        let g: Vec<u64> = rows.iter().map(|&r| self.g[r as usize]).collect();
+        let n = g.len() as Count;
+        let mut counts = vec![0 as Count; self.size];
+        self.world.all_gather_into(&n, &mut counts[..]);
+        let total: usize = counts.iter().map(|&c| c as usize).sum();
+        let mut all_g = vec![0u64; total + 1];
+        all_g.truncate(total);
+        {
+            let displs = displacements(&counts);
+            let mut part = PartitionMut::new(&mut all_g[..], &counts[..], &displs[..]);
+            self.world.all_gather_varcount_into(&g[..], &mut part);
+        }
+        let wide: Vec<Count> = counts.iter().map(|&c| c * width as Count).collect();
+        let mut all_v = vec![0.0; total * width + 1];
+        all_v.truncate(total * width);
+        {
+            let displs = displacements(&wide);
+            let mut part = PartitionMut::new(&mut all_v[..], &wide[..], &displs[..]);
+            self.world.all_gather_varcount_into(values, &mut part);
+        }
+        let mut order: Vec<usize> = (0..total).collect();
+        order.sort_unstable_by_key(|&k| all_g[k]);
+        order
+            .iter()
+            .flat_map(|&k| all_v[k * width..(k + 1) * width].iter().copied())
+            .collect()
     }
 
     fn max(&self, v: &mut [f64]) {
@@ -402,6 +486,23 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         sort_by_global(&mut g, &mut whole);
         Some(whole)
     }
+}
+
+/// The rank whose span (`spans`: each rank's lowest and highest x) holds `x`, or else
+/// lies nearest to it; the lowest such rank. A rank without particles (+∞..−∞) is never
+/// nearest while another has some.
+fn nearest_span(spans: &[f64], x: f64) -> usize {
+    let gap = |q: usize| {
+        let (lo, hi) = (spans[2 * q], spans[2 * q + 1]);
+        if lo > hi {
+            f64::INFINITY
+        } else {
+            (lo - x).max(x - hi).max(0.0)
+        }
+    };
+    (0..spans.len() / 2)
+        .min_by(|&a, &b| gap(a).total_cmp(&gap(b)).then(a.cmp(&b)))
+        .unwrap_or(0)
 }
 
 /// The exclusive prefix sums of `counts`: where each rank's part starts in one buffer.

@@ -109,14 +109,14 @@ fn dambreak_with_verlet_on_3_ranks_equals_one_process() {
 }
 
 /// The Herschel–Bulkley mud dam break (physical viscosity in lanes: the halo's μ and ∇u
-/// from their owners) on 2 ranks.
+/// from their owners) on 2 and 4 ranks.
 #[test]
-fn mud_dambreak_on_2_ranks_equals_one_process() {
+fn mud_dambreak_on_2_4_ranks_equals_one_process() {
     assert_same_files(
         "dambreak-hb",
         &["time.output_every=2e-3"],
         0.02,
-        &[2],
+        &[2, 4],
         &["series.csv", "front.csv"],
     );
 }
@@ -232,15 +232,71 @@ fn more_ranks_than_columns_is_refused_on_rank_0() {
     assert!(!dir.join("series.csv").exists());
 }
 
-/// A case with a body does not run distributed yet: a clear refusal, not a wrong result.
+/// A case with particle shifting does not run distributed yet: a clear refusal naming
+/// the table, not a wrong result.
 #[test]
-fn a_body_case_is_refused_with_its_key() {
-    let dir = scratch("body");
-    let out = mpirun(2, &["wedge", "--t-end", "0.001"], &dir);
+fn a_shifting_case_is_refused_with_its_key() {
+    let dir = scratch("shifting");
+    let out = mpirun(2, &["wedge-similarity", "--t-end", "0.001"], &dir);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "{err}");
     assert!(
-        err.contains("[body]") && err.contains("distributed"),
+        err.contains("[shifting]") && err.contains("distributed"),
         "{err}"
+    );
+}
+
+/// The free-drop wedge (method.md §10.2; the body on every rank, its dummies' state, their
+/// reactions and the wall pressures read by their owners and shared, the free motion from
+/// the shared force) at dx = 20 mm through the impact, on 1, 2 and 4 ranks: `body.csv`
+/// and the Cp file of the first of the paper's times byte for byte.
+#[test]
+fn free_drop_wedge_on_1_2_4_ranks_equals_one_process() {
+    assert_same_files(
+        "wedge",
+        &["numerics.dx=0.02"],
+        0.012,
+        &[1, 2, 4],
+        &["series.csv", "body.csv", "cp_t0.01085.csv"],
+    );
+}
+
+/// The wedge with the repulsion added to its dummies (the reaction summed over every
+/// rank's pushes in one process's order), the kernel pressure reading and the mirrored
+/// dummy velocity, on 3 ranks.
+#[test]
+fn wedge_with_repulsion_and_kernel_reading_on_3_ranks_equals_one_process() {
+    assert_same_files(
+        "wedge",
+        &[
+            "numerics.dx=0.02",
+            "body.boundary=\"dummy-repulsive\"",
+            "body.pressure_reading=\"kernel\"",
+            "body.dummy_velocity=\"mirrored\"",
+        ],
+        0.012,
+        &[3],
+        &["series.csv", "body.csv", "cp_t0.01085.csv"],
+    );
+}
+
+/// SPHERIC Test 2 (the 3D box as a fixed body; the pressure sensors and the wire gauges
+/// read by the ranks that own their points) at dx = 55 mm through the first impact on
+/// the box (0.4 s), on 2 and 4 ranks: the sensors, the gauges, the body's force and the
+/// VTU snapshots (with ∇u from every rank's own neighbour set) byte for byte.
+#[test]
+fn dambreak_3d_with_sensors_on_2_4_ranks_equals_one_process() {
+    assert_same_files(
+        "dambreak-3d",
+        &["numerics.dx=0.055"],
+        0.42,
+        &[2, 4],
+        &[
+            "series.csv",
+            "body.csv",
+            "pressure.csv",
+            "levels.csv",
+            "particles_00004.vtu",
+        ],
     );
 }

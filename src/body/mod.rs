@@ -26,6 +26,7 @@ mod extruded;
 mod loads;
 mod meshed;
 mod motion;
+mod pressure;
 
 /// A rigid body and its state, in the space `S`: its motion, the dummies' extrapolated
 /// pressure and the repulsion are written for any space, its geometry and sensing for the
@@ -101,9 +102,9 @@ pub struct Body<S: Space = D2> {
     sensor_depth: f64,
     repulsive_local: Vec<S::Vector>,
     wall: RepulsiveWall<S>,
-    /// m_i a_i of the fluid particles the last [`Body::repel`] pushed, in index order
-    /// (reused between evaluations).
-    repel_buf: Vec<S::Vector>,
+    /// The rows and m_i a_i of the fluid particles the last [`Body::repel`] pushed, in
+    /// index order (reused between evaluations).
+    repel_buf: Vec<(u32, S::Vector)>,
     /// Bounding box of the repulsive particles grown by r0, relative to the reference point:
     /// fluid outside it feels no repulsion.
     repel_box: (S::Vector, S::Vector),
@@ -304,6 +305,13 @@ impl Body<D2> {
     }
 }
 
+impl Body<D2> {
+    /// Number of fluid particles inside the body (a leak diagnostic).
+    pub fn fluid_inside(&self, fluid: &Fluid) -> usize {
+        fluid.pos.par_iter().filter(|x| self.holds(**x)).count()
+    }
+}
+
 impl<S: Space> Body<S> {
     /// World position of wall particle `k` (m).
     pub fn wall_pos(&self, k: usize) -> S::Vector {
@@ -359,10 +367,15 @@ impl<S: Space> Body<S> {
     }
 
     /// method.md §4 repulsion of the body on every fluid particle, added to `fluid.acc`; the
-    /// reaction −Σ m_i a_i is the interaction force. The positions are those of
-    /// `sources`, the evaluation's neighbour set ([`SourceSet::fluid_state`]: the fluid's
-    /// arrays may hold the derivatives).
-    pub fn repel(&mut self, sources: &SourceSet<S>, fluid: &mut Derivatives<S>) {
+    /// reaction −Σ m_i a_i over the rows `own` marks (all without) is the interaction
+    /// force. The positions are those of `sources`, the evaluation's neighbour set
+    /// ([`SourceSet::fluid_state`]: the fluid's arrays may hold the derivatives).
+    pub fn repel(
+        &mut self,
+        sources: &SourceSet<S>,
+        fluid: &mut Derivatives<S>,
+        own: Option<&[bool]>,
+    ) {
         let (lo, hi) = (self.repel_box.0 + self.pos, self.repel_box.1 + self.pos);
         let wall = &self.wall;
         // The particles the body pushes, m_i a_i in index order (rayon's `par_extend` keeps
@@ -383,14 +396,26 @@ impl<S: Space> Body<S> {
                     }
                     let a = wall.acceleration(x);
                     *acc += a;
-                    (a != S::Vector::ZERO).then(|| a * m)
+                    let counted = own.is_none_or(|o| o[i]);
+                    (counted && a != S::Vector::ZERO).then(|| (i as u32, a * m))
                 }),
         );
+        self.force_interaction = Self::reaction(self.repel_buf.iter().map(|e| e.1));
+    }
+
+    /// The rows and m_i a_i of the fluid particles the last [`Body::repel`] pushed, in
+    /// index order.
+    pub fn repelled(&self) -> &[(u32, S::Vector)] {
+        &self.repel_buf
+    }
+
+    /// The reaction −Σ m_i a_i to the pushes `am`, summed in their order.
+    pub fn reaction(am: impl Iterator<Item = S::Vector>) -> S::Vector {
         let mut f = S::Vector::ZERO;
-        for am in &self.repel_buf {
-            f -= *am;
+        for a in am {
+            f -= a;
         }
-        self.force_interaction = f;
+        f
     }
 
     fn place_wall(&mut self) {
@@ -409,88 +434,6 @@ impl<S: Space> Body<S> {
             *w = *l + p;
             *v = self.vel;
         }
-    }
-}
-
-impl<S: Space> Body<S> {
-    /// The pressure force (6.3) F = −Σ_M (p_M − P0) n_M dS_M from the wall pressures just
-    /// read.
-    pub fn set_pressure_force(&mut self) {
-        let mut f = S::Vector::ZERO;
-        for k in 0..self.local.len() {
-            f -= self.normal[k] * ((self.wall_p[k] - self.p0) * self.ds[k]);
-        }
-        self.force_pressure = f;
-    }
-
-    /// method.md (6.6): p_M extrapolated to the wall particle by the dummies' formula
-    /// ([`Extrapolated`]); dry (P0) where Σ_f W V_f < `pressure_min_kernel_sum`. The count of
-    /// fluid particles in the support is `samples`.
-    pub fn read_kernel<K: Kernel>(&mut self, kernel: &K, sources: &SourceSet<S>, eos: &Tait) {
-        let ga = self.gravity - self.acceleration();
-        let (pos, local, p0, min_sum) = (self.pos, &self.local, self.p0, self.min_kernel_sum);
-        self.wall_p
-            .par_iter_mut()
-            .zip(self.samples.par_iter_mut())
-            .enumerate()
-            .for_each(|(k, (pm, count))| {
-                let e = Extrapolated::at(kernel, sources, eos, local[k] + pos, ga);
-                *count = e.count;
-                *pm = if e.sum_wv >= min_sum { e.p } else { p0 };
-            });
-    }
-}
-
-impl Body<D2> {
-    /// method.md §6 wall pressure p_M at every wall particle, by `body.pressure_reading`,
-    /// and the pressure force (6.3) F = −Σ_M (p_M − P0) n_M dS_M.
-    pub fn sense<K: Kernel>(&mut self, kernel: &K, sources: &SourceSet, eos: &Tait) {
-        match self.reading {
-            PressureReading::Rectangle => self.read_rectangles(sources, eos),
-            PressureReading::Kernel => self.read_kernel(kernel, sources, eos),
-        }
-        self.set_pressure_force();
-    }
-
-    /// method.md (6.1)–(6.2) wall pressure: every fluid particle i in the rectangle of length S_sensor
-    /// along the wall and depth d on the fluid side of wall particle M is projected onto the
-    /// wall (i'), corrected hydrostatically, p_i' = p_i + ρ_i g·(x_i' − x_i), and averaged
-    /// with its projected length dS_i' = sqrt(m_i/ρ_i).
-    fn read_rectangles(&mut self, sources: &SourceSet, eos: &Tait) {
-        let (hl, d, g) = (self.sensor_half_length, self.sensor_depth, self.gravity);
-        let reach = (hl * hl + 0.25 * d * d).sqrt();
-        let p0 = self.p0;
-        let pos = self.pos;
-        let (local, normal) = (&self.local, &self.normal);
-        self.wall_p
-            .par_iter_mut()
-            .zip(self.samples.par_iter_mut())
-            .enumerate()
-            .for_each(|(k, (pm, count))| {
-                let (xm, n) = (local[k] + pos, normal[k]);
-                let t = Vector::new(-n.y, n.x);
-                let (mut sum, mut wsum, mut c) = (0.0, 0.0, 0u32);
-                sources.for_each_fluid_neighbor(xm + n * (0.5 * d), reach, |x, _, hi| {
-                    let rel = x - xm;
-                    let dn = rel.dot(n);
-                    if dn > 0.0 && dn <= d && rel.dot(t).abs() <= hl {
-                        let (rho, p) = (hi.rho, eos.pressure(hi.rho));
-                        let p = p - rho * dn * g.dot(n);
-                        // The source's volume m/ρ, as the neighbour set computes it.
-                        let w = (hi.m / rho).sqrt();
-                        sum += p * w;
-                        wsum += w;
-                        c += 1;
-                    }
-                });
-                *count = c;
-                *pm = if c > 0 { sum / wsum } else { p0 };
-            });
-    }
-
-    /// Number of fluid particles inside the body (a leak diagnostic).
-    pub fn fluid_inside(&self, fluid: &Fluid) -> usize {
-        fluid.pos.par_iter().filter(|x| self.holds(**x)).count()
     }
 }
 

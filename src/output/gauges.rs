@@ -69,26 +69,38 @@ impl GaugeProbe {
         })
     }
 
-    /// The level of each gauge now (m): the lines from the floor to the tank's top.
-    fn take<S: SimSpace>(&mut self, sim: &Simulation<S>) {
+    /// The points of each gauge's line from the floor to the tank's top, and their
+    /// spacing (m).
+    fn lines<S: SimSpace>(&self, case: &Case) -> (Vec<Vec<S::Vector>>, f64) {
         let g = &self.spec;
-        let top = sim.case.tank.height;
-        let n = (top / (g.step_over_dx * sim.case.numerics.dx))
-            .ceil()
-            .max(1.0) as usize;
+        let top = case.tank.height;
+        let n = (top / (g.step_over_dx * case.numerics.dx)).ceil().max(1.0) as usize;
         let dz = top / n as f64;
-        let levels = g
+        let lines = g
             .points
             .iter()
             .map(|p| {
-                let phi: Vec<f64> = (0..=n)
+                (0..=n)
                     .map(|k| {
                         let mut x = p.clone();
                         x.push(k as f64 * dz);
-                        sim.kernel_sum_at(S::vector_from_slice(&x).expect("validated gauge"))
+                        S::vector_from_slice(&x).expect("validated gauge")
                     })
-                    .collect();
-                wetted_length(&phi, g.wet_kernel_sum, dz)
+                    .collect()
+            })
+            .collect();
+        (lines, dz)
+    }
+
+    /// The level of each gauge now (m): the wetted length of its line.
+    fn take<S: SimSpace>(&mut self, sim: &Simulation<S>) {
+        let (lines, dz) = self.lines::<S>(&sim.case);
+        let wet = self.spec.wet_kernel_sum;
+        let levels = lines
+            .iter()
+            .map(|line| {
+                let phi: Vec<f64> = line.iter().map(|&x| sim.kernel_sum_at(x)).collect();
+                wetted_length(&phi, wet, dz)
             })
             .collect();
         self.samples.push((sim.t, levels));
@@ -117,6 +129,9 @@ impl<S: SimSpace> Probe<S> for GaugeProbe {
     /// A sample after the first step at or past each multiple of `gauges.sample_every`.
     fn samples(&self) -> bool {
         true
+    }
+    fn points(&self, case: &Case) -> Vec<S::Vector> {
+        self.lines::<S>(case).0.concat()
     }
     fn sample(&mut self, sim: &Simulation<S>, _dir: &Path, slack: f64) -> Result<()> {
         if sample_due(&mut self.next, sim.t, self.spec.sample_every, slack) {

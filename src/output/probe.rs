@@ -4,6 +4,7 @@
 //! body's force and pressure ([`super::body`]) are probes.
 
 use super::Summary;
+use crate::case::Case;
 use crate::sim::{SimSpace, Simulation};
 use crate::space::D2;
 use anyhow::Result;
@@ -23,6 +24,11 @@ pub trait Probe<S: SimSpace = D2> {
     /// after every step, where a single process just calls it).
     fn samples(&self) -> bool {
         false
+    }
+    /// The fixed points whose field values [`Probe::sample`] reads (a distributed run's
+    /// ranks compute them for rank 0: [`Simulation::sample_field_points`]).
+    fn points(&self, _case: &Case) -> Vec<S::Vector> {
+        Vec::new()
     }
     /// After every step: takes what is due at the current time (`slack`: the loop's time
     /// tolerance, s), writing into `dir` what is written as it comes.

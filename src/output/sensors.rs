@@ -93,6 +93,13 @@ impl<S: SimSpace> Probe<S> for SensorProbe {
     fn samples(&self) -> bool {
         true
     }
+    fn points(&self, _case: &Case) -> Vec<S::Vector> {
+        self.spec
+            .points
+            .iter()
+            .map(|x| S::vector_from_slice(x).expect("validated sensor point"))
+            .collect()
+    }
     fn sample(&mut self, sim: &Simulation<S>, _dir: &Path, slack: f64) -> Result<()> {
         if sample_due(&mut self.next, sim.t, self.spec.sample_every, slack) {
             self.take(sim);

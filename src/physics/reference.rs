@@ -353,7 +353,7 @@ pub fn dummy_reaction<K: Kernel, S: Space>(
     dummies: &Dummies<S>,
     floor: f64,
     per_dummy: &mut Vec<S::Vector>,
-) -> S::Vector {
+) {
     let radius = kernel.radius();
     (0..dummies.len())
         .into_par_iter()
@@ -373,7 +373,6 @@ pub fn dummy_reaction<K: Kernel, S: Space>(
             f
         })
         .collect_into_vec(per_dummy);
-    per_dummy.iter().fold(S::Vector::ZERO, |acc, &f| acc + f)
 }
 
 /// Number of (fluid particle, source) pairs within the support, self excluded: the

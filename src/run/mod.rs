@@ -369,7 +369,7 @@ fn start<S: RunSpace>(
         next_out: case.time.output_every,
         next_vtk: 0.0,
     };
-    if sim.enter_global() {
+    if sim.enter_global(case.time.vtk_every > 0.0) {
         st.series.push(series_row(&sim, 0));
         for p in S::probes(&mut st) {
             p.row(&sim);
@@ -390,6 +390,11 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
     std::fs::create_dir_all(dir)
         .with_context(|| format!("creating the output folder {}", dir.display()))?;
     let (mut sim, mut st, wall_before) = start::<S>(case, opts, dir)?;
+    let points = S::probes(&mut st)
+        .iter()
+        .flat_map(|p| p.points(case))
+        .collect();
+    sim.set_field_points(points);
     let (rank, ranks) = sim.rank();
     let root = rank == 0;
     if root {
@@ -430,7 +435,11 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
         let stop_at = opts.stop_at.is_some_and(|ts| sim.t >= ts - slack);
         let halt = (ctrl_c || stop_at) && sim.t < t_end - slack;
         let checkpoint_due = halt || sim.t >= next_checkpoint - slack;
-        let global = (sampling || out_due || vtk_due || checkpoint_due) && sim.enter_global();
+        let wanted = sampling || out_due || vtk_due || checkpoint_due;
+        if wanted {
+            sim.sample_field_points();
+        }
+        let global = wanted && sim.enter_global(vtk_due);
         if global {
             for p in S::probes(&mut st) {
                 p.sample(&sim, dir, slack)?;
@@ -490,7 +499,7 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
     reporter.finish();
     let wall_s = wall_before + clock.elapsed().as_secs_f64();
     sim.reduce_distributed_figures();
-    if !sim.enter_global() {
+    if !sim.enter_global(failure.is_some()) {
         // The other ranks of a distributed run: rank 0 writes the files.
         let status = failure.map_or("ok".to_string(), |e| format!("unstable: {}", e.reason));
         return Ok(RunResult {

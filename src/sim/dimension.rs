@@ -50,9 +50,9 @@ pub trait SimSpace: MlsSpace + LaneSpace {
     /// A point of the body outside the tank, if any (the body must stay inside).
     fn body_outside_tank(b: &Body<Self>, case: &Case) -> Option<Self::Vector>;
 
-    /// method.md §6 wall pressure and pressure force of the body by its
-    /// `body.pressure_reading`.
-    fn sense<K: Kernel>(b: &mut Body<Self>, k: &K, src: &SourceSet<Self>, eos: &Tait);
+    /// method.md §6 wall pressure of the body by its `body.pressure_reading` (the plane's
+    /// two readings, the kernel reading in 3D).
+    fn read_wall_pressure<K: Kernel>(b: &mut Body<Self>, k: &K, src: &SourceSet<Self>, eos: &Tait);
 
     /// The repulsive boundary particles of the case (method.md §4), if any.
     fn repulsive_walls(case: &Case) -> Option<RepulsiveWall<Self>>;
@@ -98,8 +98,8 @@ impl SimSpace for D2 {
             .find(|v| !v.is_finite() || v.x < 0.0 || v.x > len || v.y < 0.0 || v.y > hgt)
     }
 
-    fn sense<K: Kernel>(b: &mut Body, k: &K, src: &SourceSet, eos: &Tait) {
-        b.sense(k, src, eos)
+    fn read_wall_pressure<K: Kernel>(b: &mut Body, k: &K, src: &SourceSet, eos: &Tait) {
+        b.read_wall_pressure(k, src, eos)
     }
 
     fn repulsive_walls(case: &Case) -> Option<RepulsiveWall> {
@@ -158,9 +158,8 @@ impl SimSpace for D3 {
             .find(|v| !v.is_finite() || v.cmplt(glam::DVec3::ZERO).any() || v.cmpgt(hi).any())
     }
 
-    fn sense<K: Kernel>(b: &mut Body<D3>, k: &K, src: &SourceSet<D3>, eos: &Tait) {
-        b.read_kernel(k, src, eos);
-        b.set_pressure_force();
+    fn read_wall_pressure<K: Kernel>(b: &mut Body<D3>, k: &K, src: &SourceSet<D3>, eos: &Tait) {
+        b.read_kernel(k, src, eos)
     }
 
     fn repulsive_walls(_case: &Case) -> Option<RepulsiveWall<D3>> {

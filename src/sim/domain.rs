@@ -4,6 +4,7 @@
 //! implementation is [`crate::distributed`] (cargo feature `mpi`).
 
 use super::{Instability, SimSpace, Simulation};
+use crate::body::Body;
 use crate::neighbors::CellGrid;
 use crate::neighbors::grid::bounding_box;
 use crate::output::DistributedSummary;
@@ -43,8 +44,24 @@ pub trait Domain<S: SimSpace>: Send {
     fn renumber(&mut self, fluid: &Fluid<S>, grid: &CellGrid<S>);
 
     /// Appends the other ranks' particles within `width` (m, along x) of this rank's own,
-    /// the whole set kept in global-index order.
-    fn add_halo(&mut self, fluid: &mut Fluid<S>, width: f64);
+    /// the whole set kept in global-index order. `points` are the x of the points every
+    /// rank holds (a body's dummies and wall particles, the sensors) whose sums one rank
+    /// computes for all ([`Domain::share`]): each gets an owner, the rank whose particles
+    /// span its x or lie nearest, and the owner's halo reaches `width` beyond it too.
+    fn add_halo(&mut self, fluid: &mut Fluid<S>, width: f64, points: &[f64]);
+
+    /// The owner of each point of the last [`Domain::add_halo`]'s list (kept until the
+    /// next halo).
+    fn point_owners(&self) -> &[u32];
+
+    /// Overwrites `values` (`width` numbers a point, for the points `first`.. of the last
+    /// halo's list) with their owners' on every rank.
+    fn share(&self, first: usize, values: &mut [f64], width: usize);
+
+    /// Every rank's `values` (`width` numbers for each of its `rows`, held rows of the
+    /// arrays) on every rank, in the ascending global index of their rows: the order in
+    /// which one process would sum them.
+    fn in_global_order(&self, rows: &[u32], values: &[f64], width: usize) -> Vec<f64>;
 
     /// Which rows of the arrays are this rank's own while a halo is held (`None`: no halo).
     fn own_rows(&self) -> Option<&[bool]>;
@@ -52,6 +69,10 @@ pub trait Domain<S: SimSpace>: Send {
     /// Ends the halo: which rows were the rank's own (`None`: no halo held), for the
     /// caller to keep only those ([`Fluid::keep_rows`]).
     fn end_halo(&mut self) -> Option<Vec<bool>>;
+
+    /// Which rows of the last halo's arrays (those the neighbour set was built from)
+    /// were the rank's own, after [`Domain::end_halo`].
+    fn last_own_rows(&self) -> &[bool];
 
     /// Overwrites the halo rows of `values` (`width` numbers a row, halo held) with their
     /// owners'.
@@ -105,6 +126,81 @@ pub(super) fn own_images<S: SimSpace>(d: &dyn Domain<S>, source: &[u32]) -> u64 
     }) as u64
 }
 
+/// The x of a body's points whose sums one rank computes for all, in the order of the
+/// halo's point list: its dummies (their extrapolated state and reaction), then its wall
+/// particles (their pressure). The sensors' points follow them.
+fn body_points<S: SimSpace>(body: Option<&Body<S>>) -> Vec<f64> {
+    body.map_or_else(Vec::new, |b| {
+        let dummies = b.dummies.pos.iter().map(|p| p[0]);
+        dummies
+            .chain((0..b.local.len()).map(|k| b.wall_pos(k)[0]))
+            .collect()
+    })
+}
+
+/// The extrapolated state of the body's dummies (method.md (6.6)) as their owners
+/// computed it, on every rank.
+pub(super) fn share_dummy_state<S: SimSpace>(d: &dyn Domain<S>, b: &mut Body<S>) {
+    let dm = &mut b.dummies;
+    let w = 2 + S::DIM;
+    let mut v: Vec<f64> = Vec::with_capacity(dm.pos.len() * w);
+    for k in 0..dm.pos.len() {
+        v.extend([dm.p[k], dm.rho[k]]);
+        v.extend(components::<S>(dm.vel[k]));
+    }
+    d.share(0, &mut v, w);
+    for (k, row) in v.chunks_exact(w).enumerate() {
+        (dm.p[k], dm.rho[k]) = (row[0], row[1]);
+        dm.vel[k] = S::vector_from_slice(&row[2..]).expect("a vector's components");
+    }
+}
+
+/// The body's loads of a distributed evaluation on every rank as one process computes
+/// them: the repulsion's reaction summed over every rank's pushes in global order, the
+/// dummies' reactions and the wall pressures (and sample counts) from their owners.
+pub(super) fn share_body_loads<S: SimSpace>(d: &dyn Domain<S>, b: &mut Body<S>) {
+    if b.boundary.repels() {
+        let rows: Vec<u32> = b.repelled().iter().map(|e| e.0).collect();
+        let am: Vec<f64> = b
+            .repelled()
+            .iter()
+            .flat_map(|e| components::<S>(e.1))
+            .collect();
+        let all = d.in_global_order(&rows, &am, S::DIM);
+        b.force_interaction = Body::<S>::reaction(
+            all.chunks_exact(S::DIM)
+                .map(|c| S::vector_from_slice(c).expect("a vector's components")),
+        );
+    }
+    let nd = b.dummies.len();
+    if nd > 0 {
+        let mut f: Vec<f64> = b
+            .dummy_force
+            .iter()
+            .flat_map(|&v| components::<S>(v))
+            .collect();
+        d.share(0, &mut f, S::DIM);
+        for (k, c) in f.chunks_exact(S::DIM).enumerate() {
+            b.dummy_force[k] = S::vector_from_slice(c).expect("a vector's components");
+        }
+    }
+    let mut pm: Vec<f64> = b
+        .wall_p
+        .iter()
+        .zip(&b.samples)
+        .flat_map(|(&p, &n)| [p, f64::from(n)])
+        .collect();
+    d.share(nd, &mut pm, 2);
+    for (k, row) in pm.chunks_exact(2).enumerate() {
+        (b.wall_p[k], b.samples[k]) = (row[0], row[1] as u32);
+    }
+}
+
+/// The components of `v`.
+fn components<S: SimSpace>(v: S::Vector) -> impl Iterator<Item = f64> {
+    (0..S::DIM).map(move |k| v[k])
+}
+
 /// A distributed run's figures that a single process does not need.
 pub(super) struct Distributed<S: SimSpace> {
     /// Images of the rank's own particles at the last neighbour build.
@@ -122,6 +218,10 @@ pub(super) struct Distributed<S: SimSpace> {
     halo_rows: u64,
     /// The figures over all ranks, once [`Simulation::reduce_distributed_figures`] ran.
     summary: Option<DistributedSummary>,
+    /// The sensors' and gauges' points ([`Simulation::set_field_points`]).
+    pub(super) field_points: Vec<S::Vector>,
+    /// Their sums at the last [`Simulation::sample_field_points`].
+    pub(super) shared_sums: Option<super::sampling::SharedSums>,
 }
 
 impl<S: SimSpace> Default for Distributed<S> {
@@ -135,6 +235,8 @@ impl<S: SimSpace> Default for Distributed<S> {
             exchanges: 0,
             halo_rows: 0,
             summary: None,
+            field_points: Vec::new(),
+            shared_sums: None,
         }
     }
 }
@@ -150,9 +252,6 @@ impl<S: SimSpace> Simulation<S> {
                 "{what} does not run distributed yet (docs/distributed.md); run it in one process"
             ))
         };
-        if c.body.is_some() {
-            return refuse("a case with a [body]");
-        }
         if c.shifting.is_on() {
             return refuse("particle shifting ([shifting])");
         }
@@ -189,12 +288,29 @@ impl<S: SimSpace> Simulation<S> {
 
     /// Gathers the whole fluid, in a single process's order, for the outputs: on rank 0
     /// the simulation holds it until [`Simulation::leave_global`] (true: this rank writes
-    /// the outputs); the other ranks get false. A single process holds it already.
-    pub fn enter_global(&mut self) -> bool {
+    /// the outputs); the other ranks get false. A single process holds it already. With
+    /// `gradients` the fluid comes with ∇u where the passes did not keep it
+    /// ([`Simulation::velocity_gradients`], each rank's from its own neighbour set).
+    pub fn enter_global(&mut self, gradients: bool) -> bool {
         let Some(d) = &self.domain else {
             return true;
         };
-        match d.gather(&self.fluid) {
+        let n = self.fluid.len();
+        let add = gradients && self.fluid.vel_grad.len() != n && !self.sources.is_empty();
+        if add {
+            let all = self.velocity_gradients();
+            let own = d.last_own_rows();
+            self.fluid.vel_grad = all
+                .into_iter()
+                .zip(own)
+                .filter_map(|(g, &o)| o.then_some(g))
+                .collect();
+        }
+        let gathered = d.gather(&self.fluid);
+        if add {
+            self.fluid.vel_grad = Vec::new();
+        }
+        match gathered {
             Some(all) => {
                 self.distributed.stash = Some(std::mem::replace(&mut self.fluid, all));
                 true
@@ -227,13 +343,16 @@ impl<S: SimSpace> Simulation<S> {
 
     /// The halo of a distributed run before a neighbour build: every particle of another
     /// rank whose cell, or whose mirror image's cell, can be within the support of one of
-    /// this rank's: 2 (support + cell) from its own along x (docs/distributed.md).
+    /// this rank's: 2 (support + cell) from its own along x (docs/distributed.md). The
+    /// points one rank reads for all ([`body_points`]) are owned and reached as particles.
     pub(super) fn add_halo(&mut self) {
         let (radius, per) = (self.radius(), self.case.numerics.cells_per_support);
         let width = 2.0 * (radius + radius / per as f64);
         if let Some(d) = &mut self.domain {
+            let mut points = body_points(self.body.as_ref());
+            points.extend(self.distributed.field_points.iter().map(|p| p[0]));
             let (t0, own) = (Instant::now(), self.fluid.len());
-            d.add_halo(&mut self.fluid, width);
+            d.add_halo(&mut self.fluid, width, &points);
             let f = &mut self.distributed;
             f.halo_s += t0.elapsed().as_secs_f64();
             f.exchanges += 1;

@@ -289,8 +289,11 @@ impl<S: SimSpace> Evaluator<'_, S> {
         let Some(b) = self.body.as_deref_mut() else {
             return;
         };
+        // A distributed rank counts its own particles' pushes and reads the points it owns;
+        // the ranks then share them (docs/distributed.md, "Bodies").
+        let domain = self.domain.as_deref();
         if b.boundary.repels() {
-            b.repel(self.sources, d);
+            b.repel(self.sources, d, domain.and_then(|d| d.own_rows()));
         } else {
             b.force_interaction = S::Vector::ZERO;
         }
@@ -298,11 +301,18 @@ impl<S: SimSpace> Evaluator<'_, S> {
         if !b.dummies.is_empty() {
             let (src, eos, fluid) = (&*self.sources, self.eos, &*d);
             let per_dummy = &mut b.dummy_force;
-            b.force_interaction += with_kernel!(S, kind, h, k => {
+            with_kernel!(S, kind, h, k => {
                 dummy_reaction(&k, src, eos, c, mp, fluid, &b.dummies, c.wall_floor, per_dummy)
             });
         }
-        with_kernel!(S, kind, h, k => S::sense(b, &k, self.sources, self.eos));
+        with_kernel!(S, kind, h, k => S::read_wall_pressure(b, &k, self.sources, self.eos));
+        if let Some(dom) = domain {
+            super::domain::share_body_loads(dom, b);
+        }
+        if !b.dummies.is_empty() {
+            b.force_interaction += b.dummies_reaction();
+        }
+        b.set_pressure_force();
     }
 }
 
@@ -373,8 +383,13 @@ impl<S: SimSpace> Simulation<S> {
             // compute it on.
             return vec![<S::Tensor as CoordsTensor>::ZERO; self.fluid.len()];
         }
+        // A distributed rank's set was built from its own rows and its halo.
+        let n = self
+            .domain
+            .as_ref()
+            .map_or(self.fluid.len(), |d| d.last_own_rows().len());
         with_kernel!(S, self.case.numerics.kernel, self.h(), k => {
-            crate::physics::velocity_gradient::from_sources(&k, &self.sources, self.fluid.len())
+            crate::physics::velocity_gradient::from_sources(&k, &self.sources, n)
         })
     }
 

@@ -367,6 +367,9 @@ impl<S: SimSpace> Simulation<S> {
         with_kernel!(S, self.case.numerics.kernel, self.case.h(), k => {
             b.extrapolate_dummies(&k, &self.sources, &self.eos, may_pull)
         });
+        if let Some(d) = &self.domain {
+            domain::share_dummy_state(d.as_ref(), b);
+        }
         let img = ImageParams {
             pressure_floor: if may_pull { f64::NEG_INFINITY } else { 0.0 },
             ..ImageParams::default()
