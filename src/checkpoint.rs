@@ -1,8 +1,8 @@
 //! Checkpoint files: a run's whole state in one compact binary file, so that
 //! `rheosph resume DIR` continues it bit for bit.
 //!
-//! Layout: the 8-byte magic `RHEOCKP2` (its last character the format number: 2 since
-//! the fluid holds no pressure array), the FNV-1a 64-bit hash of the payload
+//! Layout: the 8-byte magic `RHEOCKP3` (its last character the format number: 3 since
+//! a run's checkpoint names the ranks' fluid files of a distributed run), the FNV-1a 64-bit hash of the payload
 //! (little-endian), then the payload in postcard's serde encoding (f64 stored as their
 //! 8 IEEE bytes, so nothing is rounded). The file is written to a temporary name and
 //! renamed, so a crash while writing leaves the previous checkpoint intact.
@@ -16,7 +16,7 @@ use std::path::Path;
 /// File name of a run's checkpoint inside its output folder.
 pub const FILE: &str = "checkpoint.bin";
 
-const MAGIC: &[u8; 8] = b"RHEOCKP2";
+const MAGIC: &[u8; 8] = b"RHEOCKP3";
 
 /// FNV-1a, 64 bit: a stable hash (unlike `std`'s, it does not change between Rust
 /// releases), for the case text and for the payload check.
@@ -94,7 +94,7 @@ mod tests {
         std::fs::write(&path, &bytes).unwrap();
         let err = format!("{:#}", read::<Vec<f64>>(&path).unwrap_err());
         assert!(
-            err.contains("has format 1, this build reads format 2"),
+            err.contains("has format 1, this build reads format 3"),
             "{err}"
         );
         std::fs::remove_dir_all(&dir).unwrap();

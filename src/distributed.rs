@@ -459,6 +459,10 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         Some(String::from_utf8_lossy(&bytes).into_owned())
     }
 
+    fn global_indices(&self) -> &[u64] {
+        &self.g
+    }
+
     fn gather(&self, fluid: &Fluid<S>) -> Option<Fluid<S>> {
         let rows: Vec<u32> = (0..fluid.len() as u32).collect();
         let bytes = self.pack(fluid, &rows, false);

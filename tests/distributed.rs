@@ -153,8 +153,9 @@ fn hydrostatic_3d_on_2_ranks_equals_one_process() {
     );
 }
 
-/// A distributed run stopped with a checkpoint (`--stop-at`, on 2 ranks) and resumed on 3
-/// gives the uninterrupted single process's files.
+/// A distributed run stopped with a checkpoint (`--stop-at`, on 2 ranks: one fluid file a
+/// rank) and resumed on 3, or by one process, gives the uninterrupted single process's
+/// files.
 #[test]
 fn restart_on_another_number_of_ranks_equals_one_process() {
     let sets = ["time.output_every=1e-3".to_string()];
@@ -183,6 +184,29 @@ fn restart_on_another_number_of_ranks_equals_one_process() {
         dir.join(rheosph::checkpoint::FILE).exists(),
         "checkpoint written"
     );
+    // One file a rank, of the last checkpoint only.
+    let steps: Vec<PathBuf> = std::fs::read_dir(dir.join("checkpoint.d"))
+        .expect("checkpoint.d")
+        .map(|e| e.expect("entry").path())
+        .collect();
+    assert_eq!(steps.len(), 1, "{steps:?}");
+    for r in 0..2 {
+        let f = steps[0].join(format!("rank_{r:04}.bin"));
+        assert!(f.exists(), "{}", f.display());
+    }
+    // The same checkpoint resumed by one process (no mpirun) too.
+    let alone = scratch("restart-alone");
+    copy_dir(&dir, &alone);
+    let one = Command::new(env!("CARGO_BIN_EXE_rheosph"))
+        .args(["resume", "--threads", "1", "-q"])
+        .arg(&alone)
+        .output()
+        .expect("rheosph runs");
+    assert!(
+        one.status.success(),
+        "{}",
+        String::from_utf8_lossy(&one.stderr)
+    );
     let resumed = Command::new("timeout")
         .args([
             "300",
@@ -209,6 +233,25 @@ fn restart_on_another_number_of_ranks_equals_one_process() {
             a == b,
             "{f}: 2 ranks, then 3 from the checkpoint, differ from one process"
         );
+        let c = std::fs::read(alone.join(f)).expect(f);
+        assert!(
+            a == c,
+            "{f}: 2 ranks, then one process from the checkpoint, differ from one process"
+        );
+    }
+}
+
+/// Copies the files of `from` (and its folders) into `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("a scratch folder");
+    for e in std::fs::read_dir(from).expect("the folder") {
+        let e = e.expect("an entry");
+        let target = to.join(e.file_name());
+        if e.file_type().expect("a type").is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), &target).expect("a copy");
+        }
     }
 }
 
@@ -282,8 +325,8 @@ fn wedge_with_repulsion_and_kernel_reading_on_3_ranks_equals_one_process() {
 
 /// SPHERIC Test 2 (the 3D box as a fixed body; the pressure sensors and the wire gauges
 /// read by the ranks that own their points) at dx = 55 mm through the first impact on
-/// the box (0.4 s), on 2 and 4 ranks: the sensors, the gauges, the body's force and the
-/// VTU snapshots (with ∇u from every rank's own neighbour set) byte for byte.
+/// the box (0.4 s), on 2 and 4 ranks: the sensors, the gauges and the body's force byte
+/// for byte.
 #[test]
 fn dambreak_3d_with_sensors_on_2_4_ranks_equals_one_process() {
     assert_same_files(
@@ -291,12 +334,84 @@ fn dambreak_3d_with_sensors_on_2_4_ranks_equals_one_process() {
         &["numerics.dx=0.055"],
         0.42,
         &[2, 4],
-        &[
-            "series.csv",
-            "body.csv",
-            "pressure.csv",
-            "levels.csv",
-            "particles_00004.vtu",
-        ],
+        &["series.csv", "body.csv", "pressure.csv", "levels.csv"],
+    );
+}
+
+/// Every particle of a snapshot, as ParaView loads it (a `.pvtu`'s pieces loaded from
+/// their files): (kind, id, then the position and every Float64 field), sorted by kind
+/// and id.
+fn snapshot_rows(path: &Path) -> Vec<(u8, u32, Vec<f64>)> {
+    use vtkio::IOBuffer;
+    use vtkio::model::{Attribute, DataSet, Vtk};
+    let vtk = Vtk::import(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let DataSet::UnstructuredGrid { pieces, .. } = vtk.data else {
+        panic!("{}: not an unstructured grid", path.display());
+    };
+    let mut rows = Vec::new();
+    for piece in pieces {
+        let p = piece
+            .load_piece_data(Some(path))
+            .unwrap_or_else(|e| panic!("{}: a piece: {e}", path.display()));
+        let n = p.num_points();
+        let IOBuffer::F64(xyz) = &p.points else {
+            panic!("points not Float64")
+        };
+        let (mut kind, mut id, mut fields) = (Vec::new(), Vec::new(), Vec::<&[f64]>::new());
+        for a in &p.data.point {
+            if let Attribute::DataArray(d) = a {
+                match &d.data {
+                    IOBuffer::U8(v) if d.name == "kind" => kind = v.clone(),
+                    IOBuffer::U32(v) if d.name == "id" => id = v.clone(),
+                    IOBuffer::F64(v) => fields.push(v),
+                    _ => {}
+                }
+            }
+        }
+        for k in 0..n {
+            let mut v = xyz[3 * k..3 * k + 3].to_vec();
+            for f in &fields {
+                let w = f.len() / n;
+                v.extend_from_slice(&f[w * k..w * (k + 1)]);
+            }
+            rows.push((kind[k], id[k], v));
+        }
+    }
+    rows.sort_by_key(|r| (r.0, r.1));
+    rows
+}
+
+/// A distributed run's snapshots: one VTU piece a rank and a `.pvtu` that ParaView opens
+/// as one data set, listed in the `.pvd`; together the particles of the single
+/// process's `.vtu`, every field equal (the 3D box with its body, on 3 ranks).
+#[test]
+fn snapshots_per_rank_with_a_pvtu_hold_the_single_process_particles() {
+    let sets = ["numerics.dx=0.055".to_string()];
+    let base = scratch("pvtu-single");
+    single("dambreak-3d", &sets, 0.2, &base);
+    let dir = scratch("pvtu-ranks");
+    let out = mpirun(
+        3,
+        &["dambreak-3d", "--t-end", "0.2", "--set", &sets[0]],
+        &dir,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let pvd = std::fs::read_to_string(dir.join("particles.pvd")).expect("particles.pvd");
+    assert!(pvd.contains("file=\"particles_00002.pvtu\""), "{pvd}");
+    for r in 0..3 {
+        let piece = dir.join(format!("particles_00002/rank_{r:04}.vtu"));
+        assert!(piece.exists(), "{}", piece.display());
+    }
+    let one = snapshot_rows(&base.join("particles_00002.vtu"));
+    let all = snapshot_rows(&dir.join("particles_00002.pvtu"));
+    assert!(one.len() > 1000, "{} particles", one.len());
+    assert_eq!(one.len(), all.len(), "particles in the pieces");
+    assert!(
+        one == all,
+        "the pieces' particles differ from one process's"
     );
 }

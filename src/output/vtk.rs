@@ -1,4 +1,5 @@
-//! ParaView snapshots: one LZ4-compressed VTU file per snapshot and a `.pvd` collection.
+//! ParaView snapshots: one LZ4-compressed VTU file per snapshot (in a distributed run one
+//! per rank and a `.pvtu`) and a `.pvd` collection.
 //!
 //! LZ4 (`vtkLZ4DataCompressor`, read by ParaView 5.5 and later) rather than zlib: `vtkio`
 //! feeds its zlib encoder one value at a time, and `flate2` clears its 32 kB output buffer
@@ -10,9 +11,10 @@ use crate::sim::{SimSpace, Simulation};
 use crate::space::Coords;
 use anyhow::{Context, Result};
 use std::path::Path;
+use vtkio::IOBuffer;
 use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, UnstructuredGridPiece, Version,
-    VertexNumbers, Vtk,
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, ElementType, UnstructuredGridPiece,
+    Version, VertexNumbers, Vtk,
 };
 
 /// Particle kind field in snapshots.
@@ -35,10 +37,88 @@ pub fn xyz<S: SimSpace>(v: S::Vector) -> [f64; 3] {
 
 /// Writes the fluid, boundary and body wall particles to `path` (a `.vtu`).
 pub fn write_vtu<S: SimSpace>(sim: &Simulation<S>, path: &Path) -> Result<()> {
+    write_piece(path, &title(sim), particle_piece(sim, true))
+}
+
+/// A distributed run's snapshot `stem` in `dir` (every rank calls it): each rank's own
+/// fluid particles in `stem/rank_<r>.vtu` (rank 0's with the boundary and body particles),
+/// and from rank 0 `stem.pvtu`, which ParaView opens as one data set of all the pieces.
+/// Returns the `.pvtu`'s file name.
+pub fn write_rank_piece<S: SimSpace>(
+    sim: &Simulation<S>,
+    dir: &Path,
+    stem: &str,
+) -> Result<String> {
+    let (rank, ranks) = sim.rank();
+    let piece_name = |r: usize| format!("{stem}/rank_{r:04}.vtu");
+    std::fs::create_dir_all(dir.join(stem))
+        .with_context(|| format!("creating {}", dir.join(stem).display()))?;
+    let piece = particle_piece(sim, rank == 0);
+    let pvtu = (rank == 0).then(|| pvtu_text(&piece, (0..ranks).map(piece_name)));
+    write_piece(&dir.join(piece_name(rank)), &title(sim), piece)?;
+    let name = format!("{stem}.pvtu");
+    if let Some(text) = pvtu {
+        super::write_atomic(&dir.join(&name), text.as_bytes())?;
+    }
+    Ok(name)
+}
+
+fn title<S: SimSpace>(sim: &Simulation<S>) -> String {
+    format!("rheosph {} t={}", sim.case.name, sim.t)
+}
+
+/// The `.pvtu` of pieces laid out as `like` (its point data's names, types and
+/// components), in the files `sources`.
+fn pvtu_text(like: &UnstructuredGridPiece, sources: impl Iterator<Item = String>) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n  <PUnstructuredGrid GhostLevel=\"0\">\n    <PPointData>\n",
+    );
+    for a in &like.data.point {
+        if let Attribute::DataArray(d) = a {
+            let components = match d.elem {
+                ElementType::Vectors => 3,
+                ElementType::Scalars { num_comp, .. } => num_comp,
+                _ => 1,
+            };
+            s.push_str(&format!(
+                "      <PDataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{components}\"/>\n",
+                type_name(&d.data),
+                d.name
+            ));
+        }
+    }
+    s.push_str("    </PPointData>\n    <PPoints>\n      <PDataArray type=\"Float64\" NumberOfComponents=\"3\"/>\n    </PPoints>\n");
+    for src in sources {
+        s.push_str(&format!("    <Piece Source=\"{src}\"/>\n"));
+    }
+    s.push_str("  </PUnstructuredGrid>\n</VTKFile>\n");
+    s
+}
+
+/// The VTK type name of a buffer's elements.
+fn type_name(b: &IOBuffer) -> &'static str {
+    match b {
+        IOBuffer::Bit(_) => "Bit",
+        IOBuffer::U8(_) => "UInt8",
+        IOBuffer::I8(_) => "Int8",
+        IOBuffer::U16(_) => "UInt16",
+        IOBuffer::I16(_) => "Int16",
+        IOBuffer::U32(_) => "UInt32",
+        IOBuffer::I32(_) => "Int32",
+        IOBuffer::U64(_) => "UInt64",
+        IOBuffer::I64(_) => "Int64",
+        IOBuffer::F32(_) => "Float32",
+        IOBuffer::F64(_) => "Float64",
+    }
+}
+
+/// This process's fluid particles as a VTU piece, with `extras` the boundary and body
+/// wall particles too.
+fn particle_piece<S: SimSpace>(sim: &Simulation<S>, extras: bool) -> UnstructuredGridPiece {
     let f = &sim.fluid;
-    let wall = sim.repulsive.as_ref();
+    let wall = sim.repulsive.as_ref().filter(|_| extras);
     let nb = wall.map_or(0, |w| w.pos.len());
-    let body = sim.body.as_ref();
+    let body = sim.body.as_ref().filter(|_| extras);
     let n = f.len() + nb + body.map_or(0, |b| b.local.len());
     let mut points = Vec::with_capacity(3 * n);
     let mut vel = Vec::with_capacity(3 * n);
@@ -83,7 +163,7 @@ pub fn write_vtu<S: SimSpace>(sim: &Simulation<S>, path: &Path) -> Result<()> {
             shear.push(0.0);
         }
     }
-    let piece = vertices(
+    vertices(
         points,
         vec![
             Attribute::vectors("velocity").with_data(vel),
@@ -94,11 +174,6 @@ pub fn write_vtu<S: SimSpace>(sim: &Simulation<S>, path: &Path) -> Result<()> {
             Attribute::scalars("viscosity", 1).with_data(mu),
             Attribute::scalars("shear_rate", 1).with_data(shear),
         ],
-    );
-    write_piece(
-        path,
-        &format!("rheosph {} t={}", sim.case.name, sim.t),
-        piece,
     )
 }
 

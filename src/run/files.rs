@@ -82,18 +82,36 @@ pub(super) fn base_summary<S: SimSpace>(
     }
 }
 
-pub(super) fn write_snapshot<S: SimSpace>(
+/// The particles' snapshot, listed in `pvd` (every rank of a distributed run calls it,
+/// with its own fluid: one piece a rank and a `.pvtu`); a single process writes one `.vtu`.
+pub(super) fn write_particles<S: SimSpace>(
     sim: &Simulation<S>,
     dir: &Path,
     pvd: &mut Vec<(f64, String)>,
 ) -> Result<()> {
-    let name = format!("particles_{:05}.vtu", pvd.len());
-    output::vtk::write_vtu(sim, &dir.join(&name))?;
+    let stem = format!("particles_{:05}", pvd.len());
+    let name = if sim.is_distributed() {
+        output::vtk::write_rank_piece(sim, dir, &stem)?
+    } else {
+        let name = format!("{stem}.vtu");
+        output::vtk::write_vtu(sim, &dir.join(&name))?;
+        name
+    };
+    pvd.push((sim.t, name));
+    Ok(())
+}
+
+/// In 3D, the mid-plane plots of the snapshot just listed last in `pvd` (from the whole
+/// fluid: rank 0's gathered fluid in a distributed run).
+pub(super) fn write_plane_snapshot<S: SimSpace>(
+    sim: &Simulation<S>,
+    dir: &Path,
+    pvd: &[(f64, String)],
+) -> Result<()> {
     if S::DIM == 3 {
-        let stem = format!("plane_{:05}", pvd.len());
+        let stem = format!("plane_{:05}", pvd.len().saturating_sub(1));
         output::plane::write_plane(sim, dir, &stem, output::plane::View::Tank, true)?;
     }
-    pvd.push((sim.t, name));
     Ok(())
 }
 

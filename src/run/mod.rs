@@ -13,7 +13,10 @@ use crate::output::{self, FrontRow, SeriesRow, Summary, csv_text, write_atomic};
 use crate::sim::{Domain, Instability, SimSpace, Simulation};
 use crate::space::{D2, D3};
 use anyhow::{Context, Result};
-use files::{base_summary, series_row, write_diagnosis, write_progress_summary, write_snapshot};
+use files::{
+    base_summary, series_row, write_diagnosis, write_particles, write_plane_snapshot,
+    write_progress_summary,
+};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -22,6 +25,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+mod checkpoints;
 mod files;
 
 /// Status prefix of a run stopped on request (Ctrl-C or `--stop-at`) with a checkpoint.
@@ -86,22 +90,6 @@ fn point_probes<'a, S: SimSpace>(
         v.push(g);
     }
     v
-}
-
-/// A checkpoint: program version, the hash of the resolved case it belongs to, the wall
-/// time spent so far (s), and the states.
-#[derive(Serialize, Deserialize)]
-struct Checkpoint<S, L> {
-    version: String,
-    case_hash: u64,
-    wall_s: f64,
-    sim: S,
-    run: L,
-}
-
-/// Hash of the resolved case text (what `case.toml` holds).
-fn case_hash(case: &Case) -> u64 {
-    crate::checkpoint::fnv1a64(case.to_toml().as_bytes())
 }
 
 /// How progress is shown.
@@ -320,7 +308,7 @@ fn start<S: RunSpace>(
 ) -> Result<(Simulation<S>, LoopState, f64)> {
     let mut sim = Simulation::<S>::new(case);
     // A distributed run shares the fluid out once it holds the state it starts from (the
-    // checkpoint holds the whole fluid in one process's order: any number of ranks resumes).
+    // checkpoint gives the whole fluid in one process's order: any number of ranks resumes).
     let distribute = |sim: &mut Simulation<S>| -> Result<()> {
         if let Some(r) = &opts.ranks {
             sim.distribute(S::domain(r.0.as_ref()))
@@ -330,26 +318,11 @@ fn start<S: RunSpace>(
     };
     if opts.resume {
         let path = dir.join(crate::checkpoint::FILE);
-        let ck: Checkpoint<crate::sim::SimState<S>, LoopState> = crate::checkpoint::read(&path)?;
-        let version = env!("CARGO_PKG_VERSION");
-        if ck.version != version {
-            anyhow::bail!(
-                "{} was written by rheosph {}, this is {version}; rerun the case instead",
-                path.display(),
-                ck.version
-            );
-        }
-        if ck.case_hash != case_hash(case) {
-            anyhow::bail!(
-                "{} belongs to another case than {} (the case file changed since the checkpoint)",
-                path.display(),
-                dir.join("case.toml").display()
-            );
-        }
-        sim.restore(ck.sim)
+        let (state, run, wall_s) = checkpoints::read::<S>(case, dir)?;
+        sim.restore(state)
             .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
         distribute(&mut sim)?;
-        return Ok((sim, ck.run, ck.wall_s));
+        return Ok((sim, run, wall_s));
     }
     distribute(&mut sim)?;
     let root = sim.rank().0 == 0;
@@ -369,13 +342,16 @@ fn start<S: RunSpace>(
         next_out: case.time.output_every,
         next_vtk: 0.0,
     };
-    if sim.enter_global(case.time.vtk_every > 0.0) {
+    if case.time.vtk_every > 0.0 {
+        write_particles(&sim, dir, &mut st.pvd)?;
+    }
+    if sim.enter_global() {
         st.series.push(series_row(&sim, 0));
         for p in S::probes(&mut st) {
             p.row(&sim);
         }
         if case.time.vtk_every > 0.0 {
-            write_snapshot(&sim, dir, &mut st.pvd)?;
+            write_plane_snapshot(&sim, dir, &st.pvd)?;
         }
     }
     sim.leave_global();
@@ -435,11 +411,16 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
         let stop_at = opts.stop_at.is_some_and(|ts| sim.t >= ts - slack);
         let halt = (ctrl_c || stop_at) && sim.t < t_end - slack;
         let checkpoint_due = halt || sim.t >= next_checkpoint - slack;
-        let wanted = sampling || out_due || vtk_due || checkpoint_due;
+        // A single process's checkpoint is written with the outputs; a distributed run's
+        // ranks write their own particles.
+        let wanted = sampling || out_due || vtk_due || (checkpoint_due && !sim.is_distributed());
         if wanted {
             sim.sample_field_points();
         }
-        let global = wanted && sim.enter_global(vtk_due);
+        if vtk_due {
+            write_particles(&sim, dir, &mut st.pvd)?;
+        }
+        let global = wanted && sim.enter_global();
         if global {
             for p in S::probes(&mut st) {
                 p.sample(&sim, dir, slack)?;
@@ -451,7 +432,7 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
                 }
             }
             if vtk_due {
-                write_snapshot(&sim, dir, &mut st.pvd)?;
+                write_plane_snapshot(&sim, dir, &st.pvd)?;
             }
         }
         // The loop's own times move on every rank, before a checkpoint stores them.
@@ -466,17 +447,10 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
                 st.next_vtk += vtk_every;
             }
         }
-        if global && checkpoint_due {
-            let ck = Checkpoint {
-                version: env!("CARGO_PKG_VERSION").to_string(),
-                case_hash: case_hash(case),
-                wall_s: wall_before + wall,
-                sim: sim.state(),
-                run: &st,
-            };
-            crate::checkpoint::write(&dir.join(crate::checkpoint::FILE), &ck)?;
-        }
         sim.leave_global();
+        if checkpoint_due {
+            checkpoints::write(&sim, &st, dir, wall_before + wall)?;
+        }
         if checkpoint_due && let Some(e) = opts.checkpoint_every {
             while next_checkpoint <= sim.t + slack {
                 next_checkpoint += e;
@@ -499,7 +473,11 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
     reporter.finish();
     let wall_s = wall_before + clock.elapsed().as_secs_f64();
     sim.reduce_distributed_figures();
-    if !sim.enter_global(failure.is_some()) {
+    if failure.is_some() {
+        // The state the run stopped at, for the diagnosis.
+        write_particles(&sim, dir, &mut st.pvd)?;
+    }
+    if !sim.enter_global() {
         // The other ranks of a distributed run: rank 0 writes the files.
         let status = failure.map_or("ok".to_string(), |e| format!("unstable: {}", e.reason));
         return Ok(RunResult {
@@ -539,7 +517,7 @@ fn finish_run<S: RunSpace>(
     };
     if let Some(e) = &failure {
         st.series.push(series_row(sim, st.reflections));
-        write_snapshot(sim, dir, &mut st.pvd)?;
+        write_plane_snapshot(sim, dir, &st.pvd)?;
         write_diagnosis(sim, e, &dir.join("diagnosis.txt"))?;
     }
     files::write_pressure_plot(sim, dir)?;

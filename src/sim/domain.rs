@@ -92,6 +92,9 @@ pub trait Domain<S: SimSpace>: Send {
 
     /// Rank 0 gets every rank's own particles in global-index order; the others `None`.
     fn gather(&self, fluid: &Fluid<S>) -> Option<Fluid<S>>;
+
+    /// The global index of each of the rank's own rows (no halo held).
+    fn global_indices(&self) -> &[u64];
 }
 
 /// The smallest box holding the points of `parts` on every rank (the single process's
@@ -288,35 +291,39 @@ impl<S: SimSpace> Simulation<S> {
 
     /// Gathers the whole fluid, in a single process's order, for the outputs: on rank 0
     /// the simulation holds it until [`Simulation::leave_global`] (true: this rank writes
-    /// the outputs); the other ranks get false. A single process holds it already. With
-    /// `gradients` the fluid comes with ∇u where the passes did not keep it
-    /// ([`Simulation::velocity_gradients`], each rank's from its own neighbour set).
-    pub fn enter_global(&mut self, gradients: bool) -> bool {
+    /// the outputs); the other ranks get false. A single process holds it already.
+    pub fn enter_global(&mut self) -> bool {
         let Some(d) = &self.domain else {
             return true;
         };
-        let n = self.fluid.len();
-        let add = gradients && self.fluid.vel_grad.len() != n && !self.sources.is_empty();
-        if add {
-            let all = self.velocity_gradients();
-            let own = d.last_own_rows();
-            self.fluid.vel_grad = all
-                .into_iter()
-                .zip(own)
-                .filter_map(|(g, &o)| o.then_some(g))
-                .collect();
-        }
-        let gathered = d.gather(&self.fluid);
-        if add {
-            self.fluid.vel_grad = Vec::new();
-        }
-        match gathered {
+        match d.gather(&self.fluid) {
             Some(all) => {
                 self.distributed.stash = Some(std::mem::replace(&mut self.fluid, all));
                 true
             }
             None => false,
         }
+    }
+
+    /// A distributed rank's global index of each of its own particles (their index in a
+    /// single process's arrays); none in a single process.
+    pub fn global_indices(&self) -> Option<&[u64]> {
+        self.domain.as_ref().map(|d| d.global_indices())
+    }
+
+    /// The message of the lowest rank that has one, on every rank (all ranks call it); a
+    /// single process's own.
+    pub fn first_message(&self, mine: Option<String>) -> Option<String> {
+        match &self.domain {
+            Some(d) => d.first_message(mine),
+            None => mine,
+        }
+    }
+
+    /// Whether this simulation is a rank's part of a distributed run (`mpirun -n 1`
+    /// included).
+    pub fn is_distributed(&self) -> bool {
+        self.domain.is_some()
     }
 
     /// Back to the rank's own particles after [`Simulation::enter_global`].

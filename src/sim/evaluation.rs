@@ -372,7 +372,8 @@ impl Evaluator<'_, D2> {
 impl<S: SimSpace> Simulation<S> {
     /// ∇u of every fluid particle (1/s) as the last force evaluation saw it: the passes'
     /// own result, or, where the pass left it out (the symmetric fused pass), the same
-    /// method.md §7 sum computed now on that evaluation's neighbour set.
+    /// method.md §7 sum computed now on that evaluation's neighbour set (a distributed
+    /// rank's own particles: not while it holds the gathered fluid).
     pub fn velocity_gradients(&self) -> Vec<S::Tensor> {
         // The array is held exactly when the passes write it (see `derivatives`).
         if self.fluid.vel_grad.len() == self.fluid.len() {
@@ -383,14 +384,20 @@ impl<S: SimSpace> Simulation<S> {
             // compute it on.
             return vec![<S::Tensor as CoordsTensor>::ZERO; self.fluid.len()];
         }
-        // A distributed rank's set was built from its own rows and its halo.
-        let n = self
-            .domain
-            .as_ref()
-            .map_or(self.fluid.len(), |d| d.last_own_rows().len());
-        with_kernel!(S, self.case.numerics.kernel, self.h(), k => {
+        // A distributed rank's set was built from its own rows and its halo: its own.
+        let own = self.domain.as_ref().map(|d| d.last_own_rows());
+        let n = own.map_or(self.fluid.len(), <[bool]>::len);
+        let all = with_kernel!(S, self.case.numerics.kernel, self.h(), k => {
             crate::physics::velocity_gradient::from_sources(&k, &self.sources, n)
-        })
+        });
+        match own {
+            None => all,
+            Some(own) => all
+                .into_iter()
+                .zip(own)
+                .filter_map(|(g, &o)| o.then_some(g))
+                .collect(),
+        }
     }
 
     /// One force evaluation at the current positions (images, neighbour set, passes), as a
