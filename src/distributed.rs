@@ -89,6 +89,18 @@ impl<S: Space> MpiDomain<S> {
             .collect()
     }
 
+    /// Every rank's `mine` on every rank, rank after rank (`counts`: how many each sends).
+    fn all_gather<T: Equivalence + Copy + Default>(&self, mine: &[T], counts: &[Count]) -> Vec<T> {
+        let total: usize = counts.iter().map(|&c| c as usize).sum();
+        // Allocated even when empty (see `exchange`).
+        let mut all = Vec::with_capacity(total + 1);
+        all.resize(total, T::default());
+        let displs = displacements(counts);
+        let mut part = PartitionMut::new(&mut all[..], counts, &displs[..]);
+        self.world.all_gather_varcount_into(mine, &mut part);
+        all
+    }
+
     /// The rows `rows` with their global indices, as a message.
     fn pack(&self, fluid: &Fluid<S>, rows: &[u32], state_only: bool) -> Vec<u8> {
         let g: Vec<u64> = rows.iter().map(|&i| self.g[i as usize]).collect();
@@ -213,7 +225,7 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         keep_flagged(&mut self.g, &keep);
         let parts = self.exchange(&out);
         append_messages(&mut self.g, fluid, parts.iter().map(Vec::as_slice));
-        sort_by_global(&mut self.g, fluid);
+        fluid.sort_by_global(&mut self.g);
     }
 
     fn renumber(&mut self, fluid: &Fluid<S>, grid: &CellGrid<S>) {
@@ -302,7 +314,7 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         let n_own = fluid.len();
         let firsts = append_messages(&mut self.g, fluid, parts.iter().map(Vec::as_slice));
         let n = fluid.len();
-        let new_row = sort_by_global(&mut self.g, fluid);
+        let new_row = fluid.sort_by_global(&mut self.g);
         let mut own = vec![false; n];
         for &r in &new_row[..n_own] {
             own[r as usize] = true;
@@ -329,13 +341,12 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         &self.last_own
     }
 
-    fn end_halo(&mut self) -> Option<Vec<bool>> {
-        let own = self.own.take()?;
-        self.last_own.clone_from(&own);
-        keep_flagged(&mut self.g, &own);
+    fn end_halo(&mut self) -> Option<&[bool]> {
+        self.last_own = self.own.take()?;
+        keep_flagged(&mut self.g, &self.last_own);
         self.sent.clear();
         self.received.clear();
-        Some(own)
+        Some(&self.last_own)
     }
 
     fn refresh_halo(&mut self, values: &mut [f64], width: usize) {
@@ -380,14 +391,8 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         for &q in owners {
             counts[q as usize] += w as Count;
         }
-        let displs = displacements(&counts);
-        let mut all = vec![0.0; values.len() + 1];
-        all.truncate(values.len());
-        {
-            let mut part = PartitionMut::new(&mut all[..], &counts[..], &displs[..]);
-            self.world.all_gather_varcount_into(&mine[..], &mut part);
-        }
-        let mut next: Vec<usize> = displs.iter().map(|&d| d as usize).collect();
+        let all = self.all_gather(&mine, &counts);
+        let mut next: Vec<usize> = displacements(&counts).iter().map(|&d| d as usize).collect();
         for (k, &q) in owners.iter().enumerate() {
             let at = &mut next[q as usize];
             values[k * w..(k + 1) * w].copy_from_slice(&all[*at..*at + w]);
@@ -400,23 +405,10 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         let n = g.len() as Count;
         let mut counts = vec![0 as Count; self.size];
         self.world.all_gather_into(&n, &mut counts[..]);
-        let total: usize = counts.iter().map(|&c| c as usize).sum();
-        let mut all_g = vec![0u64; total + 1];
-        all_g.truncate(total);
-        {
-            let displs = displacements(&counts);
-            let mut part = PartitionMut::new(&mut all_g[..], &counts[..], &displs[..]);
-            self.world.all_gather_varcount_into(&g[..], &mut part);
-        }
+        let all_g = self.all_gather(&g, &counts);
         let wide: Vec<Count> = counts.iter().map(|&c| c * width as Count).collect();
-        let mut all_v = vec![0.0; total * width + 1];
-        all_v.truncate(total * width);
-        {
-            let displs = displacements(&wide);
-            let mut part = PartitionMut::new(&mut all_v[..], &wide[..], &displs[..]);
-            self.world.all_gather_varcount_into(values, &mut part);
-        }
-        let mut order: Vec<usize> = (0..total).collect();
+        let all_v = self.all_gather(values, &wide);
+        let mut order: Vec<usize> = (0..all_g.len()).collect();
         order.sort_unstable_by_key(|&k| all_g[k]);
         order
             .iter()
@@ -487,7 +479,7 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
             .zip(&counts)
             .map(|(&d, &c)| &all[d as usize..(d + c) as usize]);
         append_messages(&mut g, &mut whole, parts);
-        sort_by_global(&mut g, &mut whole);
+        whole.sort_by_global(&mut g);
         Some(whole)
     }
 }
@@ -505,7 +497,7 @@ fn nearest_span(spans: &[f64], x: f64) -> usize {
         }
     };
     (0..spans.len() / 2)
-        .min_by(|&a, &b| gap(a).total_cmp(&gap(b)).then(a.cmp(&b)))
+        .min_by(|&a, &b| gap(a).total_cmp(&gap(b)))
         .unwrap_or(0)
 }
 
@@ -556,17 +548,4 @@ fn append_messages<'a, S: Space>(
             first
         })
         .collect()
-}
-
-/// Sorts the rows of `fluid` and `g` by global index; returns the new row of each old one.
-fn sort_by_global<S: Space>(g: &mut Vec<u64>, fluid: &mut Fluid<S>) -> Vec<u32> {
-    let mut order: Vec<u32> = (0..g.len() as u32).collect();
-    order.sort_unstable_by_key(|&i| g[i as usize]);
-    fluid.reorder_rows(&order);
-    *g = order.iter().map(|&i| g[i as usize]).collect();
-    let mut new_row = vec![0u32; order.len()];
-    for (k, &i) in order.iter().enumerate() {
-        new_row[i as usize] = k as u32;
-    }
-    new_row
 }

@@ -50,6 +50,20 @@ impl<S: Space> Fluid<S> {
         with_fields!(keep);
     }
 
+    /// Sorts the rows and their global indices `g` (one a row) by global index; returns
+    /// the new row of each old one.
+    pub fn sort_by_global(&mut self, g: &mut Vec<u64>) -> Vec<u32> {
+        let mut order: Vec<u32> = (0..g.len() as u32).collect();
+        order.sort_unstable_by_key(|&i| g[i as usize]);
+        self.reorder_rows(&order);
+        *g = order.iter().map(|&i| g[i as usize]).collect();
+        let mut new_row = vec![0u32; order.len()];
+        for (k, &i) in order.iter().enumerate() {
+            new_row[i as usize] = k as u32;
+        }
+        new_row
+    }
+
     /// Reorders every array the fluid holds so that new row `k` is old row `order[k]`.
     pub fn reorder_rows(&mut self, order: &[u32]) {
         let n = self.len();

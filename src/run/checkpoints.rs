@@ -44,7 +44,6 @@ pub(super) fn write<S: RunSpace>(
     dir: &Path,
     wall_s: f64,
 ) -> Result<()> {
-    let mut state = sim.state();
     let mut pieces = Vec::new();
     let step_dir = format!("{PIECES}/step_{:010}", sim.step);
     if let Some(g) = sim.global_indices() {
@@ -52,7 +51,7 @@ pub(super) fn write<S: RunSpace>(
         let name = |r: usize| format!("{step_dir}/rank_{r:04}.bin");
         let mine = std::fs::create_dir_all(dir.join(&step_dir))
             .with_context(|| format!("creating {}", dir.join(&step_dir).display()))
-            .and_then(|()| crate::checkpoint::write(&dir.join(name(rank)), &(g, &state.fluid)))
+            .and_then(|()| crate::checkpoint::write(&dir.join(name(rank)), &(g, &sim.fluid)))
             .err()
             .map(|e| format!("rank {rank}: {e:#}"));
         if let Some(e) = sim.first_message(mine) {
@@ -62,9 +61,12 @@ pub(super) fn write<S: RunSpace>(
             return Ok(());
         }
         pieces = (0..ranks).map(name).collect();
-        state.fluid = Fluid::default();
     }
     let distributed = !pieces.is_empty();
+    let mut state = sim.state();
+    if distributed {
+        state.fluid = Fluid::default();
+    }
     let ck = Checkpoint {
         version: env!("CARGO_PKG_VERSION").to_string(),
         case_hash: case_hash(&sim.case),
@@ -124,19 +126,13 @@ fn merge_pieces<S: RunSpace>(dir: &Path, pieces: &[String]) -> Result<Fluid<S>> 
         g.extend_from_slice(&gp);
         fluid.append_rows(&part);
     }
-    let mut order: Vec<u32> = (0..g.len() as u32).collect();
-    order.sort_unstable_by_key(|&i| g[i as usize]);
-    if order
-        .iter()
-        .enumerate()
-        .any(|(k, &i)| g[i as usize] != k as u64)
-    {
+    fluid.sort_by_global(&mut g);
+    if g.iter().enumerate().any(|(k, &i)| i != k as u64) {
         bail!(
             "the checkpoint's rank files ({}) do not hold particles 0..{} once each",
             pieces.join(", "),
             g.len()
         );
     }
-    fluid.reorder_rows(&order);
     Ok(fluid)
 }

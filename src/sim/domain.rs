@@ -67,8 +67,9 @@ pub trait Domain<S: SimSpace>: Send {
     fn own_rows(&self) -> Option<&[bool]>;
 
     /// Ends the halo: which rows were the rank's own (`None`: no halo held), for the
-    /// caller to keep only those ([`Fluid::keep_rows`]).
-    fn end_halo(&mut self) -> Option<Vec<bool>>;
+    /// caller to keep only those ([`Fluid::keep_rows`]); [`Domain::last_own_rows`] then
+    /// gives them.
+    fn end_halo(&mut self) -> Option<&[bool]>;
 
     /// Which rows of the last halo's arrays (those the neighbour set was built from)
     /// were the rank's own, after [`Domain::end_halo`].
@@ -145,17 +146,9 @@ fn body_points<S: SimSpace>(body: Option<&Body<S>>) -> Vec<f64> {
 /// computed it, on every rank.
 pub(super) fn share_dummy_state<S: SimSpace>(d: &dyn Domain<S>, b: &mut Body<S>) {
     let dm = &mut b.dummies;
-    let w = 2 + S::DIM;
-    let mut v: Vec<f64> = Vec::with_capacity(dm.pos.len() * w);
-    for k in 0..dm.pos.len() {
-        v.extend([dm.p[k], dm.rho[k]]);
-        v.extend(components::<S>(dm.vel[k]));
-    }
-    d.share(0, &mut v, w);
-    for (k, row) in v.chunks_exact(w).enumerate() {
-        (dm.p[k], dm.rho[k]) = (row[0], row[1]);
-        dm.vel[k] = S::vector_from_slice(&row[2..]).expect("a vector's components");
-    }
+    d.share(0, &mut dm.p, 1);
+    d.share(0, &mut dm.rho, 1);
+    d.share(0, bytemuck::cast_slice_mut(&mut dm.vel), S::DIM);
 }
 
 /// The body's loads of a distributed evaluation on every rank as one process computes
@@ -163,30 +156,13 @@ pub(super) fn share_dummy_state<S: SimSpace>(d: &dyn Domain<S>, b: &mut Body<S>)
 /// dummies' reactions and the wall pressures (and sample counts) from their owners.
 pub(super) fn share_body_loads<S: SimSpace>(d: &dyn Domain<S>, b: &mut Body<S>) {
     if b.boundary.repels() {
-        let rows: Vec<u32> = b.repelled().iter().map(|e| e.0).collect();
-        let am: Vec<f64> = b
-            .repelled()
-            .iter()
-            .flat_map(|e| components::<S>(e.1))
-            .collect();
-        let all = d.in_global_order(&rows, &am, S::DIM);
-        b.force_interaction = Body::<S>::reaction(
-            all.chunks_exact(S::DIM)
-                .map(|c| S::vector_from_slice(c).expect("a vector's components")),
-        );
+        let (rows, am): (Vec<u32>, Vec<S::Vector>) = b.repelled().iter().copied().unzip();
+        let all = d.in_global_order(&rows, bytemuck::cast_slice(&am), S::DIM);
+        let all: Vec<S::Vector> = bytemuck::pod_collect_to_vec(&all);
+        b.force_interaction = Body::<S>::reaction(all.into_iter());
     }
     let nd = b.dummies.len();
-    if nd > 0 {
-        let mut f: Vec<f64> = b
-            .dummy_force
-            .iter()
-            .flat_map(|&v| components::<S>(v))
-            .collect();
-        d.share(0, &mut f, S::DIM);
-        for (k, c) in f.chunks_exact(S::DIM).enumerate() {
-            b.dummy_force[k] = S::vector_from_slice(c).expect("a vector's components");
-        }
-    }
+    d.share(0, bytemuck::cast_slice_mut(&mut b.dummy_force), S::DIM);
     let mut pm: Vec<f64> = b
         .wall_p
         .iter()
@@ -197,11 +173,6 @@ pub(super) fn share_body_loads<S: SimSpace>(d: &dyn Domain<S>, b: &mut Body<S>) 
     for (k, row) in pm.chunks_exact(2).enumerate() {
         (b.wall_p[k], b.samples[k]) = (row[0], row[1] as u32);
     }
-}
-
-/// The components of `v`.
-fn components<S: SimSpace>(v: S::Vector) -> impl Iterator<Item = f64> {
-    (0..S::DIM).map(move |k| v[k])
 }
 
 /// A distributed run's figures that a single process does not need.

@@ -455,7 +455,7 @@ impl<S: SimSpace> Simulation<S> {
         ev.derivatives(lent.derivatives());
         // A distributed rank advances its own particles only.
         if let Some(own) = ev.domain.as_deref_mut().and_then(|d| d.end_halo()) {
-            lent.keep_rows(&own);
+            lent.keep_rows(own);
         }
         // (8.2)–(8.3) corrector and advance, the runtime guards applied in the same pass.
         let (n, bad) = timed(&mut ev.times.integrate, || {
@@ -484,7 +484,7 @@ impl<S: SimSpace> Simulation<S> {
         };
         self.derivatives();
         if let Some(own) = self.domain.as_mut().and_then(|d| d.end_halo()) {
-            self.fluid.keep_rows(&own);
+            self.fluid.keep_rows(own);
         }
         let dt = self.timed(|t| &mut t.integrate, |s| s.time_step(t_stop))?;
         Ok((reinit, shepard, dt))

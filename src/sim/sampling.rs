@@ -7,7 +7,7 @@ use crate::with_kernel;
 use std::collections::HashMap;
 
 /// The two sums a fixed point's values come from, on the last evaluation's neighbour set.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct PointSums {
     /// Σ_j (p_j − P0) W V_j / Σ_j W V_j over every source (Pa).
     pressure: f64,
@@ -83,10 +83,7 @@ impl<S: SimSpace> Simulation<S> {
             let s = if owners[first + k] == rank {
                 self.local_point_sums(x)
             } else {
-                PointSums {
-                    pressure: 0.0,
-                    wet: 0.0,
-                }
+                PointSums::default()
             };
             v.extend([s.pressure, s.wet]);
         }
@@ -115,10 +112,7 @@ impl<S: SimSpace> Simulation<S> {
     /// The sums at `x` on this process's neighbour set (zero before the first evaluation).
     fn local_point_sums(&self, x: S::Vector) -> PointSums {
         if self.sources.is_empty() {
-            return PointSums {
-                pressure: 0.0,
-                wet: 0.0,
-            };
+            return PointSums::default();
         }
         let p0 = self.eos.p0;
         with_kernel!(S, self.case.numerics.kernel, self.h(), k => {
