@@ -482,6 +482,39 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
         whole.sort_by_global(&mut g);
         Some(whole)
     }
+
+    fn gather_values(&self, values: &[f64]) -> Option<Vec<f64>> {
+        assert_eq!(values.len(), self.g.len(), "one value for each own row");
+        let root = self.world.process_at_rank(0);
+        let n = values.len() as Count;
+        if self.rank != 0 {
+            root.gather_into(&n);
+            root.gather_varcount_into(&self.g[..]);
+            root.gather_varcount_into(values);
+            return None;
+        }
+        let mut counts = vec![0 as Count; self.size];
+        root.gather_into_root(&n, &mut counts[..]);
+        let displs = displacements(&counts);
+        let total: usize = counts.iter().map(|&c| c as usize).sum();
+        // Allocated even when empty (see `exchange`).
+        let (mut g, mut v) = (Vec::with_capacity(total + 1), Vec::with_capacity(total + 1));
+        g.resize(total, 0u64);
+        v.resize(total, 0.0f64);
+        root.gather_varcount_into_root(
+            &self.g[..],
+            &mut PartitionMut::new(&mut g[..], &counts[..], &displs[..]),
+        );
+        root.gather_varcount_into_root(
+            values,
+            &mut PartitionMut::new(&mut v[..], &counts[..], &displs[..]),
+        );
+        let mut in_order = vec![0.0; total];
+        for (&gi, &x) in g.iter().zip(&v) {
+            in_order[gi as usize] = x;
+        }
+        Some(in_order)
+    }
 }
 
 /// The rank whose span (`spans`: each rank's lowest and highest x) holds `x`, or else

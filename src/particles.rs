@@ -250,11 +250,15 @@ impl<S: Space> Fluid<S> {
 
     /// Kinetic energy ½ Σ m u² (J per metre in 2D), summed in index order.
     pub fn kinetic_energy(&self) -> f64 {
+        self.kinetic_energy_terms().sum()
+    }
+
+    /// Each particle's ½ m |u|², in the arrays' order (J per metre in 2D, J in 3D).
+    pub fn kinetic_energy_terms(&self) -> impl Iterator<Item = f64> + '_ {
         self.mass
             .iter()
             .zip(&self.vel)
             .map(|(m, v)| 0.5 * m * v.length_squared())
-            .sum()
     }
 }
 

@@ -101,12 +101,6 @@ impl Body<D3> {
         self.free_surface - (self.pos.z + if low.is_finite() { low } else { 0.0 })
     }
 
-    /// Fluid particles inside the body (should stay 0).
-    pub fn fluid_inside(&self, fluid: &crate::particles::Fluid<D3>) -> usize {
-        use rayon::prelude::*;
-        fluid.pos.par_iter().filter(|x| self.contains(**x)).count()
-    }
-
     /// The wall particles of the side surface in the layer along y nearest the mid-length
     /// (on a symmetry plane, the layer next to it): the section line of the Cp files. On a
     /// mesh, the particles within half a spacing (the root of the mean surface element)

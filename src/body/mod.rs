@@ -13,7 +13,7 @@ use crate::mesh::TriMesh;
 use crate::neighbors::Dummies;
 use crate::neighbors::SourceSet;
 use crate::neighbors::bounding_box;
-use crate::particles::{Derivatives, Fluid};
+use crate::particles::Derivatives;
 use crate::polygon::{
     closest_on_outline_where, contains, distance_to_outline, dummy_particles, inset_outline,
     wall_particles,
@@ -302,13 +302,6 @@ impl Body<D2> {
     pub fn nearest_exit(&self, x: Vector, open: impl Fn(Vector) -> bool) -> Option<Vector> {
         closest_on_outline_where(&self.outline, x - self.pos, |q| open(q + self.pos))
             .map(|q| q + self.pos)
-    }
-}
-
-impl Body<D2> {
-    /// Number of fluid particles inside the body (a leak diagnostic).
-    pub fn fluid_inside(&self, fluid: &Fluid) -> usize {
-        fluid.pos.par_iter().filter(|x| self.holds(**x)).count()
     }
 }
 

@@ -7,12 +7,12 @@ use super::body_plots::{cp_plots, write_field};
 pub(super) use super::body_references::References;
 pub use super::body_summary::BodySummary;
 use super::plot::{Plot, Series, Style};
-use super::probe::Probe;
+use super::probe::{Need, Probe, is_due};
 use super::{Summary, csv_text, write_atomic};
 use crate::analysis::signal::{centred_moving_average, noise_rms, noise_rms_until};
 use crate::analysis::wedge::{WedgeEntry, pooled_peak, similarity_peak, speed_under_force};
 use crate::case::{BodyMotion, BodyShape, Case};
-use crate::sim::Simulation;
+use crate::sim::{FluidFigures, Simulation};
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -92,14 +92,25 @@ impl Probe for BodyProbe {
     fn lands_on_output_times(&self) -> bool {
         true
     }
-    fn samples(&self) -> bool {
-        true
+    /// The field picture reads the fluid, a Cp file only the body's wall pressures.
+    fn need(&self, t: f64, slack: f64) -> Need {
+        if self.field_time.is_some_and(|ft| is_due(ft, t, slack)) {
+            Need::Fluid
+        } else if self
+            .cp_times
+            .get(self.next_cp)
+            .is_some_and(|&ct| is_due(ct, t, slack))
+        {
+            Need::Points
+        } else {
+            Need::Nothing
+        }
     }
     fn sample(&mut self, sim: &Simulation, dir: &Path, slack: f64) -> Result<()> {
         self.sample_due(sim, dir, slack)
     }
-    fn row(&mut self, sim: &Simulation) {
-        self.body_row(sim)
+    fn row(&mut self, sim: &Simulation, figures: &FluidFigures) {
+        self.body_row(sim, figures)
     }
     fn finish(&mut self, sim: &Simulation, dir: &Path, summary: &mut Summary) -> Result<()> {
         summary.body = Some(self.summarise(sim, dir)?);
@@ -146,7 +157,7 @@ impl BodyProbe {
     }
 
     /// A `body.csv` row of the current state.
-    fn body_row(&mut self, sim: &Simulation) {
+    fn body_row(&mut self, sim: &Simulation, figures: &FluidFigures) {
         let Some(b) = &sim.body else {
             return;
         };
@@ -167,7 +178,7 @@ impl BodyProbe {
             fx_interaction: b.force_interaction.x,
             fz_interaction: b.force_interaction.y,
             penetration: b.penetration(),
-            fluid_inside: b.fluid_inside(&sim.fluid),
+            fluid_inside: figures.fluid_inside,
         });
     }
 

@@ -9,12 +9,12 @@ use super::body::BodySummary;
 use super::body::{CpRow, References, contact, cp_times, peak_of, time_tag};
 use super::body_plots::cp_plots;
 use super::plot::{Plot, Series, Style};
-use super::probe::Probe;
+use super::probe::{Need, Probe, is_due};
 use super::{Summary, csv_text, write_atomic};
 use crate::analysis::signal::{centred_moving_average, noise_rms};
 use crate::body::Body;
 use crate::case::BodyShape;
-use crate::sim::Simulation;
+use crate::sim::{FluidFigures, Simulation};
 use crate::space::D3;
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
@@ -306,8 +306,12 @@ impl Probe<D3> for SolidBodyProbe {
     fn lands_on_output_times(&self) -> bool {
         true
     }
-    fn samples(&self) -> bool {
-        true
+    /// A Cp file reads only the body's wall pressures.
+    fn need(&self, t: f64, slack: f64) -> Need {
+        match self.cp_times.get(self.next_cp) {
+            Some(&ct) if is_due(ct, t, slack) => Need::Points,
+            _ => Need::Nothing,
+        }
     }
     fn sample(&mut self, sim: &Simulation<D3>, dir: &Path, slack: f64) -> Result<()> {
         let Some(b) = &sim.body else {
@@ -322,7 +326,7 @@ impl Probe<D3> for SolidBodyProbe {
         }
         Ok(())
     }
-    fn row(&mut self, sim: &Simulation<D3>) {
+    fn row(&mut self, sim: &Simulation<D3>, figures: &FluidFigures) {
         let Some(b) = &sim.body else {
             return;
         };
@@ -353,7 +357,7 @@ impl Probe<D3> for SolidBodyProbe {
             my: m.y,
             mz: m.z,
             penetration: b.penetration(),
-            fluid_inside: b.fluid_inside(&sim.fluid),
+            fluid_inside: figures.fluid_inside,
         });
     }
     fn finish(&mut self, sim: &Simulation<D3>, dir: &Path, summary: &mut Summary) -> Result<()> {

@@ -3,7 +3,7 @@
 //! summary's `channel` figures.
 
 use super::plot::{Plot, Series, Style};
-use super::probe::Probe;
+use super::probe::{Need, Probe, is_due};
 use super::{ChannelSummary, ProfileRow, Summary, csv_text, write_atomic};
 use crate::analysis::channel::{
     ChannelSolution, ModelProfile, ProfileBin, l2_error, plug_half_width, profile,
@@ -57,8 +57,12 @@ impl Probe for ChannelProbe {
     }
 
     /// Takes a profile if the simulation has reached the next requested time.
-    fn samples(&self) -> bool {
-        true
+    fn need(&self, t: f64, slack: f64) -> Need {
+        if self.next < self.times.len() && is_due(self.times[self.next], t, slack) {
+            Need::Fluid
+        } else {
+            Need::Nothing
+        }
     }
     fn sample(&mut self, sim: &Simulation, _dir: &Path, slack: f64) -> Result<()> {
         if self.next < self.times.len() && sim.t >= self.times[self.next] - slack {

@@ -9,7 +9,7 @@ use super::{FrontRow, RestRow, Summary, csv_text, fill_front_speed, write_atomic
 use crate::analysis::front::{FrontError, front_error, to_martin_moyce};
 use crate::case::Case;
 use crate::reference::Table;
-use crate::sim::Simulation;
+use crate::sim::{FluidFigures, Simulation};
 use anyhow::Result;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -37,7 +37,11 @@ impl FrontProbe {
 }
 
 impl Probe for FrontProbe {
-    fn row(&mut self, sim: &Simulation) {
+    /// The front is found among all the particles' x.
+    fn row_needs_fluid(&self) -> bool {
+        true
+    }
+    fn row(&mut self, sim: &Simulation, _figures: &FluidFigures) {
         self.rows.extend(front_row(sim));
     }
 

@@ -5,7 +5,7 @@
 
 use super::Summary;
 use crate::case::Case;
-use crate::sim::{SimSpace, Simulation};
+use crate::sim::{FluidFigures, SimSpace, Simulation};
 use crate::space::D2;
 use anyhow::Result;
 use std::path::Path;
@@ -20,9 +20,16 @@ pub trait Probe<S: SimSpace = D2> {
     fn lands_on_output_times(&self) -> bool {
         false
     }
-    /// Whether [`Probe::sample`] takes anything (a distributed run gathers the fluid for it
-    /// after every step, where a single process just calls it).
-    fn samples(&self) -> bool {
+    /// What [`Probe::sample`] reads if called at time `t` (`slack`: the loop's time
+    /// tolerance, s): [`Need::Nothing`] where no sample is due. A distributed run shares the
+    /// fixed points' sums, or gathers the whole fluid on rank 0, only where a probe needs
+    /// it; a single process calls [`Probe::sample`] after every step.
+    fn need(&self, _t: f64, _slack: f64) -> Need {
+        Need::Nothing
+    }
+    /// Whether [`Probe::row`] reads the whole fluid beyond the [`FluidFigures`] (a
+    /// distributed run then gathers it on rank 0 at every output time).
+    fn row_needs_fluid(&self) -> bool {
         false
     }
     /// The fixed points whose field values [`Probe::sample`] reads (a distributed run's
@@ -35,18 +42,52 @@ pub trait Probe<S: SimSpace = D2> {
     fn sample(&mut self, _sim: &Simulation<S>, _dir: &Path, _slack: f64) -> Result<()> {
         Ok(())
     }
-    /// At every output time.
-    fn row(&mut self, _sim: &Simulation<S>) {}
+    /// At every output time, with the whole fluid's figures.
+    fn row(&mut self, _sim: &Simulation<S>, _figures: &FluidFigures) {}
     /// At the end of a run that finished or went unstable: the probe's files in `dir` and
     /// its fields of `summary`.
     fn finish(&mut self, sim: &Simulation<S>, dir: &Path, summary: &mut Summary) -> Result<()>;
+}
+
+/// What a probe's sample reads, in increasing order: a distributed run serves the
+/// largest need of its probes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Need {
+    /// No sample due.
+    Nothing,
+    /// The body, which every rank holds whole, and the sensors' and gauges' points
+    /// ([`Simulation::sample_field_points`]).
+    Points,
+    /// The whole fluid.
+    Fluid,
+}
+
+impl Need {
+    /// The need as a number, for rank 0 to send (`from_number` reads it back).
+    pub fn number(self) -> f64 {
+        f64::from(self as u8)
+    }
+
+    /// The need [`Need::number`] gave.
+    pub fn from_number(v: f64) -> Self {
+        match v as u8 {
+            0 => Need::Nothing,
+            1 => Need::Points,
+            _ => Need::Fluid,
+        }
+    }
+}
+
+/// Whether the sample at `next` is due at time `t` (`slack`: the loop's time tolerance, s).
+pub fn is_due(next: f64, t: f64, slack: f64) -> bool {
+    t >= next - slack
 }
 
 /// Whether a sample of a probe sampled every `every` (s) is due at time `t`: after the first
 /// step at or past each multiple (the loop does not land on them; `slack`: its time
 /// tolerance, s). When it is, `next` moves to the following multiple.
 pub fn sample_due(next: &mut f64, t: f64, every: f64, slack: f64) -> bool {
-    let due = t >= *next - slack;
+    let due = is_due(*next, t, slack);
     if due {
         *next = ((t + slack) / every).floor() * every + every;
     }

@@ -3,29 +3,26 @@
 
 use crate::output::{self, SeriesRow, Summary, write_atomic};
 use crate::sim::format_point;
-use crate::sim::{Instability, SimSpace, Simulation};
+use crate::sim::{FluidFigures, Instability, SimSpace, Simulation};
 use crate::space::Coords;
 use anyhow::Result;
 use std::path::Path;
 
 /// The `series.csv` row of the current state.
-pub(super) fn series_row<S: SimSpace>(sim: &Simulation<S>, wall_reflections: usize) -> SeriesRow {
-    let f = &sim.fluid;
+pub(super) fn series_row<S: SimSpace>(
+    sim: &Simulation<S>,
+    f: &FluidFigures,
+    wall_reflections: usize,
+) -> SeriesRow {
     let rho0 = sim.eos.rho0;
-    let (mut rmin, mut rmax, mut vmax) = (f64::INFINITY, f64::NEG_INFINITY, 0.0f64);
-    for i in 0..f.len() {
-        rmin = rmin.min(f.rho[i]);
-        rmax = rmax.max(f.rho[i]);
-        vmax = vmax.max(f.vel[i].length());
-    }
     SeriesRow {
         t: sim.t,
         dt: sim.last.dt,
         step: sim.step,
-        kinetic_energy: f.kinetic_energy(),
-        max_speed: vmax,
-        rho_min_ratio: rmin / rho0,
-        rho_max_ratio: rmax / rho0,
+        kinetic_energy: f.kinetic_energy,
+        max_speed: f.max_speed,
+        rho_min_ratio: f.rho_min / rho0,
+        rho_max_ratio: f.rho_max / rho0,
         images: sim.last.images,
         shepard_fallbacks: sim.last.shepard_fallbacks,
         wall_reflections,

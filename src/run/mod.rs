@@ -7,10 +7,10 @@ use crate::output::body_3d::SolidBodyProbe;
 use crate::output::channel::ChannelProbe;
 use crate::output::front::FrontProbe;
 use crate::output::gauges::GaugeProbe;
-use crate::output::probe::Probe;
+use crate::output::probe::{Need, Probe};
 use crate::output::sensors::SensorProbe;
 use crate::output::{self, FrontRow, SeriesRow, Summary, csv_text, write_atomic};
-use crate::sim::{Domain, Instability, SimSpace, Simulation};
+use crate::sim::{Domain, FluidFigures, Instability, SimSpace, Simulation};
 use crate::space::{D2, D3};
 use anyhow::{Context, Result};
 use files::{
@@ -345,10 +345,12 @@ fn start<S: RunSpace>(
     if case.time.vtk_every > 0.0 {
         write_particles(&sim, dir, &mut st.pvd)?;
     }
+    let figures = sim.fluid_figures();
     if sim.enter_global() {
-        st.series.push(series_row(&sim, 0));
+        let figures = figures.expect("rank 0 has the figures");
+        st.series.push(series_row(&sim, &figures, 0));
         for p in S::probes(&mut st) {
-            p.row(&sim);
+            p.row(&sim, &figures);
         }
         if case.time.vtk_every > 0.0 {
             write_plane_snapshot(&sim, dir, &st.pvd)?;
@@ -371,7 +373,7 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
         .flat_map(|p| p.points(case))
         .collect();
     sim.set_field_points(points);
-    let (rank, ranks) = sim.rank();
+    let rank = sim.rank().0;
     let root = rank == 0;
     if root {
         write_progress_summary(&sim, dir, "running", wall_before)?;
@@ -387,9 +389,11 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
     let steps_before = sim.step;
     let mut failure: Option<Instability> = None;
     let mut interrupted: Option<String> = None;
-    // A distributed run gathers the fluid on rank 0 where an output needs it: after every
-    // step if a probe samples, otherwise at the output, snapshot and checkpoint times.
-    let sampling = ranks == 1 || S::probes(&mut st).iter().any(|p| p.samples());
+    // A distributed run gathers the fluid on rank 0 only where an output needs it: a
+    // snapshot, a probe's sample that reads the fluid, the output times if a probe's row
+    // does; the rows of series.csv and body.csv read the figures reduced over the ranks.
+    let rows_gather = S::probes(&mut st).iter().any(|p| p.row_needs_fluid());
+    let distributed = sim.is_distributed();
     // Times are compared with a small relative slack so that steps landing a rounding
     // error short of an output time do not shift the row by a whole step.
     let slack = 1e-12 * t_end;
@@ -411,29 +415,40 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
         let stop_at = opts.stop_at.is_some_and(|ts| sim.t >= ts - slack);
         let halt = (ctrl_c || stop_at) && sim.t < t_end - slack;
         let checkpoint_due = halt || sim.t >= next_checkpoint - slack;
+        // What rank 0's probes read now (they decide, for every rank).
+        let need = S::probes(&mut st)
+            .iter()
+            .map(|p| p.need(sim.t, slack))
+            .max()
+            .unwrap_or(Need::Nothing);
+        let need = Need::from_number(sim.from_rank_0(need.number()));
         // A single process's checkpoint is written with the outputs; a distributed run's
         // ranks write their own particles.
-        let wanted = sampling || out_due || vtk_due || (checkpoint_due && !sim.is_distributed());
-        if wanted {
+        let gather = vtk_due
+            || need == Need::Fluid
+            || (out_due && rows_gather)
+            || (checkpoint_due && !distributed);
+        if need != Need::Nothing {
             sim.sample_field_points();
         }
+        let figures = if out_due { sim.fluid_figures() } else { None };
         if vtk_due {
             write_particles(&sim, dir, &mut st.pvd)?;
         }
-        let global = wanted && sim.enter_global();
-        if global {
+        let global = gather && sim.enter_global();
+        if root && (global || need != Need::Nothing || !distributed) {
             for p in S::probes(&mut st) {
                 p.sample(&sim, dir, slack)?;
             }
-            if out_due {
-                st.series.push(series_row(&sim, st.reflections));
-                for p in S::probes(&mut st) {
-                    p.row(&sim);
-                }
+        }
+        if let Some(figures) = &figures {
+            st.series.push(series_row(&sim, figures, st.reflections));
+            for p in S::probes(&mut st) {
+                p.row(&sim, figures);
             }
-            if vtk_due {
-                write_plane_snapshot(&sim, dir, &st.pvd)?;
-            }
+        }
+        if global && vtk_due {
+            write_plane_snapshot(&sim, dir, &st.pvd)?;
         }
         // The loop's own times move on every rank, before a checkpoint stores them.
         if out_due {
@@ -473,9 +488,11 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
     reporter.finish();
     let wall_s = wall_before + clock.elapsed().as_secs_f64();
     sim.reduce_distributed_figures();
+    let mut last_figures = None;
     if failure.is_some() {
         // The state the run stopped at, for the diagnosis.
         write_particles(&sim, dir, &mut st.pvd)?;
+        last_figures = sim.fluid_figures();
     }
     if !sim.enter_global() {
         // The other ranks of a distributed run: rank 0 writes the files.
@@ -487,6 +504,7 @@ fn run_in_pool<S: RunSpace>(case: &Case, opts: &RunOptions, threads: usize) -> R
             front_errors: Vec::new(),
         });
     }
+    let failure = failure.map(|e| (e, last_figures.expect("rank 0 has the figures")));
     finish_run(&sim, st, dir, (wall_s, threads), failure, interrupted)
 }
 
@@ -497,7 +515,7 @@ fn finish_run<S: RunSpace>(
     mut st: LoopState,
     dir: &Path,
     (wall_s, threads): (f64, usize),
-    failure: Option<Instability>,
+    failure: Option<(Instability, FluidFigures)>,
     interrupted: Option<String>,
 ) -> Result<RunResult> {
     if let Some(status) = interrupted {
@@ -513,10 +531,10 @@ fn finish_run<S: RunSpace>(
 
     let status = match &failure {
         None => "ok".to_string(),
-        Some(e) => format!("unstable: {}", e.reason),
+        Some((e, _)) => format!("unstable: {}", e.reason),
     };
-    if let Some(e) = &failure {
-        st.series.push(series_row(sim, st.reflections));
+    if let Some((e, figures)) = &failure {
+        st.series.push(series_row(sim, figures, st.reflections));
         write_plane_snapshot(sim, dir, &st.pvd)?;
         write_diagnosis(sim, e, &dir.join("diagnosis.txt"))?;
     }

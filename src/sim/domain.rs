@@ -94,6 +94,11 @@ pub trait Domain<S: SimSpace>: Send {
     /// Rank 0 gets every rank's own particles in global-index order; the others `None`.
     fn gather(&self, fluid: &Fluid<S>) -> Option<Fluid<S>>;
 
+    /// Rank 0 gets every rank's `values` (one for each own row, no halo held) in
+    /// global-index order, the order in which one process would sum them; the others
+    /// `None`.
+    fn gather_values(&self, values: &[f64]) -> Option<Vec<f64>>;
+
     /// The global index of each of the rank's own rows (no halo held).
     fn global_indices(&self) -> &[u64];
 }

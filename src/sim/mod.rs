@@ -5,6 +5,7 @@ mod diagnostics;
 mod dimension;
 pub mod domain;
 mod evaluation;
+mod figures;
 mod guard;
 mod sampling;
 mod shifting;
@@ -15,6 +16,7 @@ pub use dimension::SimSpace;
 pub use domain::Domain;
 pub use evaluation::FusedImpl;
 use evaluation::{EvaluationParams, Plan};
+pub use figures::FluidFigures;
 use guard::Guard;
 pub use guard::format_point;
 
