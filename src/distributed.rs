@@ -2,11 +2,13 @@
 //! and its proof of equality with one process in docs/distributed.md).
 //!
 //! Each rank owns the particles of a range of cell columns along x of the reordering grid
-//! (cut so that the ranks hold about as many particles each, anew at every reordering),
+//! (cut so that the ranks carry about the same cost, the particles weighted by their
+//! candidate neighbours, anew at every reordering: [`crate::balance`]),
 //! keeps them in the order of their global index (their index in a single process's
 //! arrays) and receives a halo before every neighbour build. Messages are the particles'
 //! rows serialised with `postcard`, exchanged with `MPI_Alltoallv`.
 
+use crate::balance;
 use crate::neighbors::CellGrid;
 use crate::particles::Fluid;
 use crate::sim::{Domain, SimSpace};
@@ -112,24 +114,6 @@ impl<S: Space> MpiDomain<S> {
         postcard::to_allocvec(&(g, part)).expect("particles serialise")
     }
 
-    /// Column cuts: rank r owns the columns `cuts[r]..cuts[r + 1]`, each rank about the
-    /// same number of particles (`counts`: particles a column).
-    fn cuts(&self, counts: &[u64]) -> Vec<usize> {
-        let total: u64 = counts.iter().sum();
-        let mut cuts = vec![0usize; self.size + 1];
-        cuts[self.size] = counts.len();
-        let (mut acc, mut c) = (0u64, 0usize);
-        for (r, cut) in cuts.iter_mut().enumerate().take(self.size).skip(1) {
-            let target = total * r as u64 / self.size as u64;
-            while c < counts.len() && acc + counts[c] <= target {
-                acc += counts[c];
-                c += 1;
-            }
-            *cut = c;
-        }
-        cuts
-    }
-
     /// The owner of each particle: the rank of its cell column of `grid`.
     fn owners(&self, fluid: &Fluid<S>, grid: &CellGrid<S>, cuts: &[usize]) -> Vec<usize> {
         let nx = grid.dims().as_ref()[0];
@@ -143,12 +127,12 @@ impl<S: Space> MpiDomain<S> {
             .collect()
     }
 
-    /// Particles a cell column of `grid` over every rank.
-    fn column_counts(&self, fluid: &Fluid<S>, grid: &CellGrid<S>) -> Vec<u64> {
-        let counts = local_column_counts(fluid, grid);
-        let mut all = vec![0u64; counts.len()];
+    /// The cost of each cell column of `grid` over every rank ([`balance::column_costs`]).
+    fn column_costs(&self, fluid: &Fluid<S>, grid: &CellGrid<S>) -> Vec<u64> {
+        let costs = balance::column_costs(fluid, grid);
+        let mut all = vec![0u64; costs.len()];
         self.world
-            .all_reduce_into(&counts[..], &mut all[..], SystemOperation::sum());
+            .all_reduce_into(&costs[..], &mut all[..], SystemOperation::sum());
         all
     }
 }
@@ -177,8 +161,8 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
     }
 
     fn split(&mut self, fluid: &mut Fluid<S>, grid: &CellGrid<S>) -> Result<(), String> {
-        // Every rank holds the whole fluid: its own counts are everyone's.
-        let counts = local_column_counts(fluid, grid);
+        // Every rank holds the whole fluid: its own counts and costs are everyone's.
+        let counts = balance::column_counts(fluid, grid);
         let filled = counts.iter().filter(|&&c| c > 0).count();
         if filled < self.size {
             return Err(format!(
@@ -187,7 +171,7 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
                 grid.cell_size()
             ));
         }
-        let cuts = self.cuts(&counts);
+        let cuts = balance::cuts(&balance::column_costs(fluid, grid), self.size);
         if let Some(r) = (0..self.size).find(|&r| cuts[r] == cuts[r + 1]) {
             return Err(format!(
                 "the particles cannot be balanced over {} ranks: rank {r} would get none (the fluid's columns along x are too uneven); use fewer ranks",
@@ -204,8 +188,7 @@ impl<S: SimSpace> Domain<S> for MpiDomain<S> {
     }
 
     fn migrate(&mut self, fluid: &mut Fluid<S>, grid: &CellGrid<S>) {
-        let counts = self.column_counts(fluid, grid);
-        let cuts = self.cuts(&counts);
+        let cuts = balance::cuts(&self.column_costs(fluid, grid), self.size);
         let owners = self.owners(fluid, grid, &cuts);
         let mut rows = vec![Vec::new(); self.size];
         for (i, &o) in owners.iter().enumerate() {
@@ -547,15 +530,6 @@ fn displacements(counts: &[Count]) -> Vec<Count> {
 }
 
 /// Particles a cell column of `grid` on this rank.
-fn local_column_counts<S: Space>(fluid: &Fluid<S>, grid: &CellGrid<S>) -> Vec<u64> {
-    let nx = grid.dims().as_ref()[0];
-    let mut counts = vec![0u64; nx];
-    for &p in &fluid.pos {
-        counts[grid.key_of(p) as usize % nx] += 1;
-    }
-    counts
-}
-
 /// Keeps the entries of `g` whose flag is set (as [`Fluid::keep_rows`] does to the rows).
 fn keep_flagged(g: &mut Vec<u64>, keep: &[bool]) {
     let mut k = keep.iter();

@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod balance;
 pub mod bench;
 pub mod body;
 pub mod boundary;

@@ -234,6 +234,9 @@ pub struct DistributedSummary {
     pub halo_particles_per_exchange: f64,
     /// The halo over the rank's own particles (the mean over the ranks).
     pub halo_fraction: f64,
+    /// The slowest rank's time in the force passes (`rates` + `forces` of the stage
+    /// times) over the fastest's: 1 when the cuts balance the work ([`crate::balance`]).
+    pub force_pass_imbalance: f64,
 }
 
 /// Plots X* against T* (method.md §9) of several finished dam-break runs in one PNG, and V*

@@ -351,7 +351,8 @@ impl<S: SimSpace> Simulation<S> {
         };
         let f = &self.distributed;
         let steps = self.step.max(1) as f64;
-        let mut times = [f.halo_s / steps, f.migration_s / steps];
+        let passes = self.times.rates + self.times.forces;
+        let mut times = [f.halo_s / steps, f.migration_s / steps, passes, -passes];
         d.max(&mut times);
         let mut counts = [f.halo_rows, self.fluid.len() as u64];
         d.sum(&mut counts);
@@ -363,6 +364,7 @@ impl<S: SimSpace> Simulation<S> {
             migration_s_per_step: times[1],
             halo_particles_per_exchange: per_exchange,
             halo_fraction: per_exchange / (counts[1] as f64 / ranks as f64),
+            force_pass_imbalance: times[2] / (-times[3]).max(1e-300),
         });
     }
 
