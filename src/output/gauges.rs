@@ -31,10 +31,15 @@ pub struct GaugeSummary {
     pub rms_error: Option<f64>,
 }
 
+/// The case's `[gauges]` (a probe keeps only its samples: a checkpoint stores no case keys,
+/// the resumed run's case gives them back).
+fn spec(case: &Case) -> &Gauges {
+    case.gauges.as_ref().expect("a case with [gauges]")
+}
+
 /// The gauges of a case and their samples so far.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct GaugeProbe {
-    spec: Gauges,
     next: f64,
     /// (t, level at each gauge (m)).
     samples: Vec<(f64, Vec<f64>)>,
@@ -61,9 +66,8 @@ pub fn wetted_length(phi: &[f64], wet: f64, dz: f64) -> f64 {
 impl GaugeProbe {
     /// The probe of a case with `[gauges]`.
     pub fn new(case: &Case) -> Option<Self> {
-        let spec = case.gauges.clone()?;
+        case.gauges.as_ref()?;
         Some(Self {
-            spec,
             next: 0.0,
             samples: Vec::new(),
         })
@@ -72,7 +76,7 @@ impl GaugeProbe {
     /// The points of each gauge's line from the floor to the tank's top, and their
     /// spacing (m).
     fn lines<S: SimSpace>(&self, case: &Case) -> (Vec<Vec<S::Vector>>, f64) {
-        let g = &self.spec;
+        let g = spec(case);
         let top = case.tank.height;
         let n = (top / (g.step_over_dx * case.numerics.dx)).ceil().max(1.0) as usize;
         let dz = top / n as f64;
@@ -95,7 +99,7 @@ impl GaugeProbe {
     /// The level of each gauge now (m): the wetted length of its line.
     fn take<S: SimSpace>(&mut self, sim: &Simulation<S>) {
         let (lines, dz) = self.lines::<S>(&sim.case);
-        let wet = self.spec.wet_kernel_sum;
+        let wet = spec(&sim.case).wet_kernel_sum;
         let levels = lines
             .iter()
             .map(|line| {
@@ -107,10 +111,10 @@ impl GaugeProbe {
     }
 
     /// The samples as CSV: t, t √(g/H), then each gauge's h (m) and h/H.
-    fn csv(&self, t_scale: f64) -> String {
-        let h = self.spec.scale_height;
+    fn csv(&self, g: &Gauges, t_scale: f64) -> String {
+        let h = g.scale_height;
         let mut text = String::from("t,t_sqrt_g_over_H");
-        for n in &self.spec.names {
+        for n in &g.names {
             let _ = write!(text, ",h{n},h{n}_over_H");
         }
         text.push('\n');
@@ -138,7 +142,7 @@ impl<S: SimSpace> Probe<S> for GaugeProbe {
         self.lines::<S>(case).0.concat()
     }
     fn sample(&mut self, sim: &Simulation<S>, _dir: &Path, slack: f64) -> Result<()> {
-        if sample_due(&mut self.next, sim.t, self.spec.sample_every, slack) {
+        if sample_due(&mut self.next, sim.t, spec(&sim.case).sample_every, slack) {
             self.take(sim);
         }
         Ok(())
@@ -146,9 +150,9 @@ impl<S: SimSpace> Probe<S> for GaugeProbe {
 
     /// `levels.csv`, the plots and the summary's `gauges`.
     fn finish(&mut self, sim: &Simulation<S>, dir: &Path, summary: &mut Summary) -> Result<()> {
-        let g = &self.spec;
+        let g = spec(&sim.case);
         let t_scale = (sim.gravity_magnitude() / g.scale_height).sqrt();
-        write_atomic(&dir.join("levels.csv"), self.csv(t_scale).as_bytes())?;
+        write_atomic(&dir.join("levels.csv"), self.csv(g, t_scale).as_bytes())?;
         let reference = g.reference.as_deref().map(Table::load).transpose()?;
         let t_end = sim.t * t_scale;
         let mut out = Vec::new();

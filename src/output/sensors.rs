@@ -53,10 +53,15 @@ pub struct SensorSummary {
     pub reference_t_star_of_arrival: Option<f64>,
 }
 
+/// The case's `[sensors]` (a probe keeps only its samples: a checkpoint stores no case keys,
+/// the resumed run's case gives them back).
+fn spec(case: &Case) -> &Sensors {
+    case.sensors.as_ref().expect("a case with [sensors]")
+}
+
 /// The sensors of a case and their samples so far.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SensorProbe {
-    spec: Sensors,
     next: f64,
     /// (t, gauge pressure at each sensor (Pa)).
     samples: Vec<(f64, Vec<f64>)>,
@@ -65,16 +70,15 @@ pub struct SensorProbe {
 impl SensorProbe {
     /// The probe of a case with `[sensors]`.
     pub fn new(case: &Case) -> Option<Self> {
-        let spec = case.sensors.clone()?;
+        case.sensors.as_ref()?;
         Some(Self {
-            spec,
             next: 0.0,
             samples: Vec::new(),
         })
     }
 
     fn take<S: SimSpace>(&mut self, sim: &Simulation<S>) {
-        let s = &self.spec;
+        let s = spec(&sim.case);
         let p = s
             .points
             .iter()
@@ -97,15 +101,15 @@ impl<S: SimSpace> Probe<S> for SensorProbe {
             Need::Nothing
         }
     }
-    fn points(&self, _case: &Case) -> Vec<S::Vector> {
-        self.spec
+    fn points(&self, case: &Case) -> Vec<S::Vector> {
+        spec(case)
             .points
             .iter()
             .map(|x| S::vector_from_slice(x).expect("validated sensor point"))
             .collect()
     }
     fn sample(&mut self, sim: &Simulation<S>, _dir: &Path, slack: f64) -> Result<()> {
-        if sample_due(&mut self.next, sim.t, self.spec.sample_every, slack) {
+        if sample_due(&mut self.next, sim.t, spec(&sim.case).sample_every, slack) {
             self.take(sim);
         }
         Ok(())
@@ -113,12 +117,12 @@ impl<S: SimSpace> Probe<S> for SensorProbe {
 
     /// `pressure.csv`, the plots and the summary's `sensors`.
     fn finish(&mut self, sim: &Simulation<S>, dir: &Path, summary: &mut Summary) -> Result<()> {
-        let s = &self.spec;
+        let s = spec(&sim.case);
         let t_scale = (sim.gravity_magnitude() / s.scale_height).sqrt();
         let p_scale = sim.eos.rho0 * sim.gravity_magnitude() * s.scale_height;
         write_atomic(
             &dir.join("pressure.csv"),
-            self.csv(t_scale, p_scale).as_bytes(),
+            self.csv(&s.names, t_scale, p_scale).as_bytes(),
         )?;
         let reference = s.reference.as_deref().map(Table::load).transpose()?;
         let band = s.band.as_deref().map(Table::load).transpose()?;
@@ -178,9 +182,9 @@ impl<S: SimSpace> Probe<S> for SensorProbe {
 
 impl SensorProbe {
     /// The samples as CSV: t, t √(g/H), then each sensor's p (Pa) and p/(ρ0 g H).
-    fn csv(&self, t_scale: f64, p_scale: f64) -> String {
+    fn csv(&self, names: &[String], t_scale: f64, p_scale: f64) -> String {
         let mut text = String::from("t,t_sqrt_g_over_H");
-        for n in &self.spec.names {
+        for n in names {
             let _ = write!(text, ",p{n},p{n}_over_rho_g_H");
         }
         text.push('\n');

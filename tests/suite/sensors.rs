@@ -1,5 +1,6 @@
 //! The pressure sensors (method.md (9.5)).
 
+use crate::common;
 use rheosph::case::load;
 use rheosph::dim::Vector;
 use rheosph::sim::Simulation;
@@ -42,4 +43,19 @@ fn sensors_read_the_hydrostatic_pressure() {
         100.0 * worst
     );
     assert_eq!(sim.pressure_at(Vector::new(0.5 * len, h + 0.03), 0.5), 0.0);
+}
+
+/// A run with sensors and gauges (SPHERIC Test 2 at a coarse spacing, the box a fixed
+/// body) stopped with a checkpoint and resumed writes the uninterrupted run's records byte
+/// for byte: the probes keep only their samples in the checkpoint, the case gives back
+/// their keys (a checkpoint that stored the case's optional keys could not be read back).
+#[test]
+fn restart_with_sensors_and_gauges_is_bit_identical() {
+    common::restart_is_bit_identical(
+        "restart-sensors",
+        "dambreak-3d",
+        &["--dx", "0.055", "--t-end", "0.05"],
+        "0.021",
+        &["series.csv", "pressure.csv", "levels.csv", "body.csv"],
+    );
 }
