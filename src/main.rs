@@ -498,15 +498,22 @@ fn execute(
         });
     }
     if !quiet || !r.ok() {
+        let threads = match s.threads {
+            1 => "1 thread".to_string(),
+            n => format!("{n} threads"),
+        };
+        let workers = match &s.distributed {
+            Some(d) => format!("{} ranks × {threads}", d.ranks),
+            None => threads,
+        };
         eprintln!(
-            "{}: {} particles, {} steps to t = {:.4e} s in {:.1} s ({:.2} M particle-steps/s, {} threads)",
+            "{}: {} particles, {} steps to t = {:.4e} s in {:.1} s ({:.2} M particle-steps/s, {workers})",
             s.status,
             s.particles,
             s.steps,
             s.t_end,
             s.wall_s,
             s.particle_steps_per_s / 1e6,
-            s.threads
         );
         for (file, e) in &r.front_errors {
             match e {
