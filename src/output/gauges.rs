@@ -3,7 +3,7 @@
 //! against the measured record, and the summary's `gauges` with the RMS error.
 
 use super::plot::{Plot, Series, Style};
-use super::probe::{Need, Probe, is_due, sample_due};
+use super::probe::{Need, Probe, points_if_due, sample_due};
 use super::sensors::{columns, si_columns};
 use super::{Summary, write_atomic};
 use crate::analysis::signal::peak;
@@ -132,11 +132,7 @@ impl GaugeProbe {
 impl<S: SimSpace> Probe<S> for GaugeProbe {
     /// A sample after the first step at or past each multiple of `gauges.sample_every`.
     fn need(&self, t: f64, slack: f64) -> Need {
-        if is_due(self.next, t, slack) {
-            Need::Points
-        } else {
-            Need::Nothing
-        }
+        points_if_due(self.next, t, slack)
     }
     fn points(&self, case: &Case) -> Vec<S::Vector> {
         self.lines::<S>(case).0.concat()

@@ -83,6 +83,16 @@ pub fn is_due(next: f64, t: f64, slack: f64) -> bool {
     t >= next - slack
 }
 
+/// [`Need::Points`] where the sample at `next` is due at time `t`, else nothing: the need of
+/// a probe that reads fixed points (sensors, gauges).
+pub fn points_if_due(next: f64, t: f64, slack: f64) -> Need {
+    if is_due(next, t, slack) {
+        Need::Points
+    } else {
+        Need::Nothing
+    }
+}
+
 /// Whether a sample of a probe sampled every `every` (s) is due at time `t`: after the first
 /// step at or past each multiple (the loop does not land on them; `slack`: its time
 /// tolerance, s). When it is, `next` moves to the following multiple.

@@ -4,7 +4,7 @@
 //! plateau windows zoomed), and the summary's `sensors`.
 
 use super::plot::{Plot, Series, Style};
-use super::probe::{Need, Probe, is_due, sample_due};
+use super::probe::{Need, Probe, points_if_due, sample_due};
 use super::{Summary, write_atomic};
 use crate::analysis::signal::{centred_moving_average, peak};
 use crate::case::{Case, ReferenceUnits, Sensors};
@@ -95,11 +95,7 @@ impl<S: SimSpace> Probe<S> for SensorProbe {
     /// A sample after the first step at or past each multiple of `sensors.sample_every`
     /// (the time loop does not land on them: the steps are not shortened).
     fn need(&self, t: f64, slack: f64) -> Need {
-        if is_due(self.next, t, slack) {
-            Need::Points
-        } else {
-            Need::Nothing
-        }
+        points_if_due(self.next, t, slack)
     }
     fn points(&self, case: &Case) -> Vec<S::Vector> {
         spec(case)
